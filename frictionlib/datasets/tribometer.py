@@ -86,20 +86,32 @@ class TribometerRecord:
         best = int(np.argmax(stops - starts))
         return self.data.iloc[starts[best]:stops[best] + 1].reset_index(drop=True)
 
+    def loaded_interval(self, fraction: float = 0.98) -> tuple[float, float]:
+        """First and last time [s] of the regular part at which the normal force is at least ``fraction`` of
+        its median over the regular part (the test proper, without loading and unloading)."""
+        fraction = positive("fraction", fraction)
+        if fraction >= 1:
+            raise ValueError(f"fraction must be in (0, 1), got {fraction}")
+        part = self.regular_part()
+        normal = part["normal_force_N"].to_numpy()
+        loaded = np.flatnonzero(normal >= fraction * np.median(normal))
+        time = part["time_s"].to_numpy()
+        return float(time[loaded[0]]), float(time[loaded[-1]])
+
     def motion_record(self, start: float | None = None, stop: float | None = None, name: str | None = None):
-        """The regular part between times ``start`` and ``stop`` [s] as a
+        """The regular part between times ``start`` and ``stop`` [s] (default: :meth:`loaded_interval`) as a
         :class:`~frictionlib.identification.records.MotionRecord` (position, measured friction; no drive force)."""
         from ..identification.records import MotionRecord
 
         part = self.regular_part()
         time = part["time_s"].to_numpy()
-        keep = np.ones(time.size, dtype=bool)
-        if start is not None:
-            keep &= time >= nonnegative("start", start)
-        if stop is not None:
-            keep &= time <= positive("stop", stop)
-        if keep.sum() < 2:
-            raise ValueError(f"start={start!r}, stop={stop!r} select fewer than 2 samples of the regular part "
+        if start is None or stop is None:
+            loaded = self.loaded_interval()
+            start = loaded[0] if start is None else start
+            stop = loaded[1] if stop is None else stop
+        keep = (time >= nonnegative("start", start)) & (time <= nonnegative("stop", stop))
+        if keep.sum() < 3:
+            raise ValueError(f"start={start!r}, stop={stop!r} select fewer than 3 samples of the regular part "
                              f"({time[0]:g} s to {time[-1]:g} s)")
         return MotionRecord(time=time[keep], position=part["position_m"].to_numpy()[keep],
                             friction=part["friction_force_N"].to_numpy()[keep],

@@ -405,7 +405,8 @@ def _interp_rows(s: float, grid: np.ndarray, values: np.ndarray) -> np.ndarray:
     if grid.size == 1:
         return values[:, 0]
     j = int(np.clip(np.searchsorted(grid, s), 1, grid.size - 1))
-    w = (np.log(s) - np.log(grid[j - 1])) / (np.log(grid[j]) - np.log(grid[j - 1]))
+    span = np.log(grid[j]) - np.log(grid[j - 1])      # 0 for speeds equal to rounding (segments of one record)
+    w = (np.log(s) - np.log(grid[j - 1])) / span if span > 0 else 0.0
     return (1 - w) * values[:, j - 1] + w * values[:, j]
 
 
@@ -430,21 +431,40 @@ def _sliding_group(runs: MeasuredRuns, settings: IdentificationSettings, rng, of
                              f"({settings.settle_travel:g} m); need {K} blocks of at least one smoothing window "
                              f"({w} samples): make the run longer")
         seg = slice(start, start + K * length)
-        v = est.velocity[r, seg].reshape(K, length).mean(axis=1)
-        speed = float(v.mean())
-        if speed == 0 or np.max(np.abs(v - speed)) > SPEED_CONSTANCY * abs(speed):
-            raise ValueError(f"sliding run {offset + r} is not at constant velocity: block speeds {v} m/s "
-                             f"(allowed spread {SPEED_CONSTANCY:.0%} of the mean)")
-        friction = est.friction[r, seg]
-        magnitude = (friction * np.sign(speed)).reshape(K, length)
-        out["speed"][r] = speed
-        out["mean"][r] = friction.mean()
-        out["std"][r] = friction.std()
-        out["low"][r], out["high"][r] = np.quantile(magnitude, [q, 1 - q])
-        pick = rng.integers(0, K, size=(settings.n_bootstrap, K))
-        resampled = magnitude[pick].reshape(settings.n_bootstrap, -1)
-        out["boot_low"][:, r], out["boot_high"][:, r] = np.quantile(resampled, [q, 1 - q], axis=1)
+        stats = block_statistics(est.velocity[r, seg], est.friction[r, seg], K, q, settings.n_bootstrap, rng,
+                                 f"sliding run {offset + r}")
+        for key, value in stats.items():
+            if key.startswith("boot_"):
+                out[key][:, r] = value
+            else:
+                out[key][r] = value
     return out
+
+
+def block_statistics(velocity, friction, n_blocks: int, quantile: float, n_bootstrap: int, rng,
+                     label: str, speed_constancy: float = SPEED_CONSTANCY) -> dict:
+    """Sliding statistics of one steady stretch, split into ``n_blocks`` contiguous blocks of equal length.
+
+    ``velocity`` and ``friction``: 1-D samples of the stretch (length a multiple of ``n_blocks``).
+    Returns ``speed`` (mean, signed), ``mean`` and ``std`` of the friction, ``low``/``high``: the
+    ``quantile`` and ``1 - quantile`` quantiles of ``|F|`` (friction times the sign of the speed), and
+    ``boot_low``/``boot_high`` (n_bootstrap,): the same quantiles with the blocks resampled with
+    replacement. The block speeds must stay within ``speed_constancy`` of their mean (``label``
+    names the stretch in the error).
+    """
+    v = np.asarray(velocity, dtype=float).reshape(n_blocks, -1).mean(axis=1)
+    speed = float(v.mean())
+    if speed == 0 or np.max(np.abs(v - speed)) > speed_constancy * abs(speed):
+        raise ValueError(f"{label} is not at constant velocity: block speeds {v} "
+                         f"(allowed spread {speed_constancy:.0%} of the mean)")
+    friction = np.asarray(friction, dtype=float)
+    magnitude = (friction * np.sign(speed)).reshape(n_blocks, -1)
+    low, high = np.quantile(magnitude, [quantile, 1 - quantile])
+    pick = rng.integers(0, n_blocks, size=(n_bootstrap, n_blocks))
+    resampled = magnitude[pick].reshape(n_bootstrap, -1)
+    boot_low, boot_high = np.quantile(resampled, [quantile, 1 - quantile], axis=1)
+    return {"speed": speed, "mean": float(friction.mean()), "std": float(friction.std()), "low": float(low),
+            "high": float(high), "boot_low": boot_low, "boot_high": boot_high}
 
 
 def _sliding_runs(groups: list, settings: IdentificationSettings, rng) -> SlidingRuns:

@@ -1,0 +1,160 @@
+"""Simulated records with known friction, to validate the record identification before it meets real data.
+
+:func:`reciprocating_motion` builds the motion of the reciprocating
+tribometer (``data/external/tribometer``): strokes of ``stroke`` metres in
+alternating directions, each starting at ``speeds[0]`` and changing to
+``speeds[1]`` after ``switch_fraction`` of the stroke (the measured record
+does so at the end of its transition), with raised-cosine speed ramps of
+``ramp_time`` and dwells of ``dwell`` seconds at the ends. It is built at the
+fine step ``period/substeps`` with the acceleration held over each sample
+interval (the speed linear between samples, as for a stage under a digital
+controller), and every stroke is scaled to cover exactly ``stroke``.
+
+:func:`simulate_record` drives a friction model along that fine motion
+(:meth:`~frictionlib.friction.base.FrictionModel.drive`), samples every
+``substeps``-th step, adds white position noise of ``position_noise_std`` and
+rounds the position to ``position_resolution``, and adds white force noise of
+``force_noise_std``, all from ``seed``. With a mass it
+records the drive force ``u = m*a + F`` instead of the friction, with ``a`` the
+mean acceleration over the following sample interval: the force a digital
+controller holds over that interval to produce the motion.
+
+The book's settings (the tribometer's sampling, stroke, dwells, speeds,
+position resolution and force noise, and the seeds) are in
+``data/synthetic_tribometer.json``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..friction.base import FrictionModel
+from ..params import ParameterSet
+from ..validation import nonnegative, positive, positive_int
+from .records import MotionRecord
+
+#: the parameter file of the book's simulated tribometer records
+SYNTHETIC_FILE = "synthetic_tribometer.json"
+
+
+@dataclass(frozen=True)
+class ReciprocatingMotion(ParameterSet):
+    """A tribometer-like motion (SI; module docstring).
+
+    period : sampling period of the record [s]; substeps : simulation steps per sample
+    stroke : stroke length [m]; dwell : rest at each end [s]; n_strokes : strokes (alternating, first one +)
+    speeds : the two speeds of each stroke [m/s]; switch_fraction : share of the stroke at ``speeds[0]``
+    ramp_time : duration of every speed change [s]; lead_in : rest before the first stroke [s]
+    """
+
+    period: float = 0.005
+    substeps: int = 10
+    stroke: float = 229e-6
+    dwell: float = 1.0
+    n_strokes: int = 16
+    speeds: tuple = (2.0e-4, 2.5e-4)
+    switch_fraction: float = 0.35
+    ramp_time: float = 0.01
+    lead_in: float = 0.5
+
+    def __post_init__(self):
+        for name in ("period", "stroke", "ramp_time"):
+            object.__setattr__(self, name, positive(name, getattr(self, name)))
+        for name in ("dwell", "lead_in"):
+            object.__setattr__(self, name, nonnegative(name, getattr(self, name)))
+        for name in ("substeps", "n_strokes"):
+            object.__setattr__(self, name, positive_int(name, getattr(self, name)))
+        speeds = tuple(float(s) for s in self.speeds)
+        if len(speeds) != 2 or min(speeds) <= 0:
+            raise ValueError(f"speeds must be two positive speeds [m/s], got {self.speeds!r}")
+        object.__setattr__(self, "speeds", speeds)
+        f = float(self.switch_fraction)
+        if not 0 < f < 1:
+            raise ValueError(f"switch_fraction must be in (0, 1), got {self.switch_fraction!r}")
+        object.__setattr__(self, "switch_fraction", f)
+        if self.ramp_time * max(speeds) * 3 > self.stroke:
+            raise ValueError("ramp_time is too long for the stroke: the speed ramps would cover the whole stroke")
+
+    @property
+    def step(self) -> float:
+        """The fine simulation step [s]."""
+        return self.period / self.substeps
+
+
+def _ramp(v0: float, v1: float, duration: float, h: float) -> np.ndarray:
+    """A raised-cosine speed change (continuous acceleration), mean speed ``(v0 + v1)/2``."""
+    n = max(int(round(duration / h)), 1)
+    return v0 + (v1 - v0) * 0.5 * (1.0 - np.cos(np.pi * np.arange(1, n + 1) / n))
+
+
+def reciprocating_motion(motion: ReciprocatingMotion) -> tuple[np.ndarray, np.ndarray]:
+    """(time, position) of the motion at the fine step ``motion.step``; the position starts at 0."""
+    if not isinstance(motion, ReciprocatingMotion):
+        raise TypeError(f"motion must be a ReciprocatingMotion, got {type(motion).__name__}")
+    h = motion.step
+    va, vb = motion.speeds
+    L, f, tr = motion.stroke, motion.switch_fraction, motion.ramp_time
+    # distance at the first speed after its ramp-in, at the second before its ramp-out
+    cruise_a = max(f * L - 0.5 * va * tr - 0.25 * (va + vb) * tr, 0.0)
+    cruise_b = max((1 - f) * L - 0.25 * (va + vb) * tr - 0.5 * vb * tr, 0.0)
+    profile = np.concatenate([_ramp(0.0, va, tr, h), np.full(int(round(cruise_a / (va * h))), va),
+                              _ramp(va, vb, tr, h), np.full(int(round(cruise_b / (vb * h))), vb),
+                              _ramp(vb, 0.0, tr, h)])
+    # the acceleration is held over each sample interval (a stage under a digital controller): the speed is
+    # linear between the samples
+    m = motion.substeps
+    n_samples = int(np.ceil(profile.size / m))
+    coarse = np.concatenate([[0.0], np.pad(profile, (0, n_samples * m - profile.size))[m - 1::m]])
+    profile = np.interp(np.arange(1, n_samples * m + 1), m * np.arange(n_samples + 1), coarse)
+    profile *= L / (profile.sum() * h)              # exactly one stroke (it starts and ends at rest)
+    rest = np.zeros(m * int(round(motion.dwell / motion.period)))
+    parts = [np.zeros(m * int(round(motion.lead_in / motion.period)))]
+    for k in range(motion.n_strokes):
+        parts += [(1.0 if k % 2 == 0 else -1.0) * profile, rest]
+    velocity = np.concatenate([[0.0], *parts])     # at the fine instants; linear in between
+    position = np.concatenate([[0.0], np.cumsum(0.5 * (velocity[1:] + velocity[:-1])) * h])
+    return h * np.arange(position.size), position
+
+
+def simulate_record(model: FrictionModel, time, position, substeps: int, position_resolution: float,
+                    force_noise_std: float, seed: int, mass: float | None = None, position_noise_std: float = 0.0,
+                    name: str = "simulated record") -> tuple[MotionRecord, np.ndarray]:
+    """Drive ``model`` along the fine motion, sample it and add the measurement effects (module docstring).
+
+    Returns ``(record, true_friction)``: the record (measured friction, or the drive force when ``mass``
+    is given) and the noise-free friction at the record's samples.
+    """
+    if not isinstance(model, FrictionModel) or model.n_param_rows != 1:
+        raise TypeError("model must be a FrictionModel with one parameter row")
+    substeps = positive_int("substeps", substeps)
+    resolution = nonnegative("position_resolution", position_resolution)
+    noise = nonnegative("force_noise_std", force_noise_std)
+    position_noise = nonnegative("position_noise_std", position_noise_std)
+    if isinstance(seed, bool) or int(seed) != seed or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    time = np.asarray(time, dtype=float)
+    position = np.asarray(position, dtype=float)
+    h = float(time[1] - time[0])
+    friction = model.drive(position, h)
+    pick = np.arange(0, position.size, substeps)
+    rng = np.random.default_rng(int(seed))
+    x = position[pick] + position_noise * rng.standard_normal(pick.size)
+    if resolution > 0:
+        x = resolution * np.round(x / resolution)
+    true_friction = friction[pick]
+    force = true_friction + noise * rng.standard_normal(pick.size)
+    if mass is None:
+        record = MotionRecord(time=time[pick], position=x, friction=force, name=name)
+    else:
+        # the force a digital controller holds over [t_k, t_k+1) to produce this motion: m times the
+        # acceleration over that interval (held there by reciprocating_motion)
+        step = np.diff(position)                    # trapezoids of a speed linear between the fine instants
+        velocity = np.zeros(position.size)
+        for j in range(1, position.size):            # the speed at each fine instant, from the steps
+            velocity[j] = 2.0 * step[j - 1] / h - velocity[j - 1]
+        sampled = velocity[pick]
+        acceleration = np.concatenate([np.diff(sampled) / (substeps * h), [0.0]])
+        record = MotionRecord(time=time[pick], position=x, drive_force=force + positive("mass", mass) * acceleration,
+                              name=name)
+    return record, true_friction
