@@ -17,7 +17,8 @@ of to designed experiments:
   rest, before a fixed displacement. A record has no designed ramps; every
   transition (after a reversal, or from rest) plays that part, and the fixed
   displacement becomes the transition's own end, where the friction first
-  enters the sliding band ``|F - F_s sign(v)| <= f_p``. ``f_s`` is the largest
+  enters the sliding band ``|F - F_s sign(v)| <= f_p`` (``f_p`` at least
+  ``1e-6 F_s``, for a noise-free record). ``f_s`` is the largest
   ``|F|`` from the end of the previous stroke's motion (so the dwell, where
   the contact holds the force, counts) to that entry; its bootstrap resamples
   the transitions (as chapter 7 resamples the ramps).
@@ -48,14 +49,17 @@ import numpy as np
 import pandas as pd
 
 from .. import uncertainty_band as ub
-from .model_fit import ModelFit, Validation, fit_gms, fit_lugre, validate
-from .records import (MassEstimate, MotionRecord, RecordSettings, Segmentation, check_record, check_settings,
-                      estimate_mass, require_regimes, segment_record)
+from .model_fit import ModelFit, fit_gms, fit_lugre, validate
+from .inverse_dynamics import MassEstimate, estimate_mass
+from .records import (MotionRecord, RecordSettings, Segmentation, check_record, check_settings, require_regimes,
+                      segment_record)
 from .smc_variables import Estimate, SlidingRuns, block_statistics
 from .static_maps import SlidingPoints, StaticMaps, fit_static_maps
 
 #: bootstrap stream id (with the caller's seed) of the SMC variables
 SMC_STREAM = 3
+#: smallest tolerance about the sliding band, relative to F_s
+BAND_FLOOR = 1e-6
 
 
 def _estimate_table(rows) -> pd.DataFrame:
@@ -161,16 +165,17 @@ def smc_variables(record: MotionRecord, seg: Segmentation, settings: RecordSetti
     runs = sliding_runs([seg.velocity[a:b] for a, b in zip(segs["start"], segs["stop"])],
                         [seg.friction[a:b] for a, b in zip(segs["start"], segs["stop"])], settings, rng, labels)
     F_s, f_p = band_estimates(runs, conf)
-    if not f_p.value > 0:
-        raise ValueError(f"record {record.name!r}: the sliding band has no width (f_p = {f_p.value:g})")
-    transitions = _transitions(record, seg, F_s.value, f_p.value)
+    # the tolerance about the band: its half width, at least a millionth of F_s (a noise-free record's band
+    # has no width)
+    tolerance = max(f_p.value, BAND_FLOOR * abs(F_s.value))
+    transitions = _transitions(record, seg, F_s.value, tolerance)
     peaks = transitions.loc[transitions["enters_band"], "peak_abs_friction"].to_numpy()
     if peaks.size == 0:
         raise ValueError(f"record {record.name!r}: no transition enters the sliding band; f_s is undefined")
     boot_fs = peaks[rng.integers(0, peaks.size, (settings.n_bootstrap, peaks.size))].max(axis=1)
     f_s = Estimate.from_replicates(peaks.max(), boot_fs, conf)
     band = lambda v: F_s.value * np.sign(v)  # noqa: E731
-    v1, branches = ub.measure_v1(seg.velocity, seg.friction, band, f_p.value, statistic=settings.v1_statistic,
+    v1, branches = ub.measure_v1(seg.velocity, seg.friction, band, tolerance, statistic=settings.v1_statistic,
                                  hysteresis=settings.reversal_fraction * seg.speed_scale, return_branches=True)
     branches = branches[0][np.isfinite(branches[0])]
     reduce = {"median": np.median, "mean": np.mean, "max": np.max}[settings.v1_statistic]
@@ -300,7 +305,8 @@ class ConstantSpeedIdentification:
 
     def table(self) -> pd.DataFrame:
         f = self.force_unit
-        rows = [("F_s (both directions)", self.static_friction, f), ("f_p (both directions)", self.sliding_uncertainty, f)]
+        rows = [("F_s (both directions)", self.static_friction, f),
+                ("f_p (both directions)", self.sliding_uncertainty, f)]
         for name, (F_s, f_p) in self.per_direction.items():
             rows += [(f"F_s ({name})", F_s, f), (f"f_p ({name})", f_p, f)]
         return _estimate_table(rows)
@@ -334,4 +340,4 @@ def identify_constant_speed_runs(velocity_runs, friction_runs, settings: RecordS
 
 __all__ = ["ConstantSpeedIdentification", "HoldoutValidation", "RecordIdentification", "RecordSMCVariables",
            "band_estimates", "holdout_validation", "identify_constant_speed_runs", "identify_record",
-           "sliding_runs", "smc_variables", "Validation"]
+           "sliding_runs", "smc_variables"]

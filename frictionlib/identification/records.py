@@ -7,8 +7,10 @@ take such a log, a :class:`MotionRecord` (time, position and the drive force
 ``u`` or a directly measured friction force), and identify what the book
 needs from it:
 
-- here: the friction estimate, the regimes (:func:`segment_record`) and, when
-  it is not given, the moving mass (:func:`estimate_mass`);
+- here: the record, its settings, the friction estimate and the regimes
+  (:func:`segment_record`);
+- :mod:`~frictionlib.identification.inverse_dynamics`: the moving mass, when
+  it is not given;
 - :mod:`~frictionlib.identification.static_maps`: Coulomb + viscous and
   Stribeck maps, per direction when the data show an asymmetry;
 - :mod:`~frictionlib.identification.model_fit`: GMS and LuGre fitted by
@@ -52,19 +54,6 @@ clear of the transition and of the stroke's end, cut into pieces of near
 constant speed: consecutive one-window blocks whose mean speed stays within
 ``speed_tolerance`` of the piece's first block; pieces shorter than
 ``sliding_blocks`` windows are dropped.
-
-Mass (:func:`estimate_mass`), when the record has a drive force and no mass is
-given: inverse-dynamics least squares, as for robot manipulators,
-``K[u] = m S2[x] + sum_d [d] (Fc_d + sigma2_d |v|)`` over the moving samples
-at least one smoothing window past the transitions (``[d]``: 1 on samples moving in direction ``d``),
-with the regimes of a first pass that neglects inertia; the friction basis is
-Coulomb + viscous per direction. ``K[u]`` is ``S2`` of ``u`` integrated twice
-(exactly, for ``u`` held over each sample as a digital controller applies it):
-the same filter ``S2[x]`` applies to the acceleration, so both sides are
-filtered alike (with ``S0[u]`` instead, the two kernels differ at every speed
-change and the mass comes out several per cent off). Its interval is a
-cluster bootstrap over the strokes. A record whose accelerations outside the transitions do not
-identify ``m`` (the interval reaches 0) is refused with a message saying so.
 """
 from __future__ import annotations
 
@@ -72,18 +61,15 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-import scipy.signal
 
 from ..params import ParameterSet
 from ..validation import as_finite_array, nonnegative, positive, positive_int
-from .smc_variables import Estimate, MeasuredRuns, estimate_friction
+from .smc_variables import MeasuredRuns, estimate_friction
 
 #: the record's time steps may differ from their median by this fraction
 TIME_STEP_TOLERANCE = 1e-3
 #: a record must span at least this many smoothing windows
 MIN_WINDOWS = 20
-#: bootstrap stream id (with the caller's seed) of the mass estimate
-MASS_STREAM = 1
 
 
 @dataclass(frozen=True, eq=False)
@@ -553,97 +539,3 @@ def require_regimes(record: MotionRecord, seg: Segmentation) -> None:
         raise ValueError(f"record {record.name!r} has no sliding: no stroke reaches a steady friction at near-"
                          "constant speed for sliding_blocks smoothing windows after its transition; record longer "
                          "strokes or lower sliding_blocks")
-
-
-# ---------------------------------------------------------------------------------------------
-# the moving mass
-
-@dataclass(frozen=True, eq=False)
-class MassEstimate:
-    """The moving mass from inverse-dynamics least squares (module docstring).
-
-    estimate : :class:`~frictionlib.identification.smc_variables.Estimate` of ``m``
-    coefficients : the friction basis coefficients (``Fc+``, ``Fc-``, ``sigma2+``, ``sigma2-``)
-    n_rows : samples used; relative_excitation : ``std(m S2[x]) / std(S0[u])`` over them
-    """
-
-    estimate: Estimate
-    coefficients: dict
-    n_rows: int
-    relative_excitation: float
-
-    def table(self, unit: str = "kg") -> pd.DataFrame:
-        e = self.estimate
-        return pd.DataFrame([{"variable": "mass", "value": e.value, "bootstrap std": e.std, "ci low": e.ci_low,
-                              "ci high": e.ci_high, "unit": unit}]).astype({"variable": object, "unit": object})
-
-
-def _mass_rows(seg: Segmentation):
-    use = np.zeros(seg.velocity.size, dtype=bool)
-    cluster = np.full(seg.velocity.size, -1)
-    s = seg.strokes
-    half = seg.window // 2
-    for k in range(s.n):
-        # one window clear of the transition: the filters would otherwise mix its friction into the rows
-        a, b = int(s.transition_end[k]) + seg.window, int(s.stop[k])
-        use[a:b] = True
-        cluster[a:b] = k
-    use[:half] = use[-half:] = False
-    use &= np.abs(seg.velocity) > seg.moving_speed
-    return np.flatnonzero(use), cluster
-
-
-def _mass_design(seg: Segmentation, rows: np.ndarray) -> np.ndarray:
-    v = seg.velocity[rows]
-    up, down = (v > 0).astype(float), (v < 0).astype(float)
-    # friction resists motion: -(Fc- + sigma2-|v|) when moving backwards, so the coefficients are magnitudes
-    return np.column_stack([seg.acceleration[rows], up, -down, up * np.abs(v), -down * np.abs(v)])
-
-
-def _matched_force(record: MotionRecord, settings: RecordSettings) -> np.ndarray:
-    """The drive force through the filter that ``S2[x]`` applies to the acceleration: ``S2`` of ``u``
-    integrated twice, ``u`` held over each sample (``S2`` ignores the integration constants, a straight line)."""
-    T = record.period
-    u = np.asarray(record.drive_force, dtype=float)
-    # exact double integral of u held over each sample (zero-order hold, as a digital controller applies it)
-    v = np.concatenate([[0.0], np.cumsum(u[:-1]) * T])
-    u2 = np.concatenate([[0.0], np.cumsum(v[:-1] * T + 0.5 * T * T * u[:-1])])
-    w = settings.window_samples(T)
-    return scipy.signal.savgol_filter(u2, w, settings.smoothing_order, deriv=2, delta=T, mode="interp")
-
-
-def estimate_mass(record: MotionRecord, settings: RecordSettings | None = None) -> MassEstimate:
-    """The moving mass of a record with a drive force (module docstring); refuses one that does not identify it."""
-    settings = check_settings(settings)
-    if record.drive_force is None:
-        raise ValueError(f"record {record.name!r} has no drive force: the mass is estimated from u = m*a + F")
-    seg = segment_record(record, settings, mass=None)        # first pass: inertia neglected
-    rows, cluster = _mass_rows(seg)
-    X = _mass_design(seg, rows)
-    keep = np.any(X[:, 1:3] != 0, axis=0)
-    X = np.column_stack([X[:, 0], X[:, 1:3][:, keep], X[:, 3:][:, keep]])
-    y = _matched_force(record, settings)[rows]
-    if rows.size < 10 * X.shape[1] or np.linalg.matrix_rank(X) < X.shape[1]:
-        raise ValueError(f"record {record.name!r} does not identify the mass: {rows.size} moving samples outside the "
-                         "transitions, too few or without acceleration; give settings.mass")
-    coef = np.linalg.lstsq(X, y, rcond=None)[0]
-    clusters = np.unique(cluster[rows])
-    rng = np.random.default_rng((settings.bootstrap_seed, MASS_STREAM))
-    members = [np.flatnonzero(cluster[rows] == c) for c in clusters]
-    boot = np.empty(settings.n_bootstrap)
-    for b in range(settings.n_bootstrap):
-        pick = np.concatenate([members[i] for i in rng.integers(0, clusters.size, clusters.size)])
-        sol = np.linalg.lstsq(X[pick], y[pick], rcond=None)[0]
-        boot[b] = sol[0]
-    estimate = Estimate.from_replicates(coef[0], boot, settings.confidence)
-    excitation = float(np.std(coef[0] * X[:, 0]) / max(np.std(y), 1e-300))
-    if not estimate.value > 0 or not estimate.ci_low > 0:
-        raise ValueError(f"record {record.name!r} does not identify the mass: estimate {estimate.value:.4g}, "
-                         f"{settings.confidence:.0%} interval [{estimate.ci_low:.4g}, {estimate.ci_high:.4g}] reaches 0 "
-                         "(the accelerations outside the transitions are too small); give settings.mass")
-    names = ["Fc+", "Fc-"]
-    names = [nm for nm, k in zip(names, keep) if k]
-    names += [f"sigma2{nm[2:]}" for nm in names]
-    return MassEstimate(estimate=estimate, coefficients=dict(zip(names, map(float, coef[1:]))), n_rows=int(rows.size),
-                        relative_excitation=excitation)
-
