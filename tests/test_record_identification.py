@@ -292,3 +292,23 @@ def test_motion_record_and_settings_are_checked():
         RecordSettings(fit_offset=1)
     with pytest.raises(TypeError, match="settings must be RecordSettings"):
         identify_record(MotionRecord(time=t, position=x, friction=np.ones(100)), settings={"mass": 1.0})
+
+
+def test_a_coarse_real_start_stop_run_is_identified_or_refused_honestly():
+    from frictionlib.datasets import load_start_stop_run
+    path = DATA_DIR / "external" / "screwdrives" / "experiments" / "driveNo1" / "start_stop" / "200.csv"
+    record = load_start_stop_run(path, "driveNo1").motion_record()
+    coarse = dataclasses.replace(SETTINGS, smoothing_window=0.2, stiffness_fraction=1.0, fit_models=False)
+    with pytest.raises(ValueError, match="sampling too coarse"):
+        identify_record(record, dataclasses.replace(coarse, smoothing_window=0.1))
+    # 25 Hz of an averaged velocity: the accelerations do not identify the inertia
+    with pytest.raises(ValueError, match="does not identify the mass"):
+        estimate_mass(record, coarse)
+    ident = identify_record(record, dataclasses.replace(coarse, mass=2.2e-6))
+    seg = ident.segmentation
+    assert seg.strokes.n == 2 and seg.n_reversals == 1 and len(seg.sliding) == 2
+    # one reversal: no complete branch between two reversals, so no measured v1
+    assert np.isnan(ident.smc.v1.value) and ident.smc.v1_branches.size == 0
+    # the presliding distance is not resolved: below one sample of travel at 200 rpm
+    assert 0 < ident.smc.presliding_distance.value < 200 * 2 * np.pi / 60 * record.period
+    assert ident.maps.table()["unit"].iloc[0] == "N m"

@@ -47,9 +47,11 @@ comes within ``transition_tolerance*|plateau|`` of it *and* the tangent
 stiffness ``dF/dx`` (moving faster than the reversal threshold) has fallen
 below ``stiffness_fraction`` of the secant stiffness since the onset (force
 change over displacement): the knee where the elastic presliding gives way to
-sliding, also when its last elements are soft. A stroke that is still
-changing in its last quarter (by more than that tolerance) never reaches
-sliding. *Sliding segments* are the rest of each stroke, one smoothing window
+sliding, also when its last elements are soft. On a noisy or coarsely sampled
+record the tangent stiffness is too noisy for a small fraction;
+``stiffness_fraction = 1`` keeps only the condition that the force no longer
+stiffens. A stroke whose last two quarters have medians further apart than
+that tolerance is still changing and never reaches sliding. *Sliding segments* are the rest of each stroke, one smoothing window
 clear of the transition and of the stroke's end, cut into pieces of near
 constant speed: consecutive one-window blocks whose mean speed stays within
 ``speed_tolerance`` of the piece's first block; pieces shorter than
@@ -259,8 +261,9 @@ class RecordSettings(ParameterSet):
         for name in ("dwell_fraction", "reversal_fraction", "transition_tolerance", "stiffness_fraction",
                      "speed_tolerance"):
             value = positive(name, getattr(self, name))
-            if value >= 1:
-                raise ValueError(f"{name} must be in (0, 1), got {value}")
+            if value > 1 or (value == 1 and name != "stiffness_fraction"):
+                raise ValueError(f"{name} must be in (0, 1){']' if name == 'stiffness_fraction' else ')'}, "
+                                 f"got {value}")
             object.__setattr__(self, name, value)
         if self.dwell_fraction >= self.reversal_fraction:
             raise ValueError(f"dwell_fraction ({self.dwell_fraction}) must be below reversal_fraction "
@@ -456,10 +459,11 @@ def _strokes(position, velocity, friction, direction, moving_speed, fast_speed, 
         ahead = np.flatnonzero(velocity[r:end] * d > moving_speed)
         stop = r + int(ahead[-1]) + 1 if ahead.size else r + 1
         level = friction[onset:stop] * d
-        quarter = level[-max(level.size // 4, 1):]
-        plateau = float(np.median(quarter))
+        q = max(level.size // 4, 1)
+        plateau = float(np.median(level[-q:]))
         tol = tolerance * abs(plateau)
-        reaches = bool(np.ptp(quarter) <= 2 * tol) and level.size >= 4
+        # steady at the end: the last two quarters have medians within the tolerance
+        reaches = level.size >= 8 and bool(abs(plateau - np.median(level[-2 * q:-q])) <= tol)
         travel = np.abs(position[onset:stop] - position[onset])
         with np.errstate(divide="ignore", invalid="ignore"):
             secant = np.where(travel > 0, (level - level[0]) / travel, np.nan)
