@@ -8,7 +8,7 @@ STAMP := $(VENV)/.installed
 CHAPTERS := $(sort $(wildcard chapters/*.ipynb))
 NBVAL := --nbval --nbval-current-env --nbval-sanitize-with tests/sanitize.cfg
 
-.PHONY: book test unit nbval html execute bench clean
+.PHONY: book results test unit nbval html execute bench clean
 
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -16,8 +16,13 @@ $(STAMP): pyproject.toml constraints.txt
 	$(BIN)/python -m pip install --quiet -c constraints.txt -e ".[book,test,study]"
 	touch $(STAMP)
 
-## make book: re-execute every chapter from scratch in a fresh kernel, then build the HTML
+## make results: produce every derived result of data/results/ from scratch, in dependency order
+results: $(STAMP)
+	$(BIN)/python -m frictionlib.pipeline
+
+## make book: the derived results from scratch, every chapter re-executed in a fresh kernel, the HTML
 book: $(STAMP)
+	$(MAKE) --no-print-directory results
 	for nb in $(CHAPTERS); do $(MAKE) --no-print-directory execute NB=$$nb; done
 	$(MAKE) --no-print-directory html
 

@@ -369,3 +369,28 @@ def load_parameters(key: str, name: str = CONTROLLERS_FILE):
     if kind not in classes:
         raise ValueError(f"{name} entry {key!r}: type must be one of {sorted(classes)}, got {kind!r}")
     return classes[kind].from_dict(entry)
+
+
+def load_parameter_sets(path) -> dict:
+    """Every parameter set of a controllers file (``{name: ParameterSet}``), class from each entry's ``"type"``."""
+    from pathlib import Path
+
+    from .params import read_json
+
+    path = Path(path)
+    entries = read_json(path)
+    if not isinstance(entries, dict):
+        raise ValueError(f"{path}: expected a JSON object of parameter sets")
+    classes = {"PD": PDParams, "PFeedforward": PFeedforwardParams, "SlidingMode": SlidingModeParams}
+    out = {}
+    for key, entry in entries.items():
+        if key == "description":
+            continue
+        if not isinstance(entry, dict):
+            raise ValueError(f"{path}: entry {key!r} must be a JSON object")
+        entry = dict(entry)
+        kind = entry.pop("type", None)
+        if kind not in classes:
+            raise ValueError(f"{path}: entry {key!r}: type must be one of {sorted(classes)}, got {kind!r}")
+        out[key] = classes[kind].from_dict(entry, source=f"{path.name}[{key!r}]")
+    return out

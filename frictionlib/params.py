@@ -1,72 +1,125 @@
-"""Parameter sets stored as JSON in ``data/``.
+"""Parameter sets and their JSON files.
 
 A parameter set is a frozen dataclass whose ``__post_init__`` validates every
-field (see :mod:`frictionlib.validation`). ``load`` and ``save`` map it to a
-JSON file in ``data/`` so every experiment reads its numbers (and seeds) from
-one place.
+field (see :mod:`frictionlib.validation`). :class:`ParameterSet` maps it to
+and from JSON. Files are always named explicitly: the book's input sets live
+in the package data folder ``frictionlib/data`` (the repository's ``data/``,
+shipped in the wheel and found with :mod:`importlib.resources`), and the
+book's configuration (:mod:`frictionlib.config`) is the one place that says
+which folder is read.
+
+:func:`read_json` is the one JSON reader: a missing file, a truncated or
+malformed file and a missing key all raise an error that names the file (and
+the key).
 """
 from __future__ import annotations
 
 import dataclasses
+import importlib.resources
 import json
 from pathlib import Path
 
 import numpy as np
 
-DATA_DIR = Path(__file__).resolve().parent.parent / "data"
+#: the input parameter sets shipped with the package (the repository's ``data/``)
+PACKAGE_DATA = Path(str(importlib.resources.files("frictionlib") / "data"))
+
+# Deprecated aliases kept while the experiments move to the explicit configuration
+# (frictionlib.config.BookConfig); new code takes its folders from the configuration.
+DATA_DIR = PACKAGE_DATA
 RESULTS_DIR = DATA_DIR / "results"
 
 
 def data_path(name: str | Path) -> Path:
-    """Absolute path of a file in ``data/`` (a path that is already absolute is kept)."""
+    """Absolute path of a file in the package data folder (a path that is already absolute is kept)."""
     p = Path(name)
     return p if p.is_absolute() else DATA_DIR / p
 
 
-def _jsonable(value):
+def read_json(path: str | Path, key: str | None = None):
+    """The parsed JSON of ``path`` (optionally its entry ``key``), with errors that name the file."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path} does not exist") from None
+    try:
+        d = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path}: not valid JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
+    if key is None:
+        return d
+    if not isinstance(d, dict) or key not in d:
+        raise KeyError(f"{path} has no entry {key!r}")
+    return d[key]
+
+
+def write_json(path: str | Path, d) -> Path:
+    """Write ``d`` as indented JSON (numpy values converted), creating the folder."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w") as fh:
+        json.dump(jsonable(d), fh, indent=2)
+        fh.write("\n")
+    return path
+
+
+def jsonable(value):
+    """``value`` with numpy arrays/scalars and dataclasses turned into JSON types."""
     if isinstance(value, np.ndarray):
         return value.tolist()
-    if isinstance(value, (np.floating, np.integer)):
+    if isinstance(value, (np.floating, np.integer, np.bool_)):
         return value.item()
-    if dataclasses.is_dataclass(value):
-        return {f.name: _jsonable(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {f.name: jsonable(getattr(value, f.name)) for f in dataclasses.fields(value)}
     if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
+        return [jsonable(v) for v in value]
     if isinstance(value, dict):
-        return {k: _jsonable(v) for k, v in value.items()}
+        return {k: jsonable(v) for k, v in value.items()}
     return value
+
+
+_jsonable = jsonable  # old private name
 
 
 class ParameterSet:
     """Mixin for dataclass parameter sets: dict/JSON round trip."""
 
     @classmethod
-    def from_dict(cls, d: dict):
-        names = {f.name for f in dataclasses.fields(cls)}
+    def from_dict(cls, d: dict, source: str | None = None):
+        """Build from a dict; ``source`` (a file name) is quoted in the errors."""
+        where = f"{source}: " if source else ""
+        if not isinstance(d, dict):
+            raise TypeError(f"{where}{cls.__name__} needs a JSON object, got {type(d).__name__}")
+        fields = dataclasses.fields(cls)
+        names = {f.name for f in fields}
         unknown = set(d) - names - {"description"}
         if unknown:
-            raise ValueError(f"{cls.__name__}: unknown parameter(s) {sorted(unknown)}")
-        return cls(**{k: v for k, v in d.items() if k in names})
+            raise ValueError(f"{where}{cls.__name__}: unknown parameter(s) {sorted(unknown)}")
+        required = {f.name for f in fields if f.default is dataclasses.MISSING
+                    and f.default_factory is dataclasses.MISSING and f.init}
+        missing = required - set(d)
+        if missing:
+            raise ValueError(f"{where}{cls.__name__}: missing parameter(s) {sorted(missing)}")
+        try:
+            return cls(**{k: v for k, v in d.items() if k in names})
+        except (TypeError, ValueError) as exc:
+            if source is None:
+                raise
+            raise type(exc)(f"{where}{exc}") from exc
 
     def to_dict(self) -> dict:
-        return _jsonable(self)
+        return jsonable(self)
 
     @classmethod
     def load(cls, name: str | Path, key: str | None = None):
-        """Read a parameter set from ``data/<name>`` (optionally one entry ``key`` of it)."""
-        with open(data_path(name)) as fh:
-            d = json.load(fh)
-        if key is not None:
-            d = d[key]
-        return cls.from_dict(d)
+        """Read a parameter set from a JSON file (a bare name is looked up in the package data folder)."""
+        path = data_path(name)
+        source = path.name if key is None else f"{path.name}[{key!r}]"
+        return cls.from_dict(read_json(path, key), source=source)
 
     def save(self, name: str | Path, description: str | None = None) -> Path:
         d = self.to_dict()
         if description:
             d = {"description": description, **d}
-        path = data_path(name)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with open(path, "w") as fh:
-            json.dump(d, fh, indent=2)
-            fh.write("\n")
-        return path
+        return write_json(data_path(name), d)

@@ -1,29 +1,47 @@
-"""Parameter checks shared by every constructor in frictionlib.
+"""Parameter checks shared by every constructor and entry point in frictionlib.
 
-Each check raises ``ValueError`` naming the offending parameter, so a bad
-input never turns into a silent NaN run.
+Each check raises ``ValueError`` (a value out of range, NaN, inf, a wrong
+shape) or ``TypeError`` (not a number at all) with a message that names the
+offending parameter, so a bad input never turns into a silent NaN run or an
+error from deep inside numpy.
 """
 from __future__ import annotations
+
+import numbers
 
 import numpy as np
 
 
-def as_finite_array(name: str, value, ndim: int | None = None) -> np.ndarray:
-    """Return ``value`` as a float64 array, refusing NaN/inf and wrong rank."""
+def _describe(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def as_array(name: str, value, ndim: int | None = None, allow_inf: bool = False) -> np.ndarray:
+    """``value`` as a float64 array; refuses non-numbers (TypeError), NaN, inf (unless ``allow_inf``) and wrong rank."""
+    if value is None or isinstance(value, (str, bytes, dict)):
+        raise TypeError(f"{name} must be numeric, got {_describe(value)}")
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be numeric, got {value!r}") from exc
+        raise TypeError(f"{name} must be numeric, got {_describe(value)}") from exc
     if ndim is not None and arr.ndim != ndim:
         raise ValueError(f"{name} must have {ndim} dimension(s), got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite (no NaN or inf), got {value!r}")
+    if np.any(np.isnan(arr)):
+        raise ValueError(f"{name} must be finite (no NaN{'' if allow_inf else ' or inf'}), got {_describe(value)}")
+    if not allow_inf and not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite (no NaN or inf), got {_describe(value)}")
     return arr
+
+
+def as_finite_array(name: str, value, ndim: int | None = None) -> np.ndarray:
+    """A finite float64 array (see :func:`as_array`)."""
+    return as_array(name, value, ndim)
 
 
 def finite(name: str, value) -> float:
     """A finite scalar."""
-    arr = as_finite_array(name, value)
+    arr = as_array(name, value)
     if arr.ndim != 0:
         raise ValueError(f"{name} must be a scalar, got shape {arr.shape}")
     return float(arr)
@@ -45,24 +63,99 @@ def nonnegative(name: str, value) -> float:
     return x
 
 
+def fraction(name: str, value, inclusive: bool = False) -> float:
+    """A finite scalar in (0, 1) (or [0, 1] with ``inclusive``)."""
+    x = finite(name, value)
+    ok = 0.0 <= x <= 1.0 if inclusive else 0.0 < x < 1.0
+    if not ok:
+        raise ValueError(f"{name} must be in {'[0, 1]' if inclusive else '(0, 1)'}, got {x}")
+    return x
+
+
 def positive_array(name: str, value, ndim: int | None = None) -> np.ndarray:
-    arr = as_finite_array(name, value, ndim)
+    arr = as_array(name, value, ndim)
     if np.any(arr <= 0):
-        raise ValueError(f"{name} must be > 0 everywhere, got {value!r}")
+        raise ValueError(f"{name} must be > 0 everywhere, got {_describe(value)}")
     return arr
 
 
 def nonnegative_array(name: str, value, ndim: int | None = None) -> np.ndarray:
-    arr = as_finite_array(name, value, ndim)
+    arr = as_array(name, value, ndim)
     if np.any(arr < 0):
-        raise ValueError(f"{name} must be >= 0 everywhere, got {value!r}")
+        raise ValueError(f"{name} must be >= 0 everywhere, got {_describe(value)}")
     return arr
 
 
-def positive_int(name: str, value) -> int:
-    if isinstance(value, bool) or int(value) != value or int(value) <= 0:
-        raise ValueError(f"{name} must be a positive integer, got {value!r}")
+def integer(name: str, value) -> int:
+    """An integral number (int, numpy integer, or a float with no fractional part); bool is refused."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Integral, numbers.Real)):
+        raise TypeError(f"{name} must be an integer, got {_describe(value)}")
+    if isinstance(value, numbers.Integral):
+        return int(value)
+    if not np.isfinite(value) or float(value) != int(value):
+        raise ValueError(f"{name} must be an integer, got {_describe(value)}")
     return int(value)
+
+
+def positive_int(name: str, value) -> int:
+    """An integer > 0."""
+    n = integer(name, value)
+    if n <= 0:
+        raise ValueError(f"{name} must be a positive integer, got {_describe(value)}")
+    return n
+
+
+def nonnegative_int(name: str, value) -> int:
+    """An integer >= 0."""
+    n = integer(name, value)
+    if n < 0:
+        raise ValueError(f"{name} must be a non-negative integer, got {_describe(value)}")
+    return n
+
+
+#: seeds are non-negative integers below 2**53 (exact in a float64 and in JSON)
+SEED_LIMIT = 2 ** 53
+
+
+def seed(name: str, value) -> int:
+    """One random seed: a non-negative integer below 2**53."""
+    s = nonnegative_int(name, value)
+    if s >= SEED_LIMIT:
+        raise ValueError(f"{name} must be below 2**53, got {s}")
+    return s
+
+
+def seeds(name: str, values, distinct: bool = True) -> tuple[int, ...]:
+    """A non-empty 1-D sequence of seeds (distinct unless ``distinct=False``), as a tuple of ints."""
+    if isinstance(values, (numbers.Number, np.generic, str, bytes)) or values is None:
+        raise TypeError(f"{name} must be a sequence of integer seeds, got {_describe(values)}")
+    try:
+        items = list(values)
+    except TypeError as exc:
+        raise TypeError(f"{name} must be a sequence of integer seeds, got {_describe(values)}") from exc
+    if not items:
+        raise ValueError(f"{name} must not be empty")
+    out = tuple(seed(f"{name}[{i}]", s) for i, s in enumerate(items))
+    if distinct and len(set(out)) != len(out):
+        raise ValueError(f"{name} must hold distinct seeds, got {list(out)}")
+    return out
+
+
+def one_of(name: str, value, choices) -> str:
+    """``value`` must be one of ``choices`` (compared with ``==``)."""
+    if value not in tuple(choices):
+        raise ValueError(f"{name} must be one of {tuple(choices)}, got {_describe(value)}")
+    return value
+
+
+def instance(name: str, value, cls, allow_none: bool = False):
+    """``value`` must be an instance of ``cls`` (a class or a tuple of classes)."""
+    if value is None and allow_none:
+        return None
+    if not isinstance(value, cls):
+        names = " or ".join(c.__name__ for c in (cls if isinstance(cls, tuple) else (cls,)))
+        raise TypeError(f"{name} must be a {names}{' or None' if allow_none else ''}, got {type(value).__name__}")
+    return value
 
 
 def same_length(**arrays) -> int:
@@ -75,11 +168,11 @@ def same_length(**arrays) -> int:
 
 def per_run(name: str, value, batch: int, what: str = "run", strictly_positive: bool = False) -> np.ndarray:
     """A scalar or one value per run, returned as a ``(batch,)`` array, >= 0 (or > 0)."""
-    arr = as_finite_array(name, value)
+    arr = as_array(name, value)
     if arr.ndim == 0:
         arr = np.full(batch, float(arr))
     if arr.shape != (batch,):
         raise ValueError(f"{name} must be a scalar or hold one value per {what} ({batch}), got shape {arr.shape}")
     if np.any(arr <= 0 if strictly_positive else arr < 0):
-        raise ValueError(f"{name} must be {'> 0' if strictly_positive else '>= 0'}, got {value!r}")
+        raise ValueError(f"{name} must be {'> 0' if strictly_positive else '>= 0'}, got {_describe(value)}")
     return arr

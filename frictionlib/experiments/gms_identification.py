@@ -148,3 +148,25 @@ def plot_hysteresis_loop(report: GMSFitReport) -> None:
     ax.legend(loc="lower right")
     fig.tight_layout()
     plotting.show(fig)
+
+
+# ---------------------------------------------------------------------------------------------
+# pipeline
+
+from .. import pipeline  # noqa: E402  (the step declaration sits next to the computation it runs)
+
+
+@pipeline.step("gms_identified", produces=["gms_identified.json"])
+def produce_identified_gms(config) -> None:
+    """The GMS the feedforward uses, identified from the book's plant (chapter 2)."""
+    from ..friction.asperity import AsperityModel
+    from ..identification.gms_fit import DEFAULT_N_ELEMENTS, identify_gms
+
+    result = identify_gms(AsperityModel(config.plant), DEFAULT_N_ELEMENTS, GMSExperimentSettings())
+    table = result.residuals.set_index("experiment")
+    description = (
+        f"GMS identified from the asperity plant by frictionlib.identification.gms_fit.identify_gms "
+        f"(n_elements={DEFAULT_N_ELEMENTS}, default GMSExperimentSettings): steady sliding -> Fc, Fs, Vs, "
+        "delta, sigma2; virgin presliding curve -> k, alpha; speed step -> C. Relative RMS residuals: "
+        + ", ".join(f"{exp} {row.relative:.3g}" for exp, row in table.iterrows()))
+    config.results.write_params("gms_identified.json", result.params, description=description)

@@ -41,6 +41,7 @@ import numpy as np
 from ..params import ParameterSet
 from ..validation import nonnegative, nonnegative_array, positive, positive_array
 from .base import FrictionModel, parameter_rows
+from .stribeck import stribeck, stribeck_magnitude
 
 #: tolerance on ``sum(alpha) == 1``
 WEIGHT_SUM_TOL = 1e-9
@@ -109,7 +110,7 @@ class GMSParams(ParameterSet):
     def stribeck(self, v) -> np.ndarray:
         """Signed Stribeck curve ``s(v)`` (N), 0 at ``v = 0``."""
         v = np.asarray(v, dtype=float)
-        return np.sign(v) * (self.Fc + (self.Fs - self.Fc) * np.exp(-np.abs(v / self.Vs) ** self.delta))
+        return stribeck(v, self.Fc, self.Fs, self.Vs, self.delta)
 
     def steady_sliding(self, v) -> np.ndarray:
         """Steady-sliding friction ``s(v) + sigma2 * v`` (N)."""
@@ -141,7 +142,7 @@ def _gms_kernel(params, state, dx, v, h, force):
                 slipping[b, i] = False
             if sgn != 0.0:
                 direction[b] = sgn
-        mag = Fc[r, 0] + (Fs[r, 0] - Fc[r, 0]) * np.exp(-(np.abs(vb) / Vs[r, 0]) ** delta[r, 0])
+        mag = stribeck_magnitude(np.abs(vb), Fc[r, 0], Fs[r, 0], Vs[r, 0], delta[r, 0])
         s = sgn * mag
         decay = np.exp(-h * C[r, 0] / mag)
         total = 0.0

@@ -30,6 +30,7 @@ import numpy as np
 from ..params import ParameterSet
 from ..validation import nonnegative, positive
 from .base import FrictionModel
+from .stribeck import stribeck_level, stribeck_magnitude
 
 
 @dataclass(frozen=True)
@@ -53,7 +54,7 @@ class LuGreParams(ParameterSet):
     def g(self, v) -> np.ndarray:
         """Stribeck magnitude ``g(v)`` (N)."""
         v = np.asarray(v, dtype=float)
-        return self.Fc + (self.Fs - self.Fc) * np.exp(-np.abs(v / self.vs) ** self.delta)
+        return stribeck_level(v, self.Fc, self.Fs, self.vs, self.delta)
 
     def steady_sliding(self, v) -> np.ndarray:
         """Steady-sliding friction ``g(v)*sign(v) + sigma2*v`` (N)."""
@@ -71,7 +72,7 @@ def _lugre_kernel(params, state, dx, v, h, force):
         d = dx[b]
         if d != 0.0:
             w = d / h
-            g = Fc[r, 0] + (Fs[r, 0] - Fc[r, 0]) * np.exp(-(np.abs(w) / vs[r, 0]) ** delta[r, 0])
+            g = stribeck_magnitude(np.abs(w), Fc[r, 0], Fs[r, 0], vs[r, 0], delta[r, 0])
             z_ss = (g / sigma0[r, 0]) if d > 0.0 else (-g / sigma0[r, 0])
             z[b] = z_ss + (z_old - z_ss) * np.exp(-sigma0[r, 0] * np.abs(d) / g)
         force[b] = sigma0[r, 0] * z[b] + sigma1[r, 0] * (z[b] - z_old) / h + sigma2[r, 0] * v[b]

@@ -15,6 +15,7 @@ import numpy as np
 from ..params import ParameterSet
 from ..validation import nonnegative, positive
 from .base import FrictionModel
+from .stribeck import stribeck, stribeck_magnitude
 
 
 @dataclass(frozen=True)
@@ -56,8 +57,7 @@ class StribeckParams(ParameterSet):
 
 def stribeck_curve(v, Fc, Fs, Vs, delta):
     """Signed Stribeck curve ``s(v)`` without the viscous term (0 at v = 0)."""
-    v = np.asarray(v, dtype=float)
-    return np.sign(v) * (Fc + (Fs - Fc) * np.exp(-np.abs(v / Vs) ** delta))
+    return stribeck(v, Fc, Fs, Vs, delta)
 
 
 @numba.njit(cache=True)
@@ -74,7 +74,7 @@ def _stribeck_kernel(params, state, dx, v, h, force):
     for b in range(v.shape[0]):
         r = b if Fc.shape[0] > 1 else 0
         vb = v[b]
-        mag = Fc[r, 0] + (Fs[r, 0] - Fc[r, 0]) * np.exp(-np.abs(vb / Vs[r, 0]) ** delta[r, 0])
+        mag = stribeck_magnitude(np.abs(vb), Fc[r, 0], Fs[r, 0], Vs[r, 0], delta[r, 0])
         force[b] = np.sign(vb) * mag + sigma2[r, 0] * vb
 
 

@@ -33,6 +33,7 @@ from scipy.optimize import least_squares, nnls
 
 from ..friction.base import FrictionModel
 from ..friction.gms import GMS, GMSParams
+from ..friction.stribeck import stribeck
 from ..params import ParameterSet
 from ..validation import as_finite_array, nonnegative, positive, positive_array, positive_int
 
@@ -247,7 +248,7 @@ def run_experiments(model: FrictionModel, settings: GMSExperimentSettings | None
 # ---------------------------------------------------------------- the fits
 def stribeck_model(theta, v) -> np.ndarray:
     Fc, Fs, Vs, delta, sigma2 = theta
-    return np.sign(v) * (Fc + (Fs - Fc) * np.exp(-np.abs(v / Vs) ** delta)) + sigma2 * v
+    return stribeck(v, Fc, Fs, Vs, delta) + sigma2 * v
 
 
 def fit_steady_sliding(speed, force) -> dict:

@@ -1,0 +1,30 @@
+"""Session guard for every pytest run of the repository (unit tests and nbval over the chapters).
+
+Tests write nothing into the tree: at the start of the session the bytes and the
+modification time of every file git tracks are recorded, and at the end the
+session fails, naming the files, if any of them changed or disappeared.
+"""
+from __future__ import annotations
+
+from frictionlib.devtools import tree_changes, tree_snapshot
+
+_SNAPSHOT: dict = {}
+
+
+def pytest_sessionstart(session):
+    _SNAPSHOT.update(tree_snapshot(session.config.rootpath))
+
+
+def pytest_sessionfinish(session, exitstatus):
+    if not _SNAPSHOT:
+        return
+    changed = tree_changes(session.config.rootpath, _SNAPSHOT)
+    if changed:
+        reporter = session.config.pluginmanager.get_plugin("terminalreporter")
+        lines = ["tracked files changed by the test session (tests must write nothing into the tree):"]
+        lines += [f"  {path}: {what}" for path, what in changed]
+        if reporter is not None:
+            reporter.write_line("\n".join(lines), red=True)
+        else:  # pragma: no cover
+            print("\n".join(lines))
+        session.exitstatus = 1
