@@ -7,8 +7,9 @@ Three pieces used by the noise-robustness experiments (issue 6):
   sample per control period, held by the zero-order hold like the control
   force), or white noise passed through a low-pass Butterworth filter and
   rescaled so its standard deviation is the one asked for.
-- :func:`quantize` and :func:`position_noise`: the encoder's resolution and the
-  additive position noise the simulator's measurement applies.
+- :class:`Measurement`: the position sensor (white noise, then quantisation),
+  the one measurement model the simulator applies; :func:`quantize` and
+  :func:`position_noise` are its two halves for offline records.
 - :class:`NoiseParams`: the chosen levels and the seed sets, stored in
   ``data/noise.json``.
 
@@ -121,26 +122,70 @@ def disturbance_std_from_nominal_force(fraction, nominal_force) -> np.ndarray:
     return fraction * np.mean(np.abs(force), axis=1)
 
 
-def quantize(x, resolution) -> np.ndarray:
-    """Round positions to the nearest multiple of the encoder ``resolution`` [m] (0 = no quantisation).
+@dataclass(frozen=True, eq=False)
+class Measurement(ParameterSet):
+    """The position sensor, the one measurement model of the library: ``y = q(x + noise)``.
 
-    The rounding error is at most ``resolution/2``; for a signal that moves
-    over many counts it is close to uniform with variance ``resolution^2/12``.
+    noise_std : standard deviation of white Gaussian noise [m] (0 = none), one sample per control period
+    resolution : quantisation step [m], ``q(y) = resolution*round(y/resolution)`` (0 = none); the
+        rounding error is at most ``resolution/2`` and, for a signal that moves over many counts,
+        close to uniform with variance ``resolution^2/12``
+    seed : an int (one generator for the whole (B, n) noise array) or a list
+        of B ints (run ``b`` draws its own n samples from ``default_rng(seed[b])``,
+        so a run gives the same noise alone or inside a batch)
+
+    :func:`frictionlib.simulate.simulate` applies it in the loop (both engines);
+    :func:`quantize` and :func:`position_noise` are its two halves for offline records.
     """
-    resolution = nonnegative("resolution", resolution)
-    x = as_finite_array("x", x)
-    if resolution == 0.0:
-        return x.copy()
-    return resolution * np.round(x / resolution)
+
+    noise_std: float = 0.0
+    resolution: float = 0.0
+    seed: object = 0
+
+    def __post_init__(self):
+        object.__setattr__(self, "noise_std", nonnegative("noise_std", self.noise_std))
+        object.__setattr__(self, "resolution", nonnegative("resolution", self.resolution))
+        seed = self.seed
+        seeds = np.atleast_1d(np.asarray(seed)).tolist()
+        if len(seeds) == 0 or any(isinstance(s, bool) or not isinstance(s, int) or s < 0 for s in seeds):
+            raise ValueError(f"seed must be a non-negative int or a list of them, got {seed!r}")
+        object.__setattr__(self, "seed", seeds[0] if np.ndim(seed) == 0 else tuple(seeds))
+
+    @property
+    def n_param_rows(self) -> int:
+        return 1 if isinstance(self.seed, int) else len(self.seed)
+
+    def noise(self, batch: int, n: int) -> np.ndarray:
+        """The (B, n) noise samples [m] for a run of ``n`` control steps."""
+        if self.noise_std == 0:
+            return np.zeros((batch, n))
+        if isinstance(self.seed, int):
+            return self.noise_std * np.random.default_rng(self.seed).standard_normal((batch, n))
+        if len(self.seed) != batch:
+            raise ValueError(f"Measurement holds {len(self.seed)} seeds, batch is {batch}")
+        return self.noise_std * np.stack([np.random.default_rng(s).standard_normal(n) for s in self.seed])
+
+    def quantise(self, y: np.ndarray) -> np.ndarray:
+        if self.resolution == 0:
+            return y
+        return self.resolution * np.round(y / self.resolution)
+
+
+def quantize(x, resolution) -> np.ndarray:
+    """Round positions to the nearest multiple of the encoder ``resolution`` [m] (0 = none): :meth:`Measurement.quantise`."""
+    sensor = Measurement(resolution=resolution)
+    return sensor.quantise(as_finite_array("x", x)).copy()
 
 
 def position_noise(std, n: int, seeds) -> np.ndarray:
-    """Additive white Gaussian position noise [m], shape ``(B, n)``, one independent sample per control period."""
+    """Additive white Gaussian position noise [m], shape ``(B, n)``, one independent sample per control period.
+
+    The noise of :class:`Measurement` with one seed per run; ``std`` may hold one value per seed.
+    """
     n = positive_int("n", n)
     seeds = seed_list("seeds", seeds)
     std = per_run("std", std, len(seeds), what="seed")
-    noise = np.stack([np.random.default_rng(s).standard_normal(n) for s in seeds])
-    return noise * std[:, None]
+    return Measurement(noise_std=1.0, seed=seeds).noise(len(seeds), n) * std[:, None]
 
 
 @dataclass(frozen=True)

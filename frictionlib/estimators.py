@@ -13,23 +13,99 @@ receives the force held before ``t_0`` (normally 0).
 - :class:`BackwardDifference`: ``v_k = (y_k - y_{k-1}) / T``, optionally
   through a first-order low-pass.
 - :class:`KalmanVelocity`: a Kalman filter of the mass driven by the known
-  applied force (position/velocity, optionally plus the unmodelled force), built on ``filterpy.kalman.KalmanFilter`` (the
-  reference implementation) with an equivalent vectorised implementation for
-  large batches; both give the same numbers (tested to 1e-10).
+  applied force (position/velocity, optionally plus the unmodelled force),
+  vectorised over the batch (one covariance recursion shared by the runs).
+  filterpy is used where it is the right tool: the process-noise design
+  (``Q_discrete_white_noise``) here, and ``filterpy.kalman.KalmanFilter`` as
+  the single-run oracle the filter is tested against (to 1e-10).
+
+Every library estimator also describes itself as an :class:`EstimatorTable`
+after ``reset`` (:meth:`StateEstimator.estimator_table`), which the compiled
+closed loop (:mod:`frictionlib.loop`) evaluates; a user-written estimator
+(no table) runs in the Python loop.
 """
 from __future__ import annotations
 
 import abc
+from dataclasses import dataclass
 
+import numba
 import numpy as np
 from filterpy.common import Q_discrete_white_noise
-from filterpy.kalman import KalmanFilter
 
 from .validation import as_finite_array, nonnegative, positive, positive_int
 
 
+TRUE_STATE = 0
+BACKWARD_DIFFERENCE = 1
+KALMAN = 2
+
+
+@dataclass(eq=False)
+class EstimatorTable:
+    """The estimators of a batch, one row per run, as the compiled loop reads them (after ``reset``).
+
+    kind : (B,) ``TRUE_STATE`` (no estimator), ``BACKWARD_DIFFERENCE`` or ``KALMAN``
+    smoothing : (B,) the backward difference's low-pass factor ``a`` (0 = raw difference)
+    kalman_row : (B,) the row of the Kalman matrices a run uses (-1 = none)
+    kalman_F : (G, 3, 3) transition matrices (zero-padded for 2 states)
+    kalman_gain : (G, n, 3) gain sequences (zero-padded)
+    kalman_dim : (B,) state dimension (2 or 3)
+    kalman_B : (B, 3) input vectors; kalman_state : (B, 3) initial states
+    owners : (estimator, first run, end run) to receive the final state after a compiled run
+    """
+
+    kind: np.ndarray
+    smoothing: np.ndarray
+    kalman_row: np.ndarray
+    kalman_F: np.ndarray
+    kalman_gain: np.ndarray
+    kalman_dim: np.ndarray
+    kalman_B: np.ndarray
+    kalman_state: np.ndarray
+    owners: list
+
+    @classmethod
+    def uniform(cls, batch: int, kind: int, n: int = 1) -> "EstimatorTable":
+        return cls(np.full(batch, kind, dtype=np.int64), np.zeros(batch), np.full(batch, -1, dtype=np.int64),
+                   np.zeros((1, 3, 3)), np.zeros((1, n, 3)), np.full(batch, 2, dtype=np.int64),
+                   np.zeros((batch, 3)), np.zeros((batch, 3)), [])
+
+    @property
+    def batch(self) -> int:
+        return self.kind.shape[0]
+
+    @staticmethod
+    def concatenate(tables) -> "EstimatorTable":
+        tables = list(tables)
+        n = max(t.kalman_gain.shape[1] for t in tables)
+        rows, offset, start, owners = [], 0, 0, []
+        gains, Fs = [], []
+        for t in tables:
+            row = t.kalman_row.copy()
+            row[row >= 0] += offset
+            rows.append(row)
+            gain = np.zeros((t.kalman_gain.shape[0], n, 3))
+            gain[:, :t.kalman_gain.shape[1]] = t.kalman_gain
+            gains.append(gain)
+            Fs.append(t.kalman_F)
+            offset += t.kalman_F.shape[0]
+            owners.extend((e, a + start, b + start) for e, a, b in t.owners)
+            start += t.batch
+        cat = lambda name: np.concatenate([getattr(t, name) for t in tables])  # noqa: E731
+        return EstimatorTable(cat("kind"), cat("smoothing"), np.concatenate(rows), np.concatenate(Fs),
+                              np.concatenate(gains), cat("kalman_dim"), cat("kalman_B"), cat("kalman_state"), owners)
+
+
 class StateEstimator(abc.ABC):
     """Estimates ``(position, velocity)`` of a batch of runs from sampled position measurements."""
+
+    def estimator_table(self, n: int) -> EstimatorTable | None:
+        """The compiled form after ``reset`` for a record of ``n`` samples (None: Python loop only)."""
+        return None
+
+    def finish_compiled(self, state: np.ndarray) -> None:
+        """Receive the final per-run state (B, 3) of a compiled run (so the object reads as after a Python run)."""
 
     @abc.abstractmethod
     def reset(self, batch: int, period: float, x0) -> None:
@@ -105,6 +181,18 @@ class BackwardDifference(_Started, StateEstimator):
         self._previous = y
         return y.copy(), self._velocity.copy()
 
+    def estimator_table(self, n):
+        if type(self).update is not BackwardDifference.update or self.batch is None:
+            return None
+        table = EstimatorTable.uniform(self.batch, BACKWARD_DIFFERENCE)
+        table.smoothing[:] = self.smoothing
+        table.owners.append((self, 0, self.batch))
+        return table
+
+    def finish_compiled(self, state):
+        self._previous = state[:, 0].copy()
+        self._velocity = state[:, 1].copy()
+
 
 def mass_transition(period: float, mass) -> tuple[np.ndarray, np.ndarray]:
     """Zero-order-hold discretisation of ``m*xdd = u`` with state ``(x, v)``.
@@ -122,8 +210,79 @@ def mass_transition(period: float, mass) -> tuple[np.ndarray, np.ndarray]:
     return F, B
 
 
+@numba.njit(cache=True)
+def covariance_step(P, F, Q, R):
+    """One predict + update of the covariance with ``H = [1, 0, ...]``: returns ``(P_posterior, K)``.
+
+    ``P- = F P F' + Q``, ``K = P- H' / (H P- H' + R)``, Joseph form
+    ``P = (I - K H) P- (I - K H)' + K R K'`` (the arithmetic of filterpy's
+    ``KalmanFilter``, written out for the scalar measurement). The recursion
+    does not depend on the data, so one serves every run of a batch.
+    """
+    n = P.shape[0]
+    FP = np.zeros((n, n))
+    for i in range(n):
+        for j in range(n):
+            acc = 0.0
+            for m in range(n):
+                acc += F[i, m] * P[m, j]
+            FP[i, j] = acc
+    prior = np.zeros((n, n))
+    for i in range(n):
+        for j in range(n):
+            acc = 0.0
+            for m in range(n):
+                acc += FP[i, m] * F[j, m]
+            prior[i, j] = acc + Q[i, j]
+    S = prior[0, 0] + R
+    K = np.empty(n)
+    for i in range(n):
+        K[i] = prior[i, 0] / S
+    A = np.zeros((n, n))            # I - K H
+    for i in range(n):
+        A[i, i] = 1.0
+        A[i, 0] -= K[i]
+    AP = np.zeros((n, n))
+    for i in range(n):
+        for j in range(n):
+            acc = 0.0
+            for m in range(n):
+                acc += A[i, m] * prior[m, j]
+            AP[i, j] = acc
+    posterior = np.zeros((n, n))
+    for i in range(n):
+        for j in range(n):
+            acc = 0.0
+            for m in range(n):
+                acc += AP[i, m] * A[j, m]
+            posterior[i, j] = acc + K[i] * R * K[j]
+    return posterior, K
+
+
+@numba.njit(cache=True)
+def gain_sequence(P0, F, Q, R, n):
+    """The Kalman gains ``K_0 .. K_{n-1}`` (n, dim) of :func:`covariance_step` from ``P0``; also the last ``P``."""
+    gains = np.empty((n, P0.shape[0]))
+    P = P0.copy()
+    for k in range(n):
+        P, K = covariance_step(P, F, Q, R)
+        gains[k] = K
+    return gains, P
+
+
+def predict_state(state, F, B, u) -> np.ndarray:
+    """``z = F z + B u`` per run, summed in a fixed order (the compiled loop sums in the same order)."""
+    out = np.empty_like(state)
+    for i in range(state.shape[1]):
+        acc = F[i, 0] * state[:, 0]
+        for j in range(1, state.shape[1]):
+            acc = acc + F[i, j] * state[:, j]
+        out[:, i] = acc + B[:, i] * u
+    return out
+
+
 class KalmanVelocity(_Started, StateEstimator):
-    """Kalman filter of the mass driven by the known applied force (filterpy behind our interface).
+    """Kalman filter of the mass driven by the known applied force, vectorised over the batch.
 
     Model (per run): ``z_{k+1} = F z_k + B u_k + w_k``, ``y_k = H z_k + n_k``.
 
@@ -136,7 +295,8 @@ class KalmanVelocity(_Started, StateEstimator):
       (:attr:`unmodelled_force`, ``m*a_d``), which removes the bias a 2-state
       filter suffers when friction is large and not in its model.
 
-    Noise rules (stated once):
+    Noise rules (stated once; the process noise is designed with filterpy's
+    ``Q_discrete_white_noise``):
 
     - 2 states: the unmodelled force, standard deviation ``unmodelled_force_std``
       [N], is a piecewise-constant white acceleration of variance
@@ -150,21 +310,17 @@ class KalmanVelocity(_Started, StateEstimator):
     - Initial state ``(x0, 0[, 0])`` with ``P0 = diag(R, initial_velocity_std^2[, (unmodelled_force_std/m)^2])``.
     - With a per-run mass the smallest mass (largest acceleration) sets the shared ``Q`` and ``P0``.
 
-    Each ``update`` runs filterpy's ``predict(u)`` with the force of the
-    previous period, then ``update(y_k)``, and returns the posterior position
-    and velocity.
-
-    ``backend="vectorised"`` (default) advances the whole batch with numpy:
+    Each ``update`` predicts with the force of the previous period, then
+    corrects with ``y_k``, and returns the posterior position and velocity.
     ``F, H, Q, R`` are shared by the runs, so the covariance and gain do not
-    depend on the data and one covariance recursion serves every run; it
-    repeats filterpy's arithmetic (including its Joseph-form covariance
-    update). ``backend="filterpy"`` keeps one ``filterpy.kalman.KalmanFilter``
-    per run and is the reference the vectorised one is tested against.
+    depend on the data: one covariance recursion (:func:`covariance_step`)
+    serves the whole batch, and the compiled loop uses its gain sequence.
+    The filter is tested against filterpy's ``KalmanFilter`` run per run.
     """
 
     def __init__(self, mass, position_noise_std: float, resolution: float, unmodelled_force_std: float,
                  initial_velocity_std: float = 0.01, unmodelled_force_state: bool = False,
-                 force_correlation_time: float = 0.1, backend: str = "vectorised"):
+                 force_correlation_time: float = 0.1):
         mass = np.atleast_1d(as_finite_array("mass", mass))
         if mass.ndim != 1 or np.any(mass <= 0):
             raise ValueError(f"mass must be > 0 (scalar or one per run), got {mass}")
@@ -173,20 +329,18 @@ class KalmanVelocity(_Started, StateEstimator):
         self.resolution = nonnegative("resolution", resolution)
         self.unmodelled_force_std = positive("unmodelled_force_std", unmodelled_force_std)
         self.initial_velocity_std = nonnegative("initial_velocity_std", initial_velocity_std)
+        if not isinstance(unmodelled_force_state, (bool, np.bool_)):
+            raise ValueError(f"unmodelled_force_state must be True or False, got {unmodelled_force_state!r}")
         self.unmodelled_force_state = bool(unmodelled_force_state)
         self.force_correlation_time = positive("force_correlation_time", force_correlation_time)
-        if backend not in ("vectorised", "filterpy"):
-            raise ValueError(f"backend must be 'vectorised' or 'filterpy', got {backend!r}")
-        self.backend = backend
         self.dim_x = 3 if self.unmodelled_force_state else 2
 
     @classmethod
-    def from_noise(cls, noise, mass, unmodelled_force_state: bool = False,
-                   backend: str = "vectorised") -> "KalmanVelocity":
+    def from_noise(cls, noise, mass, unmodelled_force_state: bool = False) -> "KalmanVelocity":
         """Build from a :class:`frictionlib.disturbances.NoiseParams` (the stored levels and rule constants)."""
         return cls(mass, noise.position_noise_std, noise.encoder_resolution, noise.kalman_unmodelled_force_std,
                    noise.kalman_initial_velocity_std, unmodelled_force_state,
-                   noise.kalman_force_correlation_time, backend)
+                   noise.kalman_force_correlation_time)
 
     @property
     def measurement_variance(self) -> float:
@@ -204,9 +358,9 @@ class KalmanVelocity(_Started, StateEstimator):
         B2 = np.broadcast_to(B2, (batch, 2, 1))
         if not self.unmodelled_force_state:
             Q = Q_discrete_white_noise(dim=2, dt=T, var=self.acceleration_variance)
-            return F2, B2.copy(), Q, np.diag([self.measurement_variance, self.initial_velocity_std ** 2])
+            return F2, B2[:, :, 0].copy(), Q, np.diag([self.measurement_variance, self.initial_velocity_std ** 2])
         F = np.array([[1.0, T, 0.5 * T * T], [0.0, 1.0, T], [0.0, 0.0, 1.0]])
-        B = np.concatenate([B2, np.zeros((batch, 1, 1))], axis=1)
+        B = np.concatenate([B2[:, :, 0], np.zeros((batch, 1))], axis=1)
         Q = Q_discrete_white_noise(dim=3, dt=T, var=self.acceleration_variance * T / self.force_correlation_time)
         P0 = np.diag([self.measurement_variance, self.initial_velocity_std ** 2, self.acceleration_variance])
         return F, B, Q, P0
@@ -217,40 +371,23 @@ class KalmanVelocity(_Started, StateEstimator):
         if self.mass.shape[0] not in (1, self.batch):
             raise ValueError(f"mass has {self.mass.shape[0]} values; batch must be 1 or that, got {self.batch}")
         x0 = _batch_vector("x0", x0, self.batch)
-        self.F, self.B, self.Q, self.P0 = self._matrices(self.batch)   # B: (batch, dim_x, 1)
+        self.F, self.B, self.Q, self.P0 = self._matrices(self.batch)   # B: (batch, dim_x)
         self.H = np.zeros((1, self.dim_x))
         self.H[0, 0] = 1.0
         self.R = np.array([[self.measurement_variance]])
-        initial = np.zeros((self.batch, self.dim_x))
-        initial[:, 0] = x0
-        if self.backend == "filterpy":
-            self.filters = []
-            for b in range(self.batch):
-                kf = KalmanFilter(dim_x=self.dim_x, dim_z=1, dim_u=1)
-                kf.F = self.F.copy()
-                kf.B = self.B[b].copy()
-                kf.H = self.H.copy()
-                kf.Q = self.Q.copy()
-                kf.R = self.R.copy()
-                kf.x = initial[b][:, None].copy()
-                kf.P = self.P0.copy()
-                self.filters.append(kf)
-        else:
-            self.state = initial
-            self.P = self.P0.copy()
-            self._I = np.eye(self.dim_x)
+        self.state = np.zeros((self.batch, self.dim_x))
+        self.state[:, 0] = x0
+        self.P = self.P0.copy()
         self.gain = None
 
     @property
     def covariance(self) -> np.ndarray:
         """Posterior covariance ``(dim_x, dim_x)``, shared by all runs."""
-        return self.filters[0].P.copy() if self.backend == "filterpy" else self.P.copy()
+        return self.P.copy()
 
     @property
     def posterior(self) -> np.ndarray:
         """Posterior state ``(B, dim_x)``."""
-        if self.backend == "filterpy":
-            return np.stack([kf.x[:, 0] for kf in self.filters])
         return self.state.copy()
 
     @property
@@ -265,27 +402,31 @@ class KalmanVelocity(_Started, StateEstimator):
         batch = self._check_started()
         y = _sample("measured_position", measured_position, batch)
         u = _sample("applied_force", applied_force, batch)
-        if self.backend == "filterpy":
-            for b, kf in enumerate(self.filters):
-                kf.predict(u=np.array([[u[b]]]))
-                kf.update(y[b])
-            self.gain = self.filters[0].K.copy()
-            out = self.posterior
-            return out[:, 0].copy(), out[:, 1].copy()
-        # predict: z = F z + B u ; P = F P F' + Q   (filterpy's order of operations)
-        F, H, R = self.F, self.H, self.R
-        self.state = self.state @ F.T + self.B[:, :, 0] * u[:, None]
-        self.P = np.dot(np.dot(F, self.P), F.T) + self.Q
-        # update: K = P H' inv(H P H' + R); z += K (y - H z); Joseph form for P
-        residual = y - self.state @ H[0]
-        PHT = np.dot(self.P, H.T)
-        S = np.dot(H, PHT) + R
-        K = np.dot(PHT, np.linalg.inv(S))
-        self.state = self.state + residual[:, None] * K[:, 0][None, :]
-        I_KH = self._I - np.dot(K, H)
-        self.P = np.dot(np.dot(I_KH, self.P), I_KH.T) + np.dot(np.dot(K, R), K.T)
-        self.gain = K
+        predicted = predict_state(self.state, self.F, self.B, u)
+        self.P, K = covariance_step(self.P, self.F, self.Q, self.R[0, 0])
+        residual = y - predicted[:, 0]
+        self.state = predicted + residual[:, None] * K[None, :]
+        self.gain = K[:, None]
         return self.state[:, 0].copy(), self.state[:, 1].copy()
+
+    def estimator_table(self, n):
+        if type(self).update is not KalmanVelocity.update or self.batch is None:
+            return None
+        d = self.dim_x
+        table = EstimatorTable.uniform(self.batch, KALMAN, n)
+        table.kalman_row[:] = 0
+        table.kalman_dim[:] = d
+        table.kalman_F[0, :d, :d] = self.F
+        table.kalman_gain[0, :, :d], self._compiled_covariance = gain_sequence(
+            self.P, np.ascontiguousarray(self.F), self.Q, self.R[0, 0], n)
+        table.kalman_B[:, :d] = self.B
+        table.kalman_state[:, :d] = self.state
+        table.owners.append((self, 0, self.batch))
+        return table
+
+    def finish_compiled(self, state):
+        self.state = state[:, :self.dim_x].copy()
+        self.P = self._compiled_covariance
 
 
 def estimate_record(estimator: StateEstimator, measured_position, applied_force, period: float, x0=None):
@@ -312,3 +453,47 @@ def estimate_record(estimator: StateEstimator, measured_position, applied_force,
         position[:, k], velocity[:, k] = estimator.update(y[:, k], previous_force)
         previous_force = u[:, k]
     return position, velocity
+
+
+class StackedEstimator(StateEstimator):
+    """Several estimators side by side in one batch (runs ``[a_i, a_i + sizes[i])`` to estimator ``i``)."""
+
+    def __init__(self, estimators, sizes):
+        from .controllers.stacked import group_sizes
+
+        estimators = tuple(estimators)
+        if not estimators or not all(isinstance(e, StateEstimator) for e in estimators):
+            raise ValueError("estimators must be a non-empty sequence of StateEstimator")
+        self.estimators = estimators
+        self.sizes = group_sizes("sizes", sizes, len(estimators))
+        self.batch = None
+
+    def _bounds(self):
+        from .controllers.stacked import run_bounds
+
+        return run_bounds(self.sizes)
+
+    def reset(self, batch, period, x0):
+        batch = positive_int("batch", batch)
+        if batch != sum(self.sizes):
+            raise ValueError(f"StackedEstimator holds {sum(self.sizes)} runs, batch is {batch}")
+        x0 = np.broadcast_to(as_finite_array("x0", x0), (batch,))
+        for estimator, (a, b) in zip(self.estimators, self._bounds()):
+            estimator.reset(b - a, period, x0[a:b].copy())
+        self.batch = batch
+
+    def update(self, measured_position, applied_force):
+        if self.batch is None:
+            raise ValueError("StackedEstimator.update called before reset")
+        y = np.asarray(measured_position, dtype=float)
+        u = np.asarray(applied_force, dtype=float)
+        position, velocity = np.empty(self.batch), np.empty(self.batch)
+        for estimator, (a, b) in zip(self.estimators, self._bounds()):
+            position[a:b], velocity[a:b] = estimator.update(y[a:b], u[a:b])
+        return position, velocity
+
+    def estimator_table(self, n):
+        if type(self).update is not StackedEstimator.update or self.batch is None:
+            return None
+        tables = [e.estimator_table(n) for e in self.estimators]
+        return None if any(t is None for t in tables) else EstimatorTable.concatenate(tables)

@@ -1,71 +1,152 @@
 """The plant: a mass on a frictional surface, ``m*xddot + f(x, xdot) = u``.
 
-Integration scheme (stated once, used everywhere): semi-implicit (symplectic)
-Euler with the friction force lagged by one plant step,
+Integration scheme (stated once, written once in :func:`plant_step`, used by
+the simulator, the compiled loop, the open-loop and spring-driven runs and the
+stability analysis): semi-implicit (symplectic) Euler with the friction force
+lagged by one plant step,
 
     v[n+1] = v[n] + h * (u - F[n]) / m
     x[n+1] = x[n] + h * v[n+1]
     F[n+1] = friction.step(dx = x[n+1] - x[n], v[n+1])
 
 The friction model receives position *increments*, so presliding (stick)
-elements integrate displacement without drift. The scheme is stable for the
-presliding resonance when ``h * sqrt(k_total / m) < 2``; step-size studies in
-the book check convergence.
+elements integrate displacement without drift. On a presliding spring of
+stiffness ``k`` the scheme is the leapfrog of ``m*xddot = -k*x``, stable for
+``h*sqrt(k/m) < 2``; :func:`check_step` enforces this with the friction
+model's total presliding stiffness. With a linear viscous friction ``F = c*v``
+the step is a linear map of ``(x, v, F)`` and the held force;
+:func:`step_map` and :func:`period_map` give it exactly (built by applying
+:func:`plant_step` itself to the unit vectors).
 """
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numba
 import numpy as np
 
 from .friction.base import FrictionModel
-from .validation import as_finite_array, positive, positive_int
+from .validation import as_finite_array, nonnegative, positive, positive_int
 
 
-def _make_integrators(kernel):
-    """Compile the plant loops for one friction kernel.
+@dataclass(frozen=True, eq=False)
+class Plant:
+    """The mass on a frictional surface, ``m*xddot + f = u``.
 
-    The kernel is captured as a compile-time constant instead of being passed
-    as an argument, so numba does not re-inspect the kernel's type on every
-    call (that check cost more than the integration itself at the control rate).
+    mass : kg, scalar or (B,) (stored as a 1-D array of length 1 or B)
+    friction : the plant's :class:`~frictionlib.friction.FrictionModel`
     """
 
-    @numba.njit(cache=False)
-    def advance_kernel(params, state, x, v, force, u, mass, h, n_sub):
-        batch = x.shape[0]
-        dx = np.empty(batch)
-        for _ in range(n_sub):
-            for b in range(batch):
-                m = mass[b] if mass.shape[0] > 1 else mass[0]
-                v_new = v[b] + h * (u[b] - force[b]) / m
-                dx[b] = h * v_new
-                x[b] += dx[b]
-                v[b] = v_new
-            kernel(params, state, dx, v, h, force)
+    mass: object
+    friction: FrictionModel
 
-    @numba.njit(cache=False)
-    def record_kernel(params, state, x, v, force, u, mass, h):
-        batch, n = u.shape
-        xs = np.empty((batch, n))
-        vs = np.empty((batch, n))
-        fs = np.empty((batch, n))
-        for k in range(n):
-            advance_kernel(params, state, x, v, force, u[:, k].copy(), mass, h, 1)
-            xs[:, k] = x
-            vs[:, k] = v
-            fs[:, k] = force
-        return xs, vs, fs
-
-    return advance_kernel, record_kernel
+    def __post_init__(self):
+        mass = np.atleast_1d(as_finite_array("mass", self.mass))
+        if mass.ndim != 1 or mass.shape[0] == 0:
+            raise ValueError(f"mass must be a scalar or a 1-D array of shape (B,), got shape {mass.shape}")
+        if np.any(mass <= 0):
+            raise ValueError(f"mass must be > 0, got {self.mass!r}")
+        mass = np.ascontiguousarray(mass)
+        mass.setflags(write=False)
+        object.__setattr__(self, "mass", mass)
+        if not isinstance(self.friction, FrictionModel):
+            raise ValueError(f"friction must be a FrictionModel, got {type(self.friction).__name__}")
+        rows = {self.mass.shape[0], self.friction.n_param_rows} - {1}
+        if len(rows) > 1:
+            raise ValueError(f"mass has {self.mass.shape[0]} rows and friction {self.friction.n_param_rows}; "
+                             "each must be 1 or the same B")
 
 
-_INTEGRATORS: dict = {}
+# ---------------------------------------------------------------------------------------------
+# the one plant step
+
+@numba.njit(cache=True)
+def plant_step(x, v, force, u, mass, h):
+    """One plant step of one run under the force ``u``: returns ``(x_new, v_new, dx)`` (the friction follows)."""
+    v_new = v + h * (u - force) / mass
+    dx = h * v_new
+    return x + dx, v_new, dx
 
 
-def _integrators(model: FrictionModel):
-    kernel = type(model).kernel
-    if kernel not in _INTEGRATORS:
-        _INTEGRATORS[kernel] = _make_integrators(kernel)
-    return _INTEGRATORS[kernel]
+STABILITY_LIMIT = 2.0
+
+
+def check_step(friction: FrictionModel, mass, h: float, extra_stiffness: float = 0.0) -> float:
+    """Raise unless ``h*sqrt(k/m) < 2`` (``k`` = the friction's presliding stiffness + ``extra_stiffness``).
+
+    Returns ``h*sqrt(k/m)`` (the largest over the runs); 0 if the model does not state its stiffness.
+    """
+    k = friction.presliding_stiffness()
+    if k is None and extra_stiffness == 0.0:
+        return 0.0
+    k = (np.zeros(1) if k is None else np.atleast_1d(np.asarray(k, dtype=float))) + extra_stiffness
+    mass = np.atleast_1d(np.asarray(mass, dtype=float))
+    ratio = float(np.max(h * np.sqrt(k[:, None] / mass[None, :] if k.size != mass.size else k / mass)))
+    if not ratio < STABILITY_LIMIT:
+        raise ValueError(f"plant step h = {h:g} s is beyond the stability limit of the integrator: "
+                         f"h*sqrt(k/m) = {ratio:.3g} >= {STABILITY_LIMIT:g} with the presliding stiffness "
+                         f"k = {float(np.max(k)):.4g} N/m and mass m = {float(np.min(mass)):.4g} kg "
+                         "(use a smaller h, i.e. more substeps)")
+    return ratio
+
+
+def step_map(mass: float, viscous: float, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """The plant step with the friction ``F = viscous*v`` as a linear map: ``state' = A @ state + B*w``.
+
+    State ``(x, v, F)``, ``w`` the held force. Built by applying :func:`plant_step` to the unit states and to a
+    unit force, so it is the integrator's own arithmetic (exact: the step is linear).
+    """
+    mass, h = positive("mass", mass), positive("h", h)
+    viscous = nonnegative("viscous", viscous)
+
+    def step(x, v, force, w):
+        x_new, v_new, _ = plant_step(x, v, force, w, mass, h)
+        return np.array([x_new, v_new, viscous * v_new])
+
+    A = np.column_stack([step(*unit, 0.0) for unit in np.eye(3)])
+    return A, step(0.0, 0.0, 0.0, 1.0)
+
+
+def period_map(mass: float, viscous: float, period: float, substeps: int) -> tuple[np.ndarray, np.ndarray]:
+    """One control period of ``substeps`` plant steps (``h = period/substeps``) under a held force, exact.
+
+    ``state[k+1] = A @ state[k] + B*w`` with state ``(x, v, F)``: the sampled
+    plant the linear loop analysis (:mod:`frictionlib.stability`) uses.
+    """
+    period, substeps = positive("period", period), positive_int("substeps", substeps)
+    A_sub, B_sub = step_map(mass, viscous, period / substeps)
+    A, B = np.eye(3), np.zeros(3)
+    for _ in range(substeps):
+        A, B = A_sub @ A, A_sub @ B + B_sub
+    return A, B
+
+
+# ---------------------------------------------------------------------------------------------
+# compiled plant loops (the friction kernel is passed in: one cached compilation per kernel)
+
+@numba.njit(cache=True)
+def _advance(kernel, params, state, x, v, force, u, mass, h, n_sub):
+    batch = x.shape[0]
+    dx = np.empty(batch)
+    for _ in range(n_sub):
+        for b in range(batch):
+            m = mass[b] if mass.shape[0] > 1 else mass[0]
+            x[b], v[b], dx[b] = plant_step(x[b], v[b], force[b], u[b], m, h)
+        kernel(params, state, dx, v, h, force)
+
+
+@numba.njit(cache=True)
+def _open_loop(kernel, params, state, x, v, force, u, mass, h):
+    batch, n = u.shape
+    xs = np.empty((batch, n))
+    vs = np.empty((batch, n))
+    fs = np.empty((batch, n))
+    for k in range(n):
+        _advance(kernel, params, state, x, v, force, u[:, k].copy(), mass, h, 1)
+        xs[:, k] = x
+        vs[:, k] = v
+        fs[:, k] = force
+    return xs, vs, fs
 
 
 def advance(model: FrictionModel, state: tuple, x, v, force, u, mass, h: float, n_sub: int) -> None:
@@ -73,10 +154,17 @@ def advance(model: FrictionModel, state: tuple, x, v, force, u, mass, h: float, 
 
     ``x``, ``v``, ``force`` (shape ``(B,)``) are updated in place; ``mass`` has
     shape ``(1,)`` or ``(B,)``. Inputs are not re-validated here (this is the
-    inner loop of the simulator, which validates once per run).
+    inner loop of the Python simulator, which validates once per run).
     """
-    _integrators(model)[0](model.params_tuple(), state, x, v, force,
-                           np.ascontiguousarray(u, dtype=float), mass, h, n_sub)
+    _advance(type(model).kernel, model.params_tuple(), state, x, v, force,
+             np.ascontiguousarray(u, dtype=float), mass, h, n_sub)
+
+
+def _mass(mass) -> np.ndarray:
+    mass = np.atleast_1d(as_finite_array("mass", mass))
+    if mass.ndim != 1 or np.any(mass <= 0):
+        raise ValueError(f"mass must be > 0 (a scalar or one value per run), got {mass}")
+    return np.ascontiguousarray(mass)
 
 
 def simulate_open_loop(model: FrictionModel, u, mass, h: float, x0=0.0, v0=0.0) -> dict:
@@ -91,14 +179,72 @@ def simulate_open_loop(model: FrictionModel, u, mass, h: float, x0=0.0, v0=0.0) 
     batch, n = u2.shape
     model.check_batch(batch)
     h = positive("h", h)
-    mass = np.atleast_1d(as_finite_array("mass", mass))
-    if np.any(mass <= 0):
-        raise ValueError(f"mass must be > 0, got {mass}")
+    mass = _mass(mass)
+    check_step(model, mass, h)
     state = model.initial_state(batch)
     x = np.full(batch, float(x0))
     v = np.full(batch, float(v0))
     f = np.zeros(batch)
-    xs, vs, fs = _integrators(model)[1](model.params_tuple(), state, x, v, f,
-                                        np.ascontiguousarray(u2), mass, h)
+    xs, vs, fs = _open_loop(type(model).kernel, model.params_tuple(), state, x, v, f,
+                            np.ascontiguousarray(u2), mass, h)
     out = {"x": xs, "v": vs, "f": fs}
     return {k: a[0] for k, a in out.items()} if squeeze else out
+
+
+# ---------------------------------------------------------------------------------------------
+# the spring-driven plant (stick-slip)
+
+@numba.njit(cache=True)
+def _spring_drive(kernel, params, state, drive_speed, spring_stiffness, damping, preload, mass, h, n, every):
+    batch = drive_speed.shape[0]
+    x = np.zeros(batch)
+    v = np.zeros(batch)
+    f = np.zeros(batch)
+    dx = np.empty(batch)
+    n_rec = n // every
+    xs = np.empty((batch, n_rec))
+    vs = np.empty((batch, n_rec))
+    fs = np.empty((batch, n_rec))
+    ss = np.empty((batch, n_rec))
+    spring = np.empty(batch)
+    for k in range(n):
+        for b in range(batch):
+            spring[b] = (preload + spring_stiffness * (drive_speed[b] * k * h - x[b])
+                         + damping[b] * (drive_speed[b] - v[b]))
+            x[b], v[b], dx[b] = plant_step(x[b], v[b], f[b], spring[b], mass, h)
+        kernel(params, state, dx, v, h, f)
+        if (k + 1) % every == 0:
+            i = (k + 1) // every - 1
+            for b in range(batch):
+                xs[b, i] = x[b]
+                vs[b, i] = v[b]
+                fs[b, i] = f[b]
+                ss[b, i] = spring[b]
+    return xs, vs, fs, ss
+
+
+def simulate_spring_drive(model: FrictionModel, drive_speed, spring_stiffness: float, duration: float,
+                          mass: float = 1.0, h: float = 1e-4, preload: float = 0.0, damping: float = 0.0,
+                          record_every: int = 10) -> dict:
+    """Mass pulled through a spring (and optional parallel dashpot) whose far end moves at ``drive_speed``.
+
+    One run per drive speed: ``m*xddot = preload + k_s*(V*t - x) + c*(V - xdot) - F``,
+    the plant step :func:`plant_step` with the spring force as the applied
+    force. Returns ``t`` and arrays ``(B, n_rec)`` ``x, v, friction, spring``
+    (the pulling force) sampled every ``record_every`` steps.
+    """
+    speeds = as_finite_array("drive_speed", drive_speed, ndim=1)
+    k_s, duration = positive("spring_stiffness", spring_stiffness), positive("duration", duration)
+    mass, h = positive("mass", mass), positive("h", h)
+    damping = np.broadcast_to(as_finite_array("damping", damping), speeds.shape).astype(float)
+    if np.any(damping < 0):
+        raise ValueError(f"damping must be >= 0, got {damping}")
+    every = positive_int("record_every", record_every)
+    model.check_batch(speeds.size)
+    check_step(model, mass, h, extra_stiffness=k_s)
+    n = int(round(duration / h))
+    state = model.initial_state(speeds.size)
+    xs, vs, fs, ss = _spring_drive(type(model).kernel, model.params_tuple(), state, speeds, k_s, damping,
+                                   float(preload), mass, h, n, every)
+    t = (np.arange(xs.shape[1]) + 1) * every * h
+    return {"t": t, "x": xs, "v": vs, "friction": fs, "spring": ss}

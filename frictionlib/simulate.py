@@ -3,18 +3,23 @@
 Per control step ``k`` (time ``t_k = k*T``), for every run of the batch at once:
 
 1. measure: the true position plus optional noise, then optional quantisation
-   (:class:`Measurement`);
+   (:class:`~frictionlib.disturbances.Measurement`);
 2. estimate: ``estimator.update(measured_position, u[k-1])`` if an estimator
    is given (``u[-1] = 0``), else the measured position and the *true*
    velocity;
 3. ``u[k] = controller(k, position, velocity, reference)``;
 4. apply ``u[k] + d[k]`` (``d`` = the optional input disturbance, (B, n) [N]),
-   held over ``substeps`` plant steps of ``h = T/substeps`` with
-   :func:`frictionlib.plant.advance` (semi-implicit Euler, friction lagged one
-   plant step; see :mod:`frictionlib.plant`).
+   held over ``substeps`` plant steps of ``h = T/substeps`` (the plant step
+   :func:`frictionlib.plant.plant_step`: semi-implicit Euler, friction lagged
+   one plant step).
 
-The Python loop runs at the control rate only; the plant sub-steps run in
-compiled code, and every per-run quantity is a ``(B,)`` array.
+Two engines run this loop. ``"compiled"`` (:mod:`frictionlib.loop`) runs the
+whole loop in numba; it serves every library controller (P/PD, P(D) +
+feedforward, switching and boundary-layer SMC, adaptive SMC, the divergence
+guard, stacked controllers), estimator (backward difference, Kalman, stacked)
+and friction model. ``"python"`` is the loop below, the readable reference,
+which also runs user-written controllers and estimators. ``engine="auto"``
+picks the compiled one when every part supports it; the two agree (tested).
 
 Batch size: the largest of the reference batch, the plant's mass / friction
 parameter rows, the controller's parameter rows, the disturbance rows and the
@@ -23,88 +28,23 @@ reference is repeated over the batch (e.g. for a gain sweep).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from .controllers import Controller
-from .friction.base import FrictionModel
-from .params import ParameterSet
-from .plant import advance
+from .disturbances import Measurement
+from .estimators import EstimatorTable, StateEstimator
+from .loop import LOOP_RECORDS, closed_loop
+from .plant import Plant, advance, check_step
 from .references import Reference
-from .validation import as_finite_array, nonnegative, positive_int
+from .validation import as_finite_array, positive_int
 
+__all__ = ["Plant", "Measurement", "SimulationResult", "simulate", "RECORDS", "ENGINES"]
 
-@dataclass(frozen=True, eq=False)
-class Plant:
-    """The mass on a frictional surface, ``m*xddot + f = u``.
-
-    mass : kg, scalar or (B,) (stored as a 1-D array of length 1 or B)
-    friction : the plant's :class:`~frictionlib.friction.FrictionModel`
-    """
-
-    mass: object
-    friction: FrictionModel
-
-    def __post_init__(self):
-        mass = np.atleast_1d(as_finite_array("mass", self.mass))
-        if mass.ndim != 1 or mass.shape[0] == 0:
-            raise ValueError(f"mass must be a scalar or a 1-D array of shape (B,), got shape {mass.shape}")
-        if np.any(mass <= 0):
-            raise ValueError(f"mass must be > 0, got {self.mass!r}")
-        mass = np.ascontiguousarray(mass)
-        mass.setflags(write=False)
-        object.__setattr__(self, "mass", mass)
-        if not isinstance(self.friction, FrictionModel):
-            raise ValueError(f"friction must be a FrictionModel, got {type(self.friction).__name__}")
-        rows = {self.mass.shape[0], self.friction.n_param_rows} - {1}
-        if len(rows) > 1:
-            raise ValueError(f"mass has {self.mass.shape[0]} rows and friction {self.friction.n_param_rows}; "
-                             "each must be 1 or the same B")
-
-
-@dataclass(frozen=True, eq=False)
-class Measurement(ParameterSet):
-    """Position sensor: ``y = q(x + noise)``.
-
-    noise_std : standard deviation of white Gaussian noise [m] (0 = none)
-    resolution : quantisation step [m], ``q(y) = resolution*round(y/resolution)`` (0 = none)
-    seed : an int (one generator for the whole (B, n) noise array) or a list
-        of B ints (run ``b`` draws its own n samples from ``default_rng(seed[b])``,
-        so a run gives the same noise alone or inside a batch)
-    """
-
-    noise_std: float = 0.0
-    resolution: float = 0.0
-    seed: object = 0
-
-    def __post_init__(self):
-        object.__setattr__(self, "noise_std", nonnegative("noise_std", self.noise_std))
-        object.__setattr__(self, "resolution", nonnegative("resolution", self.resolution))
-        seed = self.seed
-        seeds = np.atleast_1d(np.asarray(seed)).tolist()
-        if len(seeds) == 0 or any(isinstance(s, bool) or not isinstance(s, int) or s < 0 for s in seeds):
-            raise ValueError(f"seed must be a non-negative int or a list of them, got {seed!r}")
-        object.__setattr__(self, "seed", seeds[0] if np.ndim(seed) == 0 else tuple(seeds))
-
-    @property
-    def n_param_rows(self) -> int:
-        return 1 if isinstance(self.seed, int) else len(self.seed)
-
-    def noise(self, batch: int, n: int) -> np.ndarray:
-        """The (B, n) noise samples [m] for a run of ``n`` control steps."""
-        if self.noise_std == 0:
-            return np.zeros((batch, n))
-        if isinstance(self.seed, int):
-            return self.noise_std * np.random.default_rng(self.seed).standard_normal((batch, n))
-        if len(self.seed) != batch:
-            raise ValueError(f"Measurement holds {len(self.seed)} seeds, batch is {batch}")
-        return self.noise_std * np.stack([np.random.default_rng(s).standard_normal(n) for s in self.seed])
-
-    def quantise(self, y: np.ndarray) -> np.ndarray:
-        if self.resolution == 0:
-            return y
-        return self.resolution * np.round(y / self.resolution)
+#: arrays a :class:`SimulationResult` can hold (``record=`` picks a subset; the error is always kept)
+RECORDS = ("reference", "reference_velocity") + LOOP_RECORDS
+ENGINES = ("auto", "compiled", "python")
 
 
 @dataclass(frozen=True, eq=False)
@@ -122,28 +62,34 @@ class SimulationResult:
     friction : plant friction force at t_k (the value the integrator applies
         on the first sub-step of the interval) [N]
     sliding_variable : the controller's s at t_k [m/s]; NaN if it has none
+    tracking_error : ``x - x_d`` (always kept, see :attr:`error`)
+
+    An array not asked for with ``simulate(..., record=...)`` is None.
     """
 
     t: np.ndarray
-    reference: np.ndarray
-    reference_velocity: np.ndarray
-    position: np.ndarray
-    velocity: np.ndarray
-    feedback_position: np.ndarray
-    feedback_velocity: np.ndarray
-    control: np.ndarray
-    applied_force: np.ndarray
-    friction: np.ndarray
-    sliding_variable: np.ndarray
+    reference: np.ndarray | None
+    reference_velocity: np.ndarray | None
+    position: np.ndarray | None
+    velocity: np.ndarray | None
+    feedback_position: np.ndarray | None
+    feedback_velocity: np.ndarray | None
+    control: np.ndarray | None
+    applied_force: np.ndarray | None
+    friction: np.ndarray | None
+    sliding_variable: np.ndarray | None
+    tracking_error: np.ndarray | None = field(default=None)
 
     @property
     def error(self) -> np.ndarray:
         """Tracking error ``x - x_d`` (B, n) [m]."""
+        if self.tracking_error is not None:
+            return self.tracking_error
         return self.position - self.reference
 
     @property
     def batch(self) -> int:
-        return self.position.shape[0]
+        return self.error.shape[0]
 
     @property
     def period(self) -> float:
@@ -152,11 +98,11 @@ class SimulationResult:
     def take(self, runs) -> "SimulationResult":
         """The given runs only (int or sequence of indices)."""
         idx = np.atleast_1d(np.asarray(runs, dtype=int))
-        return SimulationResult(self.t, **{name: getattr(self, name)[idx] for name in _RUN_FIELDS})
+        return SimulationResult(self.t, **{name: None if getattr(self, name) is None else getattr(self, name)[idx]
+                                           for name in _RUN_FIELDS})
 
 
-_RUN_FIELDS = ("reference", "reference_velocity", "position", "velocity", "feedback_position",
-               "feedback_velocity", "control", "applied_force", "friction", "sliding_variable")
+_RUN_FIELDS = RECORDS + ("tracking_error",)
 
 
 def _batch_size(**sizes: int) -> int:
@@ -169,25 +115,45 @@ def _batch_size(**sizes: int) -> int:
 
 def _initial(name: str, value, default: np.ndarray, batch: int) -> np.ndarray:
     if value is None:
-        return default.astype(float).copy()
+        return np.broadcast_to(default, (batch,)).astype(float).copy()
     arr = np.atleast_1d(as_finite_array(name, value))
     if arr.ndim != 1 or arr.shape[0] not in (1, batch):
         raise ValueError(f"{name} must be a scalar or of shape ({batch},), got {arr.shape}")
     return np.broadcast_to(arr, (batch,)).astype(float).copy()
 
 
+def _records(record) -> tuple:
+    if record is None:
+        return RECORDS
+    if isinstance(record, str):
+        record = (record,)
+    try:
+        names = tuple(record)
+    except TypeError:
+        raise TypeError(f"record must be None or a sequence of names from {RECORDS}, got {record!r}") from None
+    unknown = [r for r in names if r not in RECORDS + ("error",)]
+    if unknown:
+        raise ValueError(f"record: unknown name(s) {unknown}; choose from {RECORDS} (the error is always kept)")
+    return tuple(r for r in RECORDS if r in names)
+
+
 def simulate(plant: Plant, controller: Controller, reference: Reference, substeps: int = 10,
              estimator=None, input_disturbance=None, measurement: Measurement | None = None,
-             initial_position=None, initial_velocity=None) -> SimulationResult:
+             initial_position=None, initial_velocity=None, engine: str = "auto",
+             record=None) -> SimulationResult:
     """Run the sampled closed loop for every run of the batch (see the module docstring).
 
     plant, controller, reference : the loop's parts (the controller is reset here)
-    substeps : plant steps per control period (h = T/substeps)
+    substeps : plant steps per control period (h = T/substeps); h must satisfy the
+        integrator's stability limit ``h*sqrt(k/m) < 2`` (:func:`frictionlib.plant.check_step`)
     estimator : a ``frictionlib.estimators.StateEstimator`` or None (true state)
     input_disturbance : (B, n) or (1, n) force added to u [N], or None
     measurement : a :class:`Measurement` applied to the position, or None
     initial_position, initial_velocity : plant start (scalar or (B,));
         default the reference's first sample. The friction starts virgin, at rest.
+    engine : ``"auto"`` (compiled when every part supports it), ``"compiled"`` or ``"python"``
+    record : None (every array of :data:`RECORDS`) or the names to keep; the
+        tracking error is always kept, so a large batch need not store 10 arrays
     """
     if not isinstance(plant, Plant):
         raise ValueError(f"plant must be a Plant, got {type(plant).__name__}")
@@ -197,6 +163,13 @@ def simulate(plant: Plant, controller: Controller, reference: Reference, substep
         raise ValueError(f"reference must be a Reference, got {type(reference).__name__}")
     if measurement is not None and not isinstance(measurement, Measurement):
         raise ValueError(f"measurement must be a Measurement or None, got {type(measurement).__name__}")
+    if estimator is not None and not (isinstance(estimator, StateEstimator)
+                                      or (callable(getattr(estimator, "reset", None))
+                                          and callable(getattr(estimator, "update", None)))):
+        raise TypeError(f"estimator must be a StateEstimator (reset/update) or None, got {type(estimator).__name__}")
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
+    names = _records(record)
     substeps = positive_int("substeps", substeps)
     n = reference.n_samples
     sizes = dict(reference=reference.batch, plant_mass=plant.mass.shape[0],
@@ -209,27 +182,93 @@ def simulate(plant: Plant, controller: Controller, reference: Reference, substep
     if measurement is not None:
         sizes["measurement_seeds"] = measurement.n_param_rows
     batch = _batch_size(**sizes)
+    T = reference.period
+    h = T / substeps
+    check_step(plant.friction, plant.mass, h)
+
+    x = _initial("initial_position", initial_position, reference.position[:, 0], batch)
+    v = _initial("initial_velocity", initial_velocity, reference.velocity[:, 0], batch)
+    noise = measurement.noise(batch, n) if measurement is not None else None
     ref = reference.broadcast(batch)
+    controller.reset(batch, ref)
+    if estimator is not None:
+        y0 = x if measurement is None else measurement.quantise(x + noise[:, 0])
+        estimator.reset(batch, T, y0.copy())
+    laws = estimators = None
+    if engine != "python":
+        laws = controller.law_table()
+        if estimator is None:
+            estimators = EstimatorTable.uniform(batch, 0)
+        elif isinstance(estimator, StateEstimator):
+            estimators = estimator.estimator_table(n)
+        if engine == "compiled" and (laws is None or estimators is None):
+            part = "controller" if laws is None else "estimator"
+            raise ValueError(f"{part} {type(controller if laws is None else estimator).__name__} has no compiled "
+                             "form: use engine='python'")
+    if laws is not None and estimators is not None:
+        arrays = _compiled_loop(plant, laws, estimators, ref, substeps, input_disturbance, measurement, noise,
+                                x, v, names)
+    else:
+        arrays = _python_loop(plant, controller, estimator, ref, substeps, input_disturbance, measurement, noise,
+                              x, v, names)
+    if "reference" in names:
+        arrays["reference"] = ref.position
+    if "reference_velocity" in names:
+        arrays["reference_velocity"] = ref.velocity
+    return SimulationResult(reference.t, **{name: arrays.get(name) for name in RECORDS},
+                            tracking_error=arrays["error"])
+
+
+def _compiled_loop(plant, laws, estimators, ref, substeps, input_disturbance, measurement, noise, x, v, names):
+    batch, n = x.shape[0], ref.n_samples
     T = ref.period
     h = T / substeps
+    kept = [name for name in LOOP_RECORDS if name in names]
+    index = np.array([kept.index(name) if name in kept else -1 for name in LOOP_RECORDS], dtype=np.int64)
+    record = np.empty((len(kept), batch, n))
+    error = np.empty((batch, n))
+    diverged = np.zeros(batch, dtype=np.bool_)
+    status = np.full(2, -1, dtype=np.int64)
+    state = plant.friction.initial_state(batch)
+    force = np.zeros(batch)
+    mass = np.array(plant.mass, dtype=float)
+    empty = np.zeros((1, 1))
+    est_state = np.ascontiguousarray(estimators.kalman_state, dtype=float).copy()
+    has_noise = noise is not None and measurement.noise_std != 0
+    closed_loop(type(plant.friction).kernel, plant.friction.params_tuple(), state, mass, h, substeps,
+                ref.position, ref.velocity, ref.acceleration,
+                np.ascontiguousarray(laws.real), np.ascontiguousarray(laws.flags),
+                empty if laws.feedforward is None else np.ascontiguousarray(laws.feedforward),
+                empty if laws.band is None else np.ascontiguousarray(laws.band),
+                estimators.kind, estimators.smoothing, estimators.kalman_row, np.ascontiguousarray(estimators.kalman_F),
+                np.ascontiguousarray(estimators.kalman_gain), estimators.kalman_dim,
+                np.ascontiguousarray(estimators.kalman_B), est_state,
+                measurement is not None, noise if has_noise else empty, has_noise,
+                0.0 if measurement is None else float(measurement.resolution),
+                empty if input_disturbance is None else np.ascontiguousarray(input_disturbance),
+                input_disturbance is not None, T, x, v, force, record, index, error, diverged, status)
+    if status[0] >= 0:
+        raise ValueError(f"controller returned a non-finite control for runs {[int(status[1])]} at step "
+                         f"{int(status[0])} (an unstable loop overflowed?)")
+    for guard, a, b in laws.guards:
+        guard.diverged = diverged[a:b].copy()
+    for owner, a, b in estimators.owners:
+        owner.finish_compiled(est_state[a:b])
+    out = {name: record[i] for i, name in enumerate(kept)}
+    out["error"] = error
+    return out
 
-    x = _initial("initial_position", initial_position, ref.position[:, 0], batch)
-    v = _initial("initial_velocity", initial_velocity, ref.velocity[:, 0], batch)
+
+def _python_loop(plant, controller, estimator, ref, substeps, input_disturbance, measurement, noise, x, v, names):
+    batch, n = x.shape[0], ref.n_samples
+    h = ref.period / substeps
     force = np.zeros(batch)
     state = plant.friction.initial_state(batch)
     mass = np.array(plant.mass, dtype=float)  # writable copy for the compiled integrator
     disturbance = (np.zeros((batch, n)) if input_disturbance is None
                    else np.ascontiguousarray(np.broadcast_to(input_disturbance, (batch, n)), dtype=float))
-    noise = measurement.noise(batch, n) if measurement is not None else None
-
-    controller.reset(batch, ref)
-    if estimator is not None:
-        y0 = x if measurement is None else measurement.quantise(x + noise[:, 0])
-        estimator.reset(batch, T, y0.copy())
-
-    rec = {name: np.empty((batch, n)) for name in
-           ("position", "velocity", "feedback_position", "feedback_velocity", "control", "applied_force",
-            "friction", "sliding_variable")}
+    rec = {name: np.empty((batch, n)) for name in LOOP_RECORDS if name in names}
+    error = np.empty((batch, n))
     u_previous = np.zeros(batch)
     for k in range(n):
         y = x.copy() if measurement is None else measurement.quantise(x + noise[:, k])
@@ -248,14 +287,13 @@ def simulate(plant: Plant, controller: Controller, reference: Reference, substep
                              "(an unstable loop overflowed?)")
         s = getattr(controller, "sliding_variable", None)
         applied = u + disturbance[:, k]
-        rec["position"][:, k] = x
-        rec["velocity"][:, k] = v
-        rec["feedback_position"][:, k] = x_fb
-        rec["feedback_velocity"][:, k] = v_fb
-        rec["control"][:, k] = u
-        rec["applied_force"][:, k] = applied
-        rec["friction"][:, k] = force
-        rec["sliding_variable"][:, k] = np.nan if s is None else s
+        error[:, k] = x - ref.position[:, k]
+        for name, value in (("position", x), ("velocity", v), ("feedback_position", x_fb),
+                            ("feedback_velocity", v_fb), ("control", u), ("applied_force", applied),
+                            ("friction", force), ("sliding_variable", np.nan if s is None else s)):
+            if name in rec:
+                rec[name][:, k] = value
         advance(plant.friction, state, x, v, force, applied, mass, h, substeps)
         u_previous = u
-    return SimulationResult(ref.t, ref.position, ref.velocity, **rec)
+    rec["error"] = error
+    return rec

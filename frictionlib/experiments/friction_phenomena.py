@@ -26,14 +26,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import matplotlib.pyplot as plt
-import numba
 import numpy as np
 import pandas as pd
 
 from .. import plotting
 from ..friction.asperity import PLANT_FILE, AsperityModel, AsperityParams
 from ..friction.base import FrictionModel
-from ..plant import advance, simulate_open_loop
+from ..plant import _spring_drive, advance, simulate_open_loop, simulate_spring_drive  # noqa: F401 (moved to plant)
 from ..validation import as_finite_array, positive, positive_int
 
 UM = 1e6   # m -> um for axis labels
@@ -614,65 +613,6 @@ def plot_dwell_time(res: DwellTime) -> None:
 
 # ---------------------------------------------------------------------------
 # 6. stick-slip through a spring
-
-@numba.njit(cache=False)
-def _spring_drive(kernel, params, state, drive_speed, spring_stiffness, damping, preload, mass, h, n, every):
-    batch = drive_speed.shape[0]
-    x = np.zeros(batch)
-    v = np.zeros(batch)
-    f = np.zeros(batch)
-    dx = np.empty(batch)
-    n_rec = n // every
-    xs = np.empty((batch, n_rec))
-    vs = np.empty((batch, n_rec))
-    fs = np.empty((batch, n_rec))
-    ss = np.empty((batch, n_rec))
-    spring = np.empty(batch)
-    for k in range(n):
-        for b in range(batch):
-            spring[b] = (preload + spring_stiffness * (drive_speed[b] * k * h - x[b])
-                         + damping[b] * (drive_speed[b] - v[b]))
-            v_new = v[b] + h * (spring[b] - f[b]) / mass
-            dx[b] = h * v_new
-            x[b] += dx[b]
-            v[b] = v_new
-        kernel(params, state, dx, v, h, f)
-        if (k + 1) % every == 0:
-            i = (k + 1) // every - 1
-            for b in range(batch):
-                xs[b, i] = x[b]
-                vs[b, i] = v[b]
-                fs[b, i] = f[b]
-                ss[b, i] = spring[b]
-    return xs, vs, fs, ss
-
-
-def simulate_spring_drive(model: FrictionModel, drive_speed, spring_stiffness: float, duration: float,
-                          mass: float = 1.0, h: float = 1e-4, preload: float = 0.0, damping: float = 0.0,
-                          record_every: int = 10) -> dict:
-    """Mass pulled through a spring (and optional parallel dashpot) whose far end moves at ``drive_speed``.
-
-    One run per drive speed: ``m*xddot = preload + k_s*(V*t - x) + c*(V - xdot) - F``,
-    same scheme as the plant integrator (semi-implicit Euler, friction
-    lagged one step, position increments to the friction model). Returns
-    ``t`` and arrays ``(B, n_rec)`` ``x, v, friction, spring`` (the pulling
-    force) sampled every ``record_every`` steps.
-    """
-    speeds = as_finite_array("drive_speed", drive_speed, ndim=1)
-    k_s, duration = positive("spring_stiffness", spring_stiffness), positive("duration", duration)
-    mass, h = positive("mass", mass), positive("h", h)
-    damping = np.broadcast_to(as_finite_array("damping", damping), speeds.shape).astype(float)
-    if np.any(damping < 0):
-        raise ValueError(f"damping must be >= 0, got {damping}")
-    every = positive_int("record_every", record_every)
-    model.check_batch(speeds.size)
-    n = int(round(duration / h))
-    state = model.initial_state(speeds.size)
-    xs, vs, fs, ss = _spring_drive(type(model).kernel, model.params_tuple(), state, speeds, k_s, damping,
-                                   float(preload), mass, h, n, every)
-    t = (np.arange(xs.shape[1]) + 1) * every * h
-    return {"t": t, "x": xs, "v": vs, "friction": fs, "spring": ss}
-
 
 @dataclass(frozen=True)
 class StickSlip:

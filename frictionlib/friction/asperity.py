@@ -380,6 +380,12 @@ class AsperityModel(FrictionModel):
         factor = np.array([p.aging_factor(p.initial_age) for p in self.rows])[:, None]
         return st["stiffness"], st["yield_deflection"] * factor
 
+    def presliding_stiffness(self) -> np.ndarray:
+        """The virgin population's ``sum_i k_i`` per row [N/m] (renewed junctions draw from the same law)."""
+        if getattr(self, "_stiffness", None) is None:
+            self._stiffness = self.virgin_stiffness()
+        return self._stiffness
+
     def virgin_stiffness(self) -> np.ndarray:
         """Initial presliding stiffness ``sum_i k_i`` of the virgin population, per parameter row (N/m)."""
         k, _ = self._virgin_rows()

@@ -71,6 +71,14 @@ class FrictionModel(abc.ABC):
     def initial_state(self, batch: int = 1) -> tuple:
         """A fresh (virgin, at rest) state for ``batch`` runs."""
 
+    def presliding_stiffness(self) -> np.ndarray | None:
+        """Total presliding stiffness per parameter row [N/m] (the stiffest the model gets), None if unknown.
+
+        The plant integrator is stable for ``h*sqrt(k/m) < 2`` with this ``k``
+        (checked by :func:`frictionlib.plant.check_step`).
+        """
+        return None
+
     def check_batch(self, batch: int) -> None:
         if self.n_param_rows not in (1, batch):
             raise ValueError(

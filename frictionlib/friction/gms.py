@@ -193,6 +193,10 @@ class GMS(FrictionModel):
     def params_tuple(self):
         return self._params
 
+    def presliding_stiffness(self) -> np.ndarray:
+        """``sum(k_i)`` per parameter row [N/m]."""
+        return self._params[0].sum(axis=1)
+
     def initial_state(self, batch: int = 1):
         self.check_batch(batch)
         return (np.zeros((batch, self.n_elements)), np.zeros((batch, self.n_elements), dtype=np.bool_),

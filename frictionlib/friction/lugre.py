@@ -98,6 +98,10 @@ class LuGre(FrictionModel):
     def params_tuple(self):
         return self._params
 
+    def presliding_stiffness(self) -> np.ndarray:
+        """``sigma0`` per parameter row [N/m]."""
+        return self._params[0][:, 0].copy()
+
     def initial_state(self, batch: int = 1):
         self.check_batch(batch)
         return (np.zeros(batch),)

@@ -94,6 +94,10 @@ class CoulombViscous(FrictionModel):
     def params_tuple(self):
         return self._params_tuple
 
+    def presliding_stiffness(self) -> np.ndarray:
+        """0: a memoryless map has no presliding spring."""
+        return np.zeros(1)
+
     def initial_state(self, batch: int = 1):
         return (np.zeros(batch),)
 
@@ -110,6 +114,10 @@ class StaticStribeck(FrictionModel):
 
     def params_tuple(self):
         return self._params_tuple
+
+    def presliding_stiffness(self) -> np.ndarray:
+        """0: a memoryless map has no presliding spring."""
+        return np.zeros(1)
 
     def initial_state(self, batch: int = 1):
         return (np.zeros(batch),)

@@ -1,0 +1,57 @@
+"""The divergence guard: a run whose tracking error exceeds a limit is flagged diverged and its control set to 0.
+
+Used by the tuning, where a batched sweep of candidate gains holds unstable
+candidates: without the guard one diverging run would overflow and stop the
+whole batch. The guard runs inside the compiled loop too (the limit is a
+column of the :class:`~frictionlib.controllers.base.LawTable`).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..validation import positive
+from .base import RC, Controller
+
+
+class DivergenceGuard(Controller):
+    """Wraps a controller; a run whose error ``|x - x_d|`` exceeds ``limit`` is marked diverged.
+
+    ``x`` is the position the controller receives. From then on that run's
+    control is 0 (the mass coasts to rest on the friction), so an unstable
+    gain in a batched sweep cannot overflow and stop the other runs.
+    :attr:`diverged` (B,) holds the flags after a run.
+    """
+
+    def __init__(self, inner: Controller, limit: float):
+        if not isinstance(inner, Controller):
+            raise ValueError(f"inner must be a Controller, got {type(inner).__name__}")
+        self.inner = inner
+        self.limit = positive("limit", limit)
+        self.diverged: np.ndarray | None = None
+        super().__init__(inner.params)
+        self.n_param_rows = inner.n_param_rows
+
+    @property
+    def sliding_variable(self):
+        return self.inner.sliding_variable
+
+    def reset(self, batch, reference):
+        super().reset(batch, reference)
+        self.inner.reset(batch, reference)
+        self.diverged = np.zeros(batch, dtype=bool)
+
+    def _control(self, k, x, v, reference):
+        u = self.inner(k, x, v, reference)
+        self.diverged |= np.abs(x - reference.position[:, k]) > self.limit
+        return np.where(self.diverged, 0.0, u)
+
+    def law_table(self):
+        if not self._own_law(DivergenceGuard):
+            return None
+        table = self.inner.law_table()
+        if table is None:
+            return None
+        column = table.real[:, RC["divergence_limit"]]
+        table.real[:, RC["divergence_limit"]] = np.minimum(column, self.limit)
+        table.guards.append((self, 0, table.batch))
+        return table
