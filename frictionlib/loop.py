@@ -52,8 +52,8 @@ def closed_loop(kernel, friction_params, friction_state, mass, h, substeps,
                 law_real, law_flags, feedforward, band,
                 est_kind, est_smoothing, kalman_row, kalman_F, kalman_gain, kalman_dim, kalman_B, est_state,
                 measured, noise, has_noise, resolution, disturbance, has_disturbance, period,
-                x, v, force, record, record_index, error, diverged, status):
-    """Run the loop in place (``x, v, force, est_state, diverged`` updated; ``record``/``error`` filled).
+                x, v, force, record, record_index, error, diverged, last_sliding, status):
+    """Run the loop in place (``x, v, force, est_state, diverged, last_sliding`` updated; ``record``/``error`` filled).
 
     ``status`` (2,) ends as ``[-1, -1]``, or ``[k, b]`` of the first non-finite control (the loop stops there).
     """
@@ -161,6 +161,7 @@ def closed_loop(kernel, friction_params, friction_state, mass, h, substeps,
             if i_s >= 0:
                 record[i_s, b, k] = s
             u_previous[b] = u
+            last_sliding[b] = s
         # hold the force over the plant sub-steps
         for _ in range(substeps):
             for b in range(batch):

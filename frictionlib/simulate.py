@@ -229,6 +229,7 @@ def _compiled_loop(plant, laws, estimators, ref, substeps, input_disturbance, me
     error = np.empty((batch, n))
     diverged = np.zeros(batch, dtype=np.bool_)
     status = np.full(2, -1, dtype=np.int64)
+    last_sliding = np.full(batch, np.nan)
     state = plant.friction.initial_state(batch)
     force = np.zeros(batch)
     mass = np.array(plant.mass, dtype=float)
@@ -246,12 +247,12 @@ def _compiled_loop(plant, laws, estimators, ref, substeps, input_disturbance, me
                 measurement is not None, noise if has_noise else empty, has_noise,
                 0.0 if measurement is None else float(measurement.resolution),
                 empty if input_disturbance is None else np.ascontiguousarray(input_disturbance),
-                input_disturbance is not None, T, x, v, force, record, index, error, diverged, status)
+                input_disturbance is not None, T, x, v, force, record, index, error, diverged, last_sliding, status)
     if status[0] >= 0:
         raise ValueError(f"controller returned a non-finite control for runs {[int(status[1])]} at step "
                          f"{int(status[0])} (an unstable loop overflowed?)")
-    for guard, a, b in laws.guards:
-        guard.diverged = diverged[a:b].copy()
+    for owner, a, b in laws.owners:
+        owner.finish_compiled(diverged[a:b], last_sliding[a:b])
     for owner, a, b in estimators.owners:
         owner.finish_compiled(est_state[a:b])
     out = {name: record[i] for i, name in enumerate(kept)}

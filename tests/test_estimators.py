@@ -113,19 +113,42 @@ def test_force_state_kalman_beats_backward_difference_on_a_frictional_mass():
     assert np.all(_rms(v_kf - v) < 0.8 * _rms(v_bd - v))
 
 
+def _filterpy_record(kf, y, u, x0):
+    """The single-run oracle: one filterpy KalmanFilter per run with our filter's matrices (after its reset)."""
+    from filterpy.kalman import KalmanFilter
+
+    batch, n = y.shape
+    position, velocity = np.empty((batch, n)), np.empty((batch, n))
+    covariance = None
+    for b in range(batch):
+        f = KalmanFilter(dim_x=kf.dim_x, dim_z=1, dim_u=1)
+        f.F, f.B, f.H, f.Q, f.R = kf.F.copy(), kf.B[b][:, None].copy(), kf.H.copy(), kf.Q.copy(), kf.R.copy()
+        f.x = np.zeros((kf.dim_x, 1))
+        f.x[0, 0] = x0[b]
+        f.P = kf.P0.copy()
+        previous = 0.0
+        for k in range(n):
+            f.predict(u=np.array([[previous]]))
+            f.update(y[b, k])
+            position[b, k], velocity[b, k] = f.x[0, 0], f.x[1, 0]
+            previous = u[b, k]
+        covariance = f.P.copy()
+    return position, velocity, covariance
+
+
 @pytest.mark.parametrize("force_state", [False, True])
 def test_vectorised_kalman_equals_filterpy(force_state):
     y = quantize(_zoh_truth(FORCE, MASS, np.zeros(3), np.zeros(3))[0]
                  + position_noise(1e-6, N, NOISE.measurement_seeds[:3]), NOISE.encoder_resolution)
     n = 1500
-    out = {}
-    for backend in ("vectorised", "filterpy"):
-        kf = KalmanVelocity(MASS, 1e-6, NOISE.encoder_resolution, 1.0, unmodelled_force_state=force_state,
-                            backend=backend)
-        out[backend] = estimate_record(kf, y[:, :n], FORCE[:, :n], T, x0=[0.0, 1e-6, -1e-6]) + (kf.covariance,)
+    x0 = [0.0, 1e-6, -1e-6]
+    kf = KalmanVelocity(MASS, 1e-6, NOISE.encoder_resolution, 1.0, unmodelled_force_state=force_state)
+    ours = estimate_record(kf, y[:, :n], FORCE[:, :n], T, x0=x0) + (kf.covariance,)
+    kf.reset(3, T, x0)
+    oracle = _filterpy_record(kf, y[:, :n], FORCE[:, :n], x0)
     # the same arithmetic up to summation order: equal to 1e-10 of each signal's scale
-    for ours, reference in zip(out["vectorised"], out["filterpy"]):
-        np.testing.assert_allclose(ours, reference, rtol=1e-10, atol=1e-10 * np.max(np.abs(reference)))
+    for mine, reference in zip(ours, oracle):
+        np.testing.assert_allclose(mine, reference, rtol=1e-10, atol=1e-10 * np.max(np.abs(reference)))
 
 
 def test_backward_difference_exact_on_a_ramp_and_first_sample():
@@ -163,7 +186,7 @@ def test_backward_difference_low_pass_gain_and_noise_reduction():
     (lambda: KalmanVelocity(1.0, 1e-7, -1e-7, 1.0), "resolution"),
     (lambda: KalmanVelocity(1.0, 1e-7, 1e-7, 0.0), "unmodelled_force_std"),
     (lambda: KalmanVelocity(1.0, 1e-7, 1e-7, 1.0, force_correlation_time=0.0), "force_correlation_time"),
-    (lambda: KalmanVelocity(1.0, 1e-7, 1e-7, 1.0, backend="numba"), "backend"),
+    (lambda: KalmanVelocity(1.0, 1e-7, 1e-7, 1.0, unmodelled_force_state="yes"), "unmodelled_force_state"),
     (lambda: BackwardDifference(cutoff=-5.0), "cutoff"),
 ])
 def test_constructor_checks(make, name):
@@ -172,7 +195,7 @@ def test_constructor_checks(make, name):
 
 
 @pytest.mark.parametrize("estimator", [BackwardDifference(20.0), KalmanVelocity(1.0, 1e-7, 1e-7, 1.0),
-                                       KalmanVelocity(1.0, 1e-7, 1e-7, 1.0, backend="filterpy")])
+                                       KalmanVelocity(1.0, 1e-7, 1e-7, 1.0, unmodelled_force_state=True)])
 def test_reset_and_update_checks(estimator):
     with pytest.raises(ValueError, match="period"):
         estimator.reset(2, 0.0, 0.0)

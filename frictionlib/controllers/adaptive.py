@@ -336,4 +336,10 @@ class AdaptiveSlidingMode(Controller):
     def law_table(self):
         if not self._own_law(AdaptiveSlidingMode):
             return None
-        return self.sliding_mode.law_table(band=self.adaptation.presliding_velocity)
+        table = self.sliding_mode.law_table(band=self.adaptation.presliding_velocity)
+        table.owners.append((self, 0, self._batch))
+        return table
+
+    def finish_compiled(self, diverged, sliding_variable):
+        self.presliding_velocity = self.adaptation.presliding_velocity[:, -1].copy()
+        self.sliding_variable = self.sliding_mode.sliding_variable

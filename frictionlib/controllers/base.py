@@ -109,14 +109,15 @@ class LawTable:
         1 if the SMC regime follows the reference velocity
     feedforward : (R, n) precomputed feedforward forces [N]
     band : (R, n) per-sample presliding band v1 [m/s] (the adaptive SMC)
-    guards : (guard, first run, end run) to receive the divergence flags after a compiled run
+    owners : (controller, first run, end run): each receives its runs' final divergence flags and
+        sliding variable after a compiled run (:meth:`Controller.finish_compiled`)
     """
 
     real: np.ndarray
     flags: np.ndarray
     feedforward: np.ndarray | None = None
     band: np.ndarray | None = None
-    guards: list = field(default_factory=list)
+    owners: list = field(default_factory=list)
 
     @classmethod
     def empty(cls, batch: int, law: int) -> "LawTable":
@@ -152,7 +153,7 @@ class LawTable:
                 row += t.batch
             setattr(out, name, np.concatenate(parts) if parts else None)
         for t in tables:
-            out.guards.extend((g, a + start, b + start) for g, a, b in t.guards)
+            out.owners.extend((c, a + start, b + start) for c, a, b in t.owners)
             start += t.batch
         return out
 
@@ -213,6 +214,9 @@ class Controller(abc.ABC):
     def law_table(self) -> LawTable | None:
         """The compiled form of the law after :meth:`reset` (None: this controller runs in Python only)."""
         return None
+
+    def finish_compiled(self, diverged: np.ndarray, sliding_variable: np.ndarray) -> None:
+        """After a compiled run: take the final state a Python run would leave (flags and ``s`` of the last step)."""
 
     def _own_law(self, cls) -> bool:
         """True if the law is ``cls``'s own (a subclass that overrides ``_control`` has no compiled form)."""

@@ -53,5 +53,8 @@ class DivergenceGuard(Controller):
             return None
         column = table.real[:, RC["divergence_limit"]]
         table.real[:, RC["divergence_limit"]] = np.minimum(column, self.limit)
-        table.guards.append((self, 0, table.batch))
+        table.owners.append((self, 0, table.batch))
         return table
+
+    def finish_compiled(self, diverged, sliding_variable):
+        self.diverged = diverged.copy()

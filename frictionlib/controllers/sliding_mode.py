@@ -129,7 +129,12 @@ class SlidingMode(Controller):
         """The compiled form; ``band`` (B, n) is a per-sample presliding band (the adaptive controller's)."""
         if band is None and not self._own_law(SlidingMode):
             return None
-        return smc_table(self.params, self._batch, band)
+        table = smc_table(self.params, self._batch, band)
+        table.owners.append((self, 0, self._batch))
+        return table
+
+    def finish_compiled(self, diverged, sliding_variable):
+        self.sliding_variable = sliding_variable.copy()
 
 
 def smc_table(params: SlidingModeParams, batch: int, band: np.ndarray | None = None) -> LawTable:

@@ -67,4 +67,11 @@ class StackedController(Controller):
         if not self._own_law(StackedController):
             return None
         tables = [controller.law_table() for controller in self.controllers]
-        return None if any(t is None for t in tables) else LawTable.concatenate(tables)
+        if any(t is None for t in tables):
+            return None
+        table = LawTable.concatenate(tables)
+        table.owners.append((self, 0, self._batch))
+        return table
+
+    def finish_compiled(self, diverged, sliding_variable):
+        self.sliding_variable = sliding_variable.copy()
