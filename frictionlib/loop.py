@@ -14,9 +14,13 @@ and the friction kernel).
 Design:
 
 - The friction kernel (common signature ``kernel(params, state, dx, v, h,
-  force_out)``) is passed in as a numba dispatcher, so the loop is compiled
-  once per kernel (one specialisation per friction model type) and cached on
-  disk (``cache=True``): a fresh process loads it instead of compiling.
+  force_out)``) is bound into a copy of the loop as a compile-time global
+  (:func:`frictionlib.friction.base.specialise`): one compilation per friction
+  model type, cached on disk (``cache=True``), so a fresh process (a new
+  chapter kernel) loads it instead of compiling. (Passing the kernel as a
+  dispatcher argument compiles the same code, but numba 0.68 cannot reload
+  such a function from its cache in a new process: the argument's type is
+  tied to the process, so it recompiles every time.)
 - Everything that depends only on the reference is precomputed outside the
   loop by the controllers' own ``reset`` (the GMS feedforward, the adaptive
   band schedule), and the Kalman gains by the estimator's covariance
@@ -28,11 +32,11 @@ Design:
 """
 from __future__ import annotations
 
-import numba
 import numpy as np
 
 from .controllers.base import FC, PD_LAW, RC
 from .estimators import BACKWARD_DIFFERENCE, KALMAN
+from .friction.base import specialise
 from .plant import plant_step
 
 #: recordable arrays of the compiled loop, in the order of ``record_index``
@@ -46,8 +50,7 @@ _FS, _FSU, _FPU, _V1, _PHI, _LIM = RC["static_friction"], RC["presliding_uncerta
 _LAW, _FF, _BAND, _REFREG = FC["law"], FC["feedforward_row"], FC["band_row"], FC["reference_regime"]
 
 
-@numba.njit(cache=True)
-def closed_loop(kernel, friction_params, friction_state, mass, h, substeps,
+def closed_loop(friction_params, friction_state, mass, h, substeps,
                 ref_x, ref_v, ref_a,
                 law_real, law_flags, feedforward, band,
                 est_kind, est_smoothing, kalman_row, kalman_F, kalman_gain, kalman_dim, kalman_B, est_state,
@@ -55,6 +58,7 @@ def closed_loop(kernel, friction_params, friction_state, mass, h, substeps,
                 x, v, force, record, record_index, error, diverged, last_sliding, status):
     """Run the loop in place (``x, v, force, est_state, diverged, last_sliding`` updated; ``record``/``error`` filled).
 
+    ``kernel`` is the friction kernel, bound by :func:`compiled_loop`.
     ``status`` (2,) ends as ``[-1, -1]``, or ``[k, b]`` of the first non-finite control (the loop stops there).
     """
     batch = x.shape[0]
@@ -167,4 +171,10 @@ def closed_loop(kernel, friction_params, friction_state, mass, h, substeps,
             for b in range(batch):
                 m = mass[b] if mass.shape[0] > 1 else mass[0]
                 x[b], v[b], dx[b] = plant_step(x[b], v[b], force[b], applied[b], m, h)
-            kernel(friction_params, friction_state, dx, v, h, force)
+            kernel(friction_params, friction_state, dx, v, h, force)  # noqa: F821 (bound by specialise)
+
+
+def compiled_loop(model):
+    """:func:`closed_loop` compiled for the friction model's kernel."""
+    return specialise(closed_loop, type(model).kernel,
+                      depends_on=(__name__, "frictionlib.plant", "frictionlib.controllers.base", "frictionlib.estimators"))

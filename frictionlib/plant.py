@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .friction.base import FrictionModel
+from .friction.base import FrictionModel, specialise
 from .validation import as_finite_array, nonnegative, positive, positive_int
 
 
@@ -122,31 +122,38 @@ def period_map(mass: float, viscous: float, period: float, substeps: int) -> tup
 
 
 # ---------------------------------------------------------------------------------------------
-# compiled plant loops (the friction kernel is passed in: one cached compilation per kernel)
+# compiled plant loops: one cached compilation per friction kernel (``kernel`` bound by ``specialise``)
 
-@numba.njit(cache=True)
-def _advance(kernel, params, state, x, v, force, u, mass, h, n_sub):
+def _advance(params, state, x, v, force, u, mass, h, n_sub):
     batch = x.shape[0]
     dx = np.empty(batch)
     for _ in range(n_sub):
         for b in range(batch):
             m = mass[b] if mass.shape[0] > 1 else mass[0]
             x[b], v[b], dx[b] = plant_step(x[b], v[b], force[b], u[b], m, h)
-        kernel(params, state, dx, v, h, force)
+        kernel(params, state, dx, v, h, force)  # noqa: F821
 
 
-@numba.njit(cache=True)
-def _open_loop(kernel, params, state, x, v, force, u, mass, h):
+def _open_loop(params, state, x, v, force, u, mass, h):
     batch, n = u.shape
     xs = np.empty((batch, n))
     vs = np.empty((batch, n))
     fs = np.empty((batch, n))
+    dx = np.empty(batch)
     for k in range(n):
-        _advance(kernel, params, state, x, v, force, u[:, k].copy(), mass, h, 1)
+        for b in range(batch):
+            m = mass[b] if mass.shape[0] > 1 else mass[0]
+            x[b], v[b], dx[b] = plant_step(x[b], v[b], force[b], u[b, k], m, h)
+        kernel(params, state, dx, v, h, force)  # noqa: F821
         xs[:, k] = x
         vs[:, k] = v
         fs[:, k] = force
     return xs, vs, fs
+
+
+def compiled(py_func, model: FrictionModel):
+    """``py_func`` compiled for the model's kernel (cached on disk; see :func:`frictionlib.friction.base.specialise`)."""
+    return specialise(py_func, type(model).kernel, depends_on=(__name__,))
 
 
 def advance(model: FrictionModel, state: tuple, x, v, force, u, mass, h: float, n_sub: int) -> None:
@@ -156,8 +163,8 @@ def advance(model: FrictionModel, state: tuple, x, v, force, u, mass, h: float, 
     shape ``(1,)`` or ``(B,)``. Inputs are not re-validated here (this is the
     inner loop of the Python simulator, which validates once per run).
     """
-    _advance(type(model).kernel, model.params_tuple(), state, x, v, force,
-             np.ascontiguousarray(u, dtype=float), mass, h, n_sub)
+    compiled(_advance, model)(model.params_tuple(), state, x, v, force, np.ascontiguousarray(u, dtype=float),
+                              mass, h, n_sub)
 
 
 def _mass(mass) -> np.ndarray:
@@ -185,8 +192,8 @@ def simulate_open_loop(model: FrictionModel, u, mass, h: float, x0=0.0, v0=0.0) 
     x = np.full(batch, float(x0))
     v = np.full(batch, float(v0))
     f = np.zeros(batch)
-    xs, vs, fs = _open_loop(type(model).kernel, model.params_tuple(), state, x, v, f,
-                            np.ascontiguousarray(u2), mass, h)
+    xs, vs, fs = compiled(_open_loop, model)(model.params_tuple(), state, x, v, f, np.ascontiguousarray(u2),
+                                             mass, h)
     out = {"x": xs, "v": vs, "f": fs}
     return {k: a[0] for k, a in out.items()} if squeeze else out
 
@@ -194,8 +201,7 @@ def simulate_open_loop(model: FrictionModel, u, mass, h: float, x0=0.0, v0=0.0) 
 # ---------------------------------------------------------------------------------------------
 # the spring-driven plant (stick-slip)
 
-@numba.njit(cache=True)
-def _spring_drive(kernel, params, state, drive_speed, spring_stiffness, damping, preload, mass, h, n, every):
+def _spring_drive(params, state, drive_speed, spring_stiffness, damping, preload, mass, h, n, every):
     batch = drive_speed.shape[0]
     x = np.zeros(batch)
     v = np.zeros(batch)
@@ -212,7 +218,7 @@ def _spring_drive(kernel, params, state, drive_speed, spring_stiffness, damping,
             spring[b] = (preload + spring_stiffness * (drive_speed[b] * k * h - x[b])
                          + damping[b] * (drive_speed[b] - v[b]))
             x[b], v[b], dx[b] = plant_step(x[b], v[b], f[b], spring[b], mass, h)
-        kernel(params, state, dx, v, h, f)
+        kernel(params, state, dx, v, h, f)  # noqa: F821
         if (k + 1) % every == 0:
             i = (k + 1) // every - 1
             for b in range(batch):
@@ -244,7 +250,7 @@ def simulate_spring_drive(model: FrictionModel, drive_speed, spring_stiffness: f
     check_step(model, mass, h, extra_stiffness=k_s)
     n = int(round(duration / h))
     state = model.initial_state(speeds.size)
-    xs, vs, fs, ss = _spring_drive(type(model).kernel, model.params_tuple(), state, speeds, k_s, damping,
-                                   float(preload), mass, h, n, every)
+    xs, vs, fs, ss = compiled(_spring_drive, model)(model.params_tuple(), state, speeds, k_s, damping,
+                                                    float(preload), mass, h, n, every)
     t = (np.arange(xs.shape[1]) + 1) * every * h
     return {"t": t, "x": xs, "v": vs, "friction": fs, "spring": ss}

@@ -35,7 +35,7 @@ import numpy as np
 from .controllers import Controller
 from .disturbances import Measurement
 from .estimators import EstimatorTable, StateEstimator
-from .loop import LOOP_RECORDS, closed_loop
+from .loop import LOOP_RECORDS, compiled_loop
 from .plant import Plant, advance, check_step
 from .references import Reference
 from .validation import as_finite_array, positive_int
@@ -236,7 +236,7 @@ def _compiled_loop(plant, laws, estimators, ref, substeps, input_disturbance, me
     empty = np.zeros((1, 1))
     est_state = np.ascontiguousarray(estimators.kalman_state, dtype=float).copy()
     has_noise = noise is not None and measurement.noise_std != 0
-    closed_loop(type(plant.friction).kernel, plant.friction.params_tuple(), state, mass, h, substeps,
+    compiled_loop(plant.friction)(plant.friction.params_tuple(), state, mass, h, substeps,
                 ref.position, ref.velocity, ref.acceleration,
                 np.ascontiguousarray(laws.real), np.ascontiguousarray(laws.flags),
                 empty if laws.feedforward is None else np.ascontiguousarray(laws.feedforward),

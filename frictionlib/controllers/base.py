@@ -43,7 +43,7 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
-from ..params import data_path
+from .. import params as _params
 from ..references import Reference
 from ..validation import as_finite_array, positive_int
 
@@ -264,7 +264,7 @@ def load_parameters(key: str, name: str = CONTROLLERS_FILE):
     ``name`` defaults to ``controllers.json``; the tuned sets of chapter 3 are in
     ``controllers_tuned.json`` (same format).
     """
-    path = data_path(name)
+    path = _params.data_path(name)   # looked up at call time (tests redirect data/)
     try:
         with open(path) as fh:
             entries = json.load(fh)

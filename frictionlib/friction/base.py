@@ -22,6 +22,10 @@ compiled loops, and all models run at compiled speed through one code path.
 from __future__ import annotations
 
 import abc
+import hashlib
+import inspect
+import sys
+import types
 
 import numba
 import numpy as np
@@ -118,29 +122,59 @@ class FrictionModel(abc.ABC):
         return out[0] if squeeze else out
 
 
-_DRIVERS: dict = {}
+_SPECIALISED: dict = {}
+
+
+def _source_digest(modules) -> str:
+    digest = hashlib.sha1()
+    for name in modules:
+        with open(inspect.getsourcefile(sys.modules[name]), "rb") as fh:
+            digest.update(fh.read())
+    return digest.hexdigest()[:16]
+
+
+def specialise(py_func, kernel, depends_on=()):
+    """A ``numba.njit(cache=True)`` copy of ``py_func`` in which the global name ``kernel`` is the given kernel.
+
+    Why: a loop that takes the kernel as an argument compiles per kernel type
+    but numba cannot load it from its disk cache in a new process (the type of
+    a dispatcher argument is tied to the process), and a closure over the
+    kernel is not cacheable either. A copy of the function with the kernel as
+    a compile-time global is an ordinary cached function. Its cache name holds
+    the kernel's name and a digest of the kernel's module source and of the
+    modules in ``depends_on`` (numba does not track changes in called code),
+    so an edited friction model never loads a stale loop.
+    """
+    key = (py_func, kernel)
+    if key not in _SPECIALISED:
+        target = kernel.py_func
+        digest = _source_digest((target.__module__, *depends_on))
+        globals_ = dict(py_func.__globals__, kernel=kernel)
+        copy = types.FunctionType(py_func.__code__, globals_, py_func.__name__, py_func.__defaults__)
+        copy.__qualname__ = f"{py_func.__qualname__}__{target.__module__.rsplit('.', 1)[-1]}_{target.__name__}_{digest}"
+        copy.__module__ = py_func.__module__
+        copy.__doc__ = py_func.__doc__
+        _SPECIALISED[key] = numba.njit(cache=True)(copy)
+    return _SPECIALISED[key]
+
+
+def _drive_loop(params, state, x, h):
+    """The prescribed-motion loop; ``kernel`` is bound by :func:`specialise`."""
+    batch, n = x.shape
+    out = np.zeros((batch, n))
+    dx = np.empty(batch)
+    v = np.empty(batch)
+    f = np.empty(batch)
+    for k in range(1, n):
+        for b in range(batch):
+            dx[b] = x[b, k] - x[b, k - 1]
+            v[b] = dx[b] / h
+        kernel(params, state, dx, v, h, f)  # noqa: F821 (bound by specialise)
+        for b in range(batch):
+            out[b, k] = f[b]
+    return out
 
 
 def _driver(kernel):
-    """The compiled prescribed-motion loop for one kernel (captured as a constant, see plant.py)."""
-    if kernel in _DRIVERS:
-        return _DRIVERS[kernel]
-
-    @numba.njit(cache=False)
-    def drive_kernel(params, state, x, h):
-        batch, n = x.shape
-        out = np.zeros((batch, n))
-        dx = np.empty(batch)
-        v = np.empty(batch)
-        f = np.empty(batch)
-        for k in range(1, n):
-            for b in range(batch):
-                dx[b] = x[b, k] - x[b, k - 1]
-                v[b] = dx[b] / h
-            kernel(params, state, dx, v, h, f)
-            for b in range(batch):
-                out[b, k] = f[b]
-        return out
-
-    _DRIVERS[kernel] = drive_kernel
-    return drive_kernel
+    """The compiled prescribed-motion loop for one kernel (cached on disk, see :func:`specialise`)."""
+    return specialise(_drive_loop, kernel)
