@@ -291,3 +291,108 @@ def test_feedforward_with_the_plants_own_asperity_model_beats_a_gms_estimate(ran
     rms_own = rms_error(own.error, T, transient=0.5)
     rms_other = rms_error(other.error, T, transient=0.5)
     assert rms_own[0] < (0.2 if identified else 0.1) * rms_other[0]
+
+
+# ----------------------------------------------------------------------------- registry, bad input
+
+def test_a_new_controller_is_one_class_and_one_registration(tmp_path, monkeypatch):
+    from dataclasses import dataclass
+
+    import frictionlib.params
+    from frictionlib.controllers import Controller, build_controller, register
+    from frictionlib.controllers.base import _REGISTRY
+    from frictionlib.params import ParameterSet
+
+    @dataclass(frozen=True, eq=False)
+    class ConstantParams(ParameterSet):
+        force: float
+
+    @register("Constant", ConstantParams)
+    class Constant(Controller):
+        def _control(self, k, x, v, reference):
+            return np.full(x.shape, self.params.force)
+
+    try:
+        (tmp_path / "mine.json").write_text(json.dumps({"c": {"type": "Constant", "force": 0.5}}))
+        monkeypatch.setattr(frictionlib.params, "data_path", lambda name: tmp_path / name)
+        params = load_parameters("c", name="mine.json")
+        controller = build_controller(params)
+        assert isinstance(controller, Constant) and controller.law_table() is None    # Python loop only
+        ref = constant_reference(2)
+        controller.reset(2, ref)
+        np.testing.assert_array_equal(controller(0, np.zeros(2), np.zeros(2), ref), 0.5)
+    finally:
+        _REGISTRY.pop("Constant")
+    assert isinstance(build_controller(PDParams(1.0)), PD)
+    assert isinstance(build_controller(PFeedforwardParams(1.0), friction_estimate=None), PFeedforward)
+    with pytest.raises(TypeError, match="params"):
+        build_controller({"proportional_gain": 1.0})
+
+
+def test_load_parameters_names_the_file_and_the_type(tmp_path, monkeypatch):
+    import frictionlib.params
+
+    monkeypatch.setattr(frictionlib.params, "data_path", lambda name: tmp_path / name)
+    (tmp_path / "broken.json").write_text('{"P": {"type": "PD", ')
+    with pytest.raises(ValueError, match="broken.json"):
+        load_parameters("P", name="broken.json")
+    (tmp_path / "odd.json").write_text(json.dumps({"X": {"type": "Fuzzy"}}))
+    with pytest.raises(ValueError, match="type"):
+        load_parameters("X", name="odd.json")
+
+
+def test_step_index_and_state_are_checked():
+    ref = constant_reference(2, n=5)
+    c = PD(PDParams(1e3, 10.0))
+    c.reset(2, ref)
+    for k in (-1, 5, 17):
+        with pytest.raises(ValueError, match="k"):
+            c(k, np.zeros(2), np.zeros(2), ref)
+    with pytest.raises(TypeError, match="k"):
+        c(1.5, np.zeros(2), np.zeros(2), ref)
+    with pytest.raises(ValueError, match="position"):
+        c(0, np.array([0.0, np.nan]), np.zeros(2), ref)
+    with pytest.raises(ValueError, match="velocity"):
+        c(0, np.zeros(2), np.array([np.inf, 0.0]), ref)
+    with pytest.raises(ValueError, match="position"):
+        c(0, ["a", "b"], np.zeros(2), ref)
+
+
+def test_wrong_parts_in_the_loop_name_the_parameter(random_ref):
+    plant = Plant(1.0, CoulombViscous(CoulombViscousParams(1.0, 0.4)))
+    with pytest.raises(TypeError, match="estimator"):
+        simulate(plant, PD(PDParams(1e3)), random_ref, estimator="kalman")
+    with pytest.raises(ValueError, match="controller"):
+        simulate(plant, "PD", random_ref)
+    with pytest.raises(TypeError, match="record"):
+        simulate(plant, PD(PDParams(1e3)), random_ref, record=3)
+
+
+def test_plant_step_beyond_the_stability_limit_is_refused(random_ref):
+    """h*sqrt(k/m) < 2 with the friction's presliding stiffness (GMS: sum k_i = 1e5 N/m)."""
+    from frictionlib.plant import simulate_open_loop, simulate_spring_drive
+
+    gms = _test_gms()
+    assert gms.presliding_stiffness() == pytest.approx([1e5])
+    with pytest.raises(ValueError, match="stability limit"):
+        simulate(Plant(1e-6, gms), PD(PDParams(1e3)), random_ref)          # h*sqrt(k/m) = 32
+    with pytest.raises(ValueError, match="stability limit"):
+        simulate_open_loop(gms, np.zeros(10), 1e-6, 1e-4)
+    with pytest.raises(ValueError, match="stability limit"):
+        simulate_spring_drive(CoulombViscous(CoulombViscousParams(1.0)), [1e-3], 1e9, 0.01, mass=1.0, h=1e-4)
+    from frictionlib.friction.asperity import AsperityModel
+
+    assert AsperityModel.plant().presliding_stiffness()[0] == pytest.approx(1e5, rel=0.2)
+
+
+def test_hermite_upsample_is_the_cubic_hermite_basis():
+    """scipy's CubicHermiteSpline equals the Hermite basis written out (to rounding)."""
+    rng = np.random.default_rng(4)
+    x, v = rng.standard_normal((2, 3, 40))
+    fine = hermite_upsample(x, v, T, 7)
+    tau = np.arange(7) / 7
+    h00, h10 = 2 * tau ** 3 - 3 * tau ** 2 + 1, tau ** 3 - 2 * tau ** 2 + tau
+    h01, h11 = -2 * tau ** 3 + 3 * tau ** 2, tau ** 3 - tau ** 2
+    basis = (h00 * x[:, :-1, None] + h10 * T * v[:, :-1, None] + h01 * x[:, 1:, None] + h11 * T * v[:, 1:, None])
+    expected = np.concatenate([basis.reshape(3, -1), x[:, -1:]], axis=1)
+    np.testing.assert_allclose(fine, expected, rtol=0, atol=1e-14 * np.abs(expected).max())

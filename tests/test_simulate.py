@@ -8,10 +8,25 @@ from frictionlib.friction import (GMS, CoulombViscous, CoulombViscousParams, GMS
                                   StribeckParams)
 from frictionlib.metrics import rms_error
 from frictionlib.references import FilteredRandomParams, filtered_random, sinusoid
-from frictionlib.simulate import Measurement, Plant, SimulationResult, simulate
+from frictionlib.simulate import Measurement, Plant, SimulationResult
+from frictionlib.simulate import simulate as _simulate
+from frictionlib.stability import spectral_radius
 
 T = 1e-3
 MASS = 2.5
+ENGINE = {"name": "auto"}
+
+
+@pytest.fixture(autouse=True, params=["compiled", "python"])
+def engine(request):
+    """Every test of this module runs on both engines."""
+    ENGINE["name"] = request.param
+    yield request.param
+    ENGINE["name"] = "auto"
+
+
+def simulate(*args, **kwargs):
+    return _simulate(*args, engine=kwargs.pop("engine", ENGINE["name"]), **kwargs)
 
 
 @pytest.fixture(scope="module")
@@ -19,46 +34,65 @@ def ref3():
     return filtered_random(FilteredRandomParams.load("reference_random.json"), seeds=[1, 2, 3], duration=2.0)
 
 
-def semi_implicit_euler_map(mass, viscous, h, n_sub):
-    """Exact one-period map of ``n_sub`` plant sub-steps, state (x, v, F), friction F = viscous*v lagged one step.
+def held_force_map(mass, period, n_sub):
+    """Closed form of ``n_sub`` semi-implicit Euler steps of a free mass under a force ``w`` held over the period.
 
-    v' = v + h*(w - F)/m,  x' = x + h*v',  F' = viscous*v'  (w = force held over the period)
+    Each step adds ``h*w/m`` to v and then ``h*v`` to x, so after N steps ``v += T*w/m`` and
+    ``x += T*v + h^2*w/m*(1 + 2 + ... + N) = T*v + T^2*w/(2m)*(1 + 1/N)`` (derived by hand, not from the code).
     """
-    a = h / mass
-    A_sub = np.array([[1.0, h, -h * a], [0.0, 1.0, -a], [0.0, viscous, -viscous * a]])
-    B_sub = np.array([h * a, a, viscous * a])
-    A = np.eye(3)
-    B = np.zeros(3)
-    for _ in range(n_sub):
-        A, B = A_sub @ A, A_sub @ B + B_sub
+    A = np.array([[1.0, period], [0.0, 1.0]])
+    B = np.array([period ** 2 / (2 * mass) * (1 + 1 / n_sub), period / mass])
     return A, B
 
 
-@pytest.mark.parametrize("viscous, n_sub", [(0.0, 10), (0.4, 10), (0.4, 7)])
-def test_pd_without_dry_friction_matches_scipy_signal(ref3, viscous, n_sub):
-    """Sampled PD loop with friction switched off (or linear viscous) = scipy.signal.dlsim of the same map, to 1e-9."""
+@pytest.mark.parametrize("n_sub", [10, 7])
+def test_pd_on_a_free_mass_matches_the_closed_form_map(ref3, n_sub):
+    """Sampled PD loop with friction switched off = scipy.signal.dlsim of the hand-derived map, to 1e-9."""
     kp = np.array([1e4, 4e4, 2e3])
     kd = np.array([50.0, 300.0, 0.0])
     rng = np.random.default_rng(0)
     d = 0.05 * rng.standard_normal((3, ref3.n_samples))      # input disturbance enters the same way as u
-    plant = Plant(MASS, CoulombViscous(CoulombViscousParams(Fc=0.0, sigma2=viscous)))
+    plant = Plant(MASS, CoulombViscous(CoulombViscousParams(Fc=0.0, sigma2=0.0)))
     x0 = np.array([1e-4, -2e-4, 0.0])
     r = simulate(plant, PD(PDParams(kp, kd)), ref3, substeps=n_sub, input_disturbance=d, initial_position=x0)
-    A, B = semi_implicit_euler_map(MASS, viscous, T / n_sub, n_sub)
+    A, B = held_force_map(MASS, T, n_sub)
     for b in range(3):
-        K = np.array([kp[b], kd[b], 0.0])
-        A_cl = A - np.outer(B, K)
-        B_cl = np.outer(B, [kp[b], kd[b], 1.0])
-        system = scipy.signal.StateSpace(A_cl, B_cl, np.eye(3), np.zeros((3, 3)), dt=T)
+        K = np.array([kp[b], kd[b]])
+        system = scipy.signal.StateSpace(A - np.outer(B, K), np.outer(B, [kp[b], kd[b], 1.0]), np.eye(2),
+                                         np.zeros((2, 3)), dt=T)
         inputs = np.column_stack([ref3.position[b], ref3.velocity[b], d[b]])
-        _, y, _ = scipy.signal.dlsim(system, inputs, x0=[x0[b], 0.0, 0.0])
-        scale = np.abs(y[:, 0]).max()
-        assert np.abs(r.position[b] - y[:, 0]).max() <= 1e-9 * scale
+        _, y, _ = scipy.signal.dlsim(system, inputs, x0=[x0[b], 0.0])
+        assert np.abs(r.position[b] - y[:, 0]).max() <= 1e-9 * np.abs(y[:, 0]).max()
         assert np.abs(r.velocity[b] - y[:, 1]).max() <= 1e-9 * np.abs(y[:, 1]).max()
-        np.testing.assert_allclose(r.friction[b], y[:, 2], rtol=0, atol=1e-9 * max(np.abs(y[:, 2]).max(), 1e-30))
         np.testing.assert_allclose(r.control[b], kp[b] * (ref3.position[b] - y[:, 0])
                                    + kd[b] * (ref3.velocity[b] - y[:, 1]), rtol=0, atol=1e-6)
+    np.testing.assert_array_equal(r.friction, 0.0)
     np.testing.assert_array_equal(r.applied_force, r.control + d)
+
+
+def _zoh_loop(kp, kd, viscous, ref, x0):
+    """The exact continuous mass + viscous damping under the held PD force (scipy's ZOH discretisation)."""
+    Ac = np.array([[0.0, 1.0], [0.0, -viscous / MASS]])
+    Bc = np.array([[0.0], [1.0 / MASS]])
+    A, B, *_ = scipy.signal.cont2discrete((Ac, Bc, np.eye(2), np.zeros((2, 1))), T, method="zoh")
+    K = np.array([[kp, kd]])
+    system = scipy.signal.StateSpace(A - B @ K, B @ np.array([[kp, kd]]), np.eye(2), np.zeros((2, 2)), dt=T)
+    _, y, _ = scipy.signal.dlsim(system, np.column_stack([ref.position[0], ref.velocity[0]]), x0=[x0, 0.0])
+    return y[:, 0]
+
+
+def test_viscous_plant_converges_to_the_exact_zoh_solution_at_first_order(ref3):
+    """With F = c*v lagged one plant step the simulator is within O(h) of the exact ZOH loop: halving h halves the gap."""
+    plant = Plant(MASS, CoulombViscous(CoulombViscousParams(Fc=0.0, sigma2=0.4)))
+    ref = ref3.take(0)
+    exact = _zoh_loop(2e4, 200.0, 0.4, ref, 1e-4)
+    gaps = []
+    for n_sub in (10, 20, 40):
+        r = simulate(plant, PD(PDParams(2e4, 200.0)), ref, substeps=n_sub, initial_position=1e-4)
+        gaps.append(np.abs(r.position[0] - exact).max())
+    ratios = np.array(gaps[:-1]) / np.array(gaps[1:])
+    np.testing.assert_allclose(ratios, 2.0, rtol=0.1)
+    assert gaps[0] < 0.02 * np.abs(exact).max()
 
 
 def test_result_object(ref3):
@@ -140,7 +174,7 @@ class DelayedPosition:
 def test_estimator_hook(ref3):
     plant = Plant(1.0, CoulombViscous(CoulombViscousParams(Fc=1.0, sigma2=0.4)))
     est = DelayedPosition()
-    r = simulate(plant, PD(PDParams(5e3, 100.0)), ref3, estimator=est)
+    r = simulate(plant, PD(PDParams(5e3, 100.0)), ref3, estimator=est, engine="auto")   # a user estimator: Python
     n = ref3.n_samples
     assert est.calls[0][0] == "reset" and est.calls[0][1] == 3 and est.calls[0][2] == pytest.approx(T)
     updates = est.calls[1:]
@@ -212,6 +246,5 @@ def test_pure_p_sampled_loop_is_unstable_without_dry_friction_pd_is_not():
     first, last = np.abs(r.error[:, :200]).max(axis=1), np.abs(r.error[:, -200:]).max(axis=1)
     assert last[0] > 2 * first[0]          # P: growth rate ~4.3 1/s -> x ~5 over 2 s
     assert last[1] < 1e-6 * first[1]       # PD: decays
-    A, B = semi_implicit_euler_map(1.0, 0.4, T / 10, 10)
-    radius = [np.abs(np.linalg.eigvals(A - np.outer(B, [2e4, kd, 0.0]))).max() for kd in (0.0, 200.0)]
+    radius = spectral_radius([2e4, 2e4], [0.0, 200.0], mass=1.0, viscous=0.4, period=T, substeps=10)
     assert radius[0] > 1 > radius[1]

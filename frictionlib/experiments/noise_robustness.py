@@ -69,7 +69,8 @@ from .. import plotting
 from ..controllers import (CONTROLLERS_FILE, Controller, PFeedforward, SlidingMode,
                            SlidingModeParams, load_parameters)
 from ..disturbances import NoiseParams, disturbance_std_from_nominal_force, gaussian_input_disturbance
-from ..estimators import BackwardDifference, KalmanVelocity, StateEstimator
+from ..controllers.stacked import StackedController, run_bounds as _bounds  # noqa: F401 (moved to the core)
+from ..estimators import BackwardDifference, KalmanVelocity, StackedEstimator, StateEstimator  # noqa: F401
 from ..metrics import _window, rms_error
 from ..params import RESULTS_DIR, ParameterSet, data_path
 from ..references import CONTROL_PERIOD, Reference, filtered_random
@@ -380,91 +381,6 @@ def regime_misjudgement(regime_velocity, true_velocity, presliding_velocity, per
 
 # ---------------------------------------------------------------------------------------------
 # batches of several controllers / estimators
-
-def _bounds(sizes) -> list[tuple[int, int]]:
-    edges = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
-    return list(zip(edges[:-1].tolist(), edges[1:].tolist()))
-
-
-def _sizes(name: str, sizes, count: int) -> tuple:
-    sizes = tuple(positive_int(f"{name}[{i}]", s) for i, s in enumerate(sizes))
-    if len(sizes) != count or count == 0:
-        raise ValueError(f"{name} must give one positive size per part ({count}), got {sizes}")
-    return sizes
-
-
-class StackedController(Controller):
-    """Several controllers side by side in one batch: runs ``[a_i, a_i + sizes[i])`` go to controller ``i``.
-
-    Each part gets its own slice of the state and of the reference (taken once
-    in :meth:`reset`), so a batch that mixes schemes is the same as the parts
-    run separately. :attr:`sliding_variable` is NaN for parts without one.
-    """
-
-    def __init__(self, controllers, sizes):
-        controllers = tuple(controllers)
-        if not controllers or not all(isinstance(c, Controller) for c in controllers):
-            raise ValueError("controllers must be a non-empty sequence of Controller")
-        self.controllers = controllers
-        self.sizes = _sizes("sizes", sizes, len(controllers))
-        self.params = None
-        self.n_param_rows = int(sum(self.sizes))
-        self._batch = None
-        self.sliding_variable = None
-
-    def reset(self, batch, reference):
-        if batch != self.n_param_rows:
-            raise ValueError(f"StackedController holds {self.n_param_rows} runs, batch is {batch}")
-        super().reset(batch, reference)
-        ref = reference.broadcast(batch)
-        self._parts = []
-        for controller, (a, b) in zip(self.controllers, _bounds(self.sizes)):
-            part = ref.take(np.arange(a, b))
-            controller.reset(b - a, part)
-            self._parts.append((controller, a, b, part))
-        self.sliding_variable = np.full(batch, np.nan)
-
-    def _control(self, k, x, v, reference):
-        u = np.empty(self._batch)
-        s = np.full(self._batch, np.nan)
-        for controller, a, b, part in self._parts:
-            u[a:b] = controller(k, x[a:b], v[a:b], part)
-            if controller.sliding_variable is not None:
-                s[a:b] = controller.sliding_variable
-        self.sliding_variable = s
-        return u
-
-
-class StackedEstimator(StateEstimator):
-    """Several estimators side by side in one batch (runs ``[a_i, a_i + sizes[i])`` to estimator ``i``)."""
-
-    def __init__(self, estimators, sizes):
-        estimators = tuple(estimators)
-        if not estimators or not all(isinstance(e, StateEstimator) for e in estimators):
-            raise ValueError("estimators must be a non-empty sequence of StateEstimator")
-        self.estimators = estimators
-        self.sizes = _sizes("sizes", sizes, len(estimators))
-        self.batch = None
-
-    def reset(self, batch, period, x0):
-        batch = positive_int("batch", batch)
-        if batch != sum(self.sizes):
-            raise ValueError(f"StackedEstimator holds {sum(self.sizes)} runs, batch is {batch}")
-        x0 = np.broadcast_to(as_finite_array("x0", x0), (batch,))
-        for estimator, (a, b) in zip(self.estimators, _bounds(self.sizes)):
-            estimator.reset(b - a, period, x0[a:b].copy())
-        self.batch = batch
-
-    def update(self, measured_position, applied_force):
-        if self.batch is None:
-            raise ValueError("StackedEstimator.update called before reset")
-        y = np.asarray(measured_position, dtype=float)
-        u = np.asarray(applied_force, dtype=float)
-        position, velocity = np.empty(self.batch), np.empty(self.batch)
-        for estimator, (a, b) in zip(self.estimators, _bounds(self.sizes)):
-            position[a:b], velocity[a:b] = estimator.update(y[a:b], u[a:b])
-        return position, velocity
-
 
 @dataclass(eq=False)
 class RunBlock:

@@ -74,9 +74,9 @@ import pandas as pd
 import scipy.optimize
 import scipy.stats
 
-from .. import plotting
-from ..controllers import (PD, Controller, PDParams, PFeedforward, PFeedforwardParams, SlidingMode,
-                           SlidingModeParams, load_parameters)
+from .. import plotting, stability
+from ..controllers import (PD, Controller, DivergenceGuard, PDParams, PFeedforward,  # noqa: F401 (moved to core)
+                           PFeedforwardParams, SlidingMode, SlidingModeParams, load_parameters)
 from ..friction.asperity import PLANT_FILE, AsperityModel, AsperityParams
 from ..friction.base import FrictionModel
 from ..friction.gms import GMS, GMSParams
@@ -84,6 +84,7 @@ from ..identification.gms_fit import IDENTIFIED_FILE
 from ..metrics import control_effort, max_error, rms_error, total_variation_rate
 from ..params import RESULTS_DIR, data_path
 from ..references import CONTROL_PERIOD, FilteredRandomParams, Reference, filtered_random
+from ..plant import period_map
 from ..simulate import Plant, SimulationResult, simulate
 from ..uncertainty_band import V1Law, design_v1
 from ..validation import positive, positive_int
@@ -223,37 +224,6 @@ def build_controller(params, friction_estimate: FrictionModel | None = None) -> 
                      f"{type(params).__name__}")
 
 
-class DivergenceGuard(Controller):
-    """Wraps a controller; a run whose error ``|x - x_d|`` exceeds ``limit`` is marked diverged.
-
-    From then on that run's control is 0 (the mass coasts to rest on the
-    friction), so an unstable gain in a batched sweep cannot overflow and
-    stop the other runs. :attr:`diverged` (B,) holds the flags after a run.
-    """
-
-    def __init__(self, inner: Controller, limit: float):
-        if not isinstance(inner, Controller):
-            raise ValueError(f"inner must be a Controller, got {type(inner).__name__}")
-        self.inner = inner
-        self.limit = positive("limit", limit)
-        self.diverged: np.ndarray | None = None
-        super().__init__(inner.params)
-
-    @property
-    def sliding_variable(self):
-        return self.inner.sliding_variable
-
-    def reset(self, batch, reference):
-        super().reset(batch, reference)
-        self.inner.reset(batch, reference)
-        self.diverged = np.zeros(batch, dtype=bool)
-
-    def _control(self, k, x, v, reference):
-        u = self.inner(k, x, v, reference)
-        self.diverged |= np.abs(x - reference.position[:, k]) > self.limit
-        return np.where(self.diverged, 0.0, u)
-
-
 def run_guarded(controller: Controller, ref: Reference, limit: float, substeps: int = SUBSTEPS,
                 loop_plant: Plant | None = None) -> tuple[SimulationResult, np.ndarray]:
     """Simulate on the plant behind a :class:`DivergenceGuard`; returns (result, diverged (B,))."""
@@ -272,72 +242,34 @@ def error_measures(result: SimulationResult, diverged, transient: float) -> tupl
 # ---------------------------------------------------------------------------
 # stability of the sampled linear loop
 
+def _book_loop(**loop) -> dict:
+    """The book's linear loop (1 kg, the plant's viscous term, T, SUBSTEPS), overridden by ``loop``."""
+    return {"mass": PLANT_MASS, "viscous": plant_parameters().sigma2, "period": CONTROL_PERIOD, "substeps": SUBSTEPS,
+            **loop}
+
+
 def sampled_loop_map(mass: float = PLANT_MASS, viscous: float | None = None, period: float = CONTROL_PERIOD,
                      substeps: int = SUBSTEPS) -> tuple[np.ndarray, np.ndarray]:
-    """One control period of the plant integrator with only the viscous friction ``F = viscous*v``.
-
-    State ``(x, v, F)`` (the friction force lags one plant step); the force
-    ``w`` is held over the period: ``state[k+1] = A @ state[k] + B*w``. Each of
-    the ``substeps`` plant steps is ``v' = v + h*(w - F)/m, x' = x + h*v',
-    F' = viscous*v'`` (:mod:`frictionlib.plant`). ``viscous`` defaults to the
-    plant's ``sigma2``.
-    """
-    mass = positive("mass", mass)
-    viscous = plant_parameters().sigma2 if viscous is None else float(viscous)
-    if not np.isfinite(viscous) or viscous < 0:
-        raise ValueError(f"viscous must be finite and >= 0, got {viscous}")
-    period, substeps = positive("period", period), positive_int("substeps", substeps)
-    h = period / substeps
-    a = h / mass
-    A_sub = np.array([[1.0, h, -h * a], [0.0, 1.0, -a], [0.0, viscous, -viscous * a]])
-    B_sub = np.array([h * a, a, viscous * a])
-    A, B = np.eye(3), np.zeros(3)
-    for _ in range(substeps):
-        A, B = A_sub @ A, A_sub @ B + B_sub
-    return A, B
+    """The plant integrator over one period with only the viscous friction: :func:`frictionlib.plant.period_map`."""
+    return period_map(**_book_loop(mass=mass, period=period, substeps=substeps,
+                                   **({} if viscous is None else {"viscous": viscous})))
 
 
 def spectral_radius(proportional_gain, derivative_gain=0.0, **loop) -> np.ndarray:
-    """Spectral radius of the sampled PD loop ``w = -Kp*x - Kd*v`` (< 1: stable), broadcast over the gains.
-
-    ``loop`` goes to :func:`sampled_loop_map` (mass, viscous, period, substeps).
-    """
-    A, B = sampled_loop_map(**loop)
-    kp, kd = np.broadcast_arrays(np.asarray(proportional_gain, dtype=float),
-                                 np.asarray(derivative_gain, dtype=float))
-    closed = A[None] - B[None, :, None] * np.stack([kp.ravel(), kd.ravel(), np.zeros(kp.size)], axis=1)[:, None, :]
-    radius = np.abs(np.linalg.eigvals(closed)).max(axis=1)
-    return radius.reshape(kp.shape)
+    """:func:`frictionlib.stability.spectral_radius` on the book's loop."""
+    return stability.spectral_radius(proportional_gain, derivative_gain, **_book_loop(**loop))
 
 
 def sensitivity_peak(proportional_gain, derivative_gain=0.0, frequency_points: int = 4000, **loop) -> np.ndarray:
-    """``M_s = max_w |1/(1 + L(e^{jwT}))|`` of the sampled PD loop, broadcast over the gains.
-
-    ``L(z) = [Kp, Kd, 0] (zI - A)^-1 B`` with ``(A, B)`` of :func:`sampled_loop_map`
-    (``loop``), on ``frequency_points`` log-spaced frequencies from 1e-3/T
-    to the Nyquist frequency pi/T. Meaningful for a stable loop only (check
-    :func:`spectral_radius`); ``1/M_s`` is the smallest distance of the
-    Nyquist curve to -1, so ``M_s <= 2`` gives a gain margin >= 2 and a phase
-    margin >= 29 deg.
-    """
-    A, B = sampled_loop_map(**loop)
-    period = loop.get("period", CONTROL_PERIOD)
-    w = np.geomspace(1e-3 / period, np.pi / period, positive_int("frequency_points", frequency_points))
-    z = np.exp(1j * w * period)
-    G = np.linalg.solve(z[:, None, None] * np.eye(3)[None] - A[None], np.broadcast_to(B, (z.size, 3))[..., None])
-    G = G[..., 0]                                             # (nw, 3): state response to the held force
-    kp, kd = np.broadcast_arrays(np.asarray(proportional_gain, dtype=float),
-                                 np.asarray(derivative_gain, dtype=float))
-    L = G[None, :, 0] * kp.ravel()[:, None] + G[None, :, 1] * kd.ravel()[:, None]
-    return np.abs(1.0 / (1.0 + L)).max(axis=1).reshape(kp.shape)
+    """:func:`frictionlib.stability.sensitivity_peak` on the book's loop."""
+    return stability.sensitivity_peak(proportional_gain, derivative_gain, frequency_points, **_book_loop(**loop))
 
 
 def linear_margin_ok(proportional_gain, derivative_gain, max_sensitivity: float,
                      frequency_points: int = 4000) -> np.ndarray:
-    """True where the sampled linear PD loop is stable with a sensitivity peak ``M_s <= max_sensitivity``."""
-    stable = spectral_radius(proportional_gain, derivative_gain) < 1.0
-    peak = sensitivity_peak(proportional_gain, derivative_gain, frequency_points)
-    return stable & (peak <= max_sensitivity)
+    """:func:`frictionlib.stability.linear_margin_ok` on the book's loop."""
+    return stability.linear_margin_ok(proportional_gain, derivative_gain, max_sensitivity, frequency_points,
+                                      **_book_loop())
 
 
 # ---------------------------------------------------------------------------
