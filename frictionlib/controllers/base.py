@@ -255,7 +255,7 @@ def build_controller(params, **context) -> Controller:
         if type(params) is params_class:
             return controller_class.from_params(params, **context)
     names = ", ".join(p.__name__ for p, _ in _REGISTRY.values())
-    raise ValueError(f"params must be one of {names}, got {type(params).__name__}")
+    raise TypeError(f"params must be one of {names}, got {type(params).__name__}")
 
 
 def load_parameters(key: str, name: str = CONTROLLERS_FILE):
