@@ -47,6 +47,7 @@ nbval: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python bench/bench_friction.py
+	$(BIN)/python bench/bench_loop.py
 
 clean:
 	rm -rf _build

@@ -23,26 +23,16 @@ import os
 import subprocess
 import sys
 import tempfile
-import time
 
-import numpy as np
-
+from bench_friction import best_time, gms_model   # the same GMS and timing as the friction benchmark
 from frictionlib.controllers import SlidingMode, SlidingModeParams, hermite_upsample
-from frictionlib.friction import GMS, AsperityModel, AsperityParams, GMSParams
+from frictionlib.friction import AsperityModel, AsperityParams
 from frictionlib.references import FilteredRandomParams, filtered_random
 from frictionlib.simulate import Plant, simulate
 
 DURATION = 10.0
 SUBSTEPS = 10
 TARGETS = {1: 3.0, 32: 1.5}   # GMS: closed loop at most this many times its floor
-
-
-def gms_model(n_elements: int) -> GMS:
-    """A GMS with the plant's magnitudes: total stiffness 1e5 N/m, Coulomb 1 N, static 1.4 N."""
-    weights = np.arange(1, n_elements + 1, dtype=float)
-    stiffness = 1e5 * weights[::-1] / weights.sum()
-    return GMS(GMSParams(k=stiffness, alpha=weights / weights.sum(), Fc=1.0, Fs=1.4, Vs=1e-3, delta=2.0,
-                         C=50.0, sigma2=0.4))
 
 
 MODELS = {"GMS-4": lambda: gms_model(4), "GMS-10": lambda: gms_model(10),
@@ -61,15 +51,6 @@ def reference(batch: int):
     return filtered_random(params, seeds=seeds, duration=DURATION)
 
 
-def best(fn, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
-
-
 def case(name: str, batch: int, repeats: int) -> tuple[float, float]:
     model = MODELS[name]()
     ref = reference(batch)
@@ -78,8 +59,8 @@ def case(name: str, batch: int, repeats: int) -> tuple[float, float]:
     h = ref.period / SUBSTEPS
     simulate(plant, controller(), ref.take(0), engine="compiled")            # compile / load once
     model.drive(motion[:1, :3], h)
-    loop = best(lambda: simulate(plant, controller(), ref, substeps=SUBSTEPS, engine="compiled"), repeats)
-    floor = best(lambda: model.drive(motion, h), repeats)
+    loop = best_time(lambda: simulate(plant, controller(), ref, substeps=SUBSTEPS, engine="compiled"), repeats)
+    floor = best_time(lambda: model.drive(motion, h), repeats)
     return loop, floor
 
 

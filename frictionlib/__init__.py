@@ -6,17 +6,23 @@ Layout (SI units everywhere inside; mm and um only in tables and axis labels):
   (:class:`frictionlib.friction.FrictionModel`): static maps (Coulomb + viscous,
   Stribeck), the generalized Maxwell-slip model (GMS), LuGre, and the
   asperity-level plant model. All vectorised over a batch of runs.
-- ``frictionlib.plant``: the mass on the frictional surface and its integrator.
+- ``frictionlib.plant``: the mass on the frictional surface, the one plant step
+  (semi-implicit Euler) and its exact linear map, open-loop and spring-driven runs.
 - ``frictionlib.simulate``: the sampled closed loop (zero-order hold, plant
-  sub-steps, disturbance and measurement-noise hooks) and its result object.
+  sub-steps, disturbance and measurement-noise hooks) and its result object;
+  ``frictionlib.loop`` is the same loop compiled with numba (used automatically).
+- ``frictionlib.stability``: the sampled linear loop with python-control (ZOH
+  model, poles, sensitivity peak, margins).
 - ``frictionlib.references``: reference trajectories (filtered random, sinusoids).
 - ``frictionlib.controllers``: P/PD, P + feedforward, sliding mode (switching
-  and boundary layer); one interface: measured state and reference in, force out.
-- ``frictionlib.adaptive``: the sliding mode controller whose band ``v1`` follows a
-  sliding-window estimate of the reference's amplitude and frequency.
+  and boundary layer), the adaptive SMC whose band ``v1`` follows a
+  sliding-window estimate of the reference, the divergence guard; one
+  interface (measured state and reference in, force out) and a registry of types.
 - ``frictionlib.estimators``: state estimators (velocity from position): backward
-  difference and a Kalman filter (filterpy behind a small interface).
-- ``frictionlib.disturbances``: seeded input disturbances, position noise, quantisation.
+  difference and a vectorised Kalman filter (filterpy designs its process noise
+  and is the test oracle).
+- ``frictionlib.disturbances``: seeded input disturbances; the measurement model
+  (position noise, quantisation).
 - ``frictionlib.uncertainty_band``: the presliding band ``v1``: its measurement from a
   friction-velocity loop, the fitted laws ``v1(A, f)`` and the design rule for a reference.
 - ``frictionlib.metrics``: tracking-error, chattering and effort measures.

@@ -211,6 +211,20 @@ def mass_transition(period: float, mass) -> tuple[np.ndarray, np.ndarray]:
 
 
 @numba.njit(cache=True)
+def _product(A, B, transpose_b, C):
+    """``A @ B`` (or ``A @ B.T``) plus ``C``, summed in a fixed order."""
+    n = A.shape[0]
+    out = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            acc = 0.0
+            for m in range(n):
+                acc += A[i, m] * (B[j, m] if transpose_b else B[m, j])
+            out[i, j] = acc + C[i, j]
+    return out
+
+
+@numba.njit(cache=True)
 def covariance_step(P, F, Q, R):
     """One predict + update of the covariance with ``H = [1, 0, ...]``: returns ``(P_posterior, K)``.
 
@@ -220,43 +234,20 @@ def covariance_step(P, F, Q, R):
     does not depend on the data, so one serves every run of a batch.
     """
     n = P.shape[0]
-    FP = np.zeros((n, n))
-    for i in range(n):
-        for j in range(n):
-            acc = 0.0
-            for m in range(n):
-                acc += F[i, m] * P[m, j]
-            FP[i, j] = acc
-    prior = np.zeros((n, n))
-    for i in range(n):
-        for j in range(n):
-            acc = 0.0
-            for m in range(n):
-                acc += FP[i, m] * F[j, m]
-            prior[i, j] = acc + Q[i, j]
+    zero = np.zeros((n, n))
+    prior = _product(_product(F, P, False, zero), F, True, Q)
     S = prior[0, 0] + R
     K = np.empty(n)
     for i in range(n):
         K[i] = prior[i, 0] / S
-    A = np.zeros((n, n))            # I - K H
+    A = np.eye(n)            # I - K H
     for i in range(n):
-        A[i, i] = 1.0
         A[i, 0] -= K[i]
-    AP = np.zeros((n, n))
+    KRK = np.empty((n, n))
     for i in range(n):
         for j in range(n):
-            acc = 0.0
-            for m in range(n):
-                acc += A[i, m] * prior[m, j]
-            AP[i, j] = acc
-    posterior = np.zeros((n, n))
-    for i in range(n):
-        for j in range(n):
-            acc = 0.0
-            for m in range(n):
-                acc += AP[i, m] * A[j, m]
-            posterior[i, j] = acc + K[i] * R * K[j]
-    return posterior, K
+            KRK[i, j] = K[i] * R * K[j]
+    return _product(_product(A, prior, False, zero), A, True, KRK), K
 
 
 @numba.njit(cache=True)
