@@ -67,8 +67,6 @@ def closed_loop(friction_params, friction_state, mass, h, substeps,
     applied = np.empty(batch)
     dx = np.empty(batch)
     predicted = np.empty(3)
-    i_pos, i_vel, i_fbx, i_fbv = record_index[0], record_index[1], record_index[2], record_index[3]
-    i_u, i_app, i_f, i_s = record_index[4], record_index[5], record_index[6], record_index[7]
     for k in range(n):
         for b in range(batch):
             r = b if ref_x.shape[0] > 1 else 0
@@ -148,22 +146,10 @@ def closed_loop(friction_params, friction_state, mass, h, substeps,
             applied[b] = u + d
             # record
             error[b, k] = x[b] - xd
-            if i_pos >= 0:
-                record[i_pos, b, k] = x[b]
-            if i_vel >= 0:
-                record[i_vel, b, k] = v[b]
-            if i_fbx >= 0:
-                record[i_fbx, b, k] = x_fb
-            if i_fbv >= 0:
-                record[i_fbv, b, k] = v_fb
-            if i_u >= 0:
-                record[i_u, b, k] = u
-            if i_app >= 0:
-                record[i_app, b, k] = applied[b]
-            if i_f >= 0:
-                record[i_f, b, k] = force[b]
-            if i_s >= 0:
-                record[i_s, b, k] = s
+            values = (x[b], v[b], x_fb, v_fb, u, applied[b], force[b], s)     # in the order of LOOP_RECORDS
+            for i in range(8):
+                if record_index[i] >= 0:
+                    record[record_index[i], b, k] = values[i]
             u_previous[b] = u
             last_sliding[b] = s
         # hold the force over the plant sub-steps

@@ -219,6 +219,12 @@ def simulate(plant: Plant, controller: Controller, reference: Reference, substep
                             tracking_error=arrays["error"])
 
 
+def _writable(a, dtype=float) -> np.ndarray:
+    """A C-contiguous writable array: one array type per argument, so the loop compiles once per friction model."""
+    a = np.ascontiguousarray(a, dtype=dtype)
+    return a if a.flags.writeable else a.copy()
+
+
 def _compiled_loop(plant, laws, estimators, ref, substeps, input_disturbance, measurement, noise, x, v, names):
     batch, n = x.shape[0], ref.n_samples
     T = ref.period
@@ -238,15 +244,16 @@ def _compiled_loop(plant, laws, estimators, ref, substeps, input_disturbance, me
     has_noise = noise is not None and measurement.noise_std != 0
     compiled_loop(plant.friction)(plant.friction.params_tuple(), state, mass, h, substeps,
                 ref.position, ref.velocity, ref.acceleration,
-                np.ascontiguousarray(laws.real), np.ascontiguousarray(laws.flags),
-                empty if laws.feedforward is None else np.ascontiguousarray(laws.feedforward),
-                empty if laws.band is None else np.ascontiguousarray(laws.band),
-                estimators.kind, estimators.smoothing, estimators.kalman_row, np.ascontiguousarray(estimators.kalman_F),
-                np.ascontiguousarray(estimators.kalman_gain), estimators.kalman_dim,
-                np.ascontiguousarray(estimators.kalman_B), est_state,
-                measurement is not None, noise if has_noise else empty, has_noise,
+                _writable(laws.real), _writable(laws.flags, np.int64),
+                empty if laws.feedforward is None else _writable(laws.feedforward),
+                empty if laws.band is None else _writable(laws.band),
+                _writable(estimators.kind, np.int64), _writable(estimators.smoothing),
+                _writable(estimators.kalman_row, np.int64), _writable(estimators.kalman_F),
+                _writable(estimators.kalman_gain), _writable(estimators.kalman_dim, np.int64),
+                _writable(estimators.kalman_B), est_state,
+                measurement is not None, _writable(noise) if has_noise else empty, has_noise,
                 0.0 if measurement is None else float(measurement.resolution),
-                empty if input_disturbance is None else np.ascontiguousarray(input_disturbance),
+                empty if input_disturbance is None else _writable(input_disturbance),
                 input_disturbance is not None, T, x, v, force, record, index, error, diverged, last_sliding, status)
     if status[0] >= 0:
         raise ValueError(f"controller returned a non-finite control for runs {[int(status[1])]} at step "
