@@ -189,13 +189,13 @@ def simulate(plant: Plant, controller: Controller, reference: Reference, substep
     x = _initial("initial_position", initial_position, reference.position[:, 0], batch)
     v = _initial("initial_velocity", initial_velocity, reference.velocity[:, 0], batch)
     noise = measurement.noise(batch, n) if measurement is not None else None
-    ref = reference.broadcast(batch)
-    controller.reset(batch, ref)
     if estimator is not None:
         y0 = x if measurement is None else measurement.quantise(x + noise[:, 0])
         estimator.reset(batch, T, y0.copy())
     laws = estimators = None
     if engine != "python":
+        # the compiled loop reads a single reference row for every run: no (B, n) copies for a gain sweep
+        controller.reset(batch, reference)
         laws = controller.law_table()
         if estimator is None:
             estimators = EstimatorTable.uniform(batch, 0)
@@ -206,15 +206,18 @@ def simulate(plant: Plant, controller: Controller, reference: Reference, substep
             raise ValueError(f"{part} {type(controller if laws is None else estimator).__name__} has no compiled "
                              "form: use engine='python'")
     if laws is not None and estimators is not None:
+        ref = reference
         arrays = _compiled_loop(plant, laws, estimators, ref, substeps, input_disturbance, measurement, noise,
                                 x, v, names)
     else:
+        ref = reference.broadcast(batch)
+        controller.reset(batch, ref)
         arrays = _python_loop(plant, controller, estimator, ref, substeps, input_disturbance, measurement, noise,
                               x, v, names)
     if "reference" in names:
-        arrays["reference"] = ref.position
+        arrays["reference"] = np.broadcast_to(ref.position, (batch, n))
     if "reference_velocity" in names:
-        arrays["reference_velocity"] = ref.velocity
+        arrays["reference_velocity"] = np.broadcast_to(ref.velocity, (batch, n))
     return SimulationResult(reference.t, **{name: arrays.get(name) for name in RECORDS},
                             tracking_error=arrays["error"])
 
