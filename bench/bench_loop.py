@@ -3,10 +3,11 @@
 For GMS (4 and 10 elements) and the asperity plant (300 junctions), batch 1
 and 32: a 10 s closed-loop run (1 kHz control, 10 plant sub-steps,
 switching SMC, true state) through :func:`frictionlib.simulate.simulate`
-(compiled engine, every array recorded), next to the "floor": the same
+(compiled engine, every array recorded, one thread), next to the "floor": the same
 friction model stepped alone under prescribed motion (``model.drive``, the
 reference upsampled to the plant rate) for the same number of plant steps, in
-the same process. Single-threaded. Each time is the best of ``--repeats``.
+the same process. Single-threaded (the optional 2-thread lines after the
+targets are marked). Each time is the best of ``--repeats``.
 Prints one line per case:
 
     closed loop <model> batch <B>: <seconds> s, <ratio>x the floor
@@ -51,7 +52,7 @@ def reference(batch: int):
     return filtered_random(params, seeds=seeds, duration=DURATION)
 
 
-def case(name: str, batch: int, repeats: int) -> tuple[float, float]:
+def case(name: str, batch: int, repeats: int, threads: int = 1) -> tuple[float, float]:
     model = MODELS[name]()
     ref = reference(batch)
     plant = Plant(1.0, model)
@@ -59,7 +60,8 @@ def case(name: str, batch: int, repeats: int) -> tuple[float, float]:
     h = ref.period / SUBSTEPS
     simulate(plant, controller(), ref.take(0), engine="compiled")            # compile / load once
     model.drive(motion[:1, :3], h)
-    loop = best_time(lambda: simulate(plant, controller(), ref, substeps=SUBSTEPS, engine="compiled"), repeats)
+    loop = best_time(lambda: simulate(plant, controller(), ref, substeps=SUBSTEPS, engine="compiled",
+                                      threads=threads), repeats)
     floor = best_time(lambda: model.drive(motion, h), repeats)
     return loop, floor
 
@@ -99,6 +101,10 @@ def main(argv=None):
     print(f"(single-threaded; floor = the same model under prescribed motion, {int(DURATION / 1e-4)} steps at "
           f"10 kHz; best of {args.repeats}, asperity of {max(1, args.repeats - 2)})")
     print("targets (GMS batch 1 <= 3x, batch 32 <= 1.5x the floor): " + ("met" if met else "NOT met"))
+    for name in ("GMS-10", "asperity-300"):
+        loop, floor = case(name, 32, 1, threads=2)
+        print(f"optional: 2 threads (simulate(..., threads=2)), {name} batch 32: {loop:.3g} s, "
+              f"{loop / floor:.2f}x the single-threaded floor")
     compile_s, cached_s = first_call_times()
     print(f"first closed-loop call in a fresh process: {compile_s:.2f} s with an empty numba cache (compile), "
           f"{cached_s:.2f} s from the cache")

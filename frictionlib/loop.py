@@ -162,5 +162,5 @@ def closed_loop(friction_params, friction_state, mass, h, substeps,
 
 def compiled_loop(model):
     """:func:`closed_loop` compiled for the friction model's kernel."""
-    return specialise(closed_loop, type(model).kernel,
+    return specialise(closed_loop, type(model).kernel, nogil=True,
                       depends_on=(__name__, "frictionlib.plant", "frictionlib.controllers.base", "frictionlib.estimators"))

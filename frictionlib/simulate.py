@@ -28,6 +28,7 @@ reference is repeated over the batch (e.g. for a gain sweep).
 """
 from __future__ import annotations
 
+import concurrent.futures
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -140,7 +141,7 @@ def _records(record) -> tuple:
 def simulate(plant: Plant, controller: Controller, reference: Reference, substeps: int = 10,
              estimator=None, input_disturbance=None, measurement: Measurement | None = None,
              initial_position=None, initial_velocity=None, engine: str = "auto",
-             record=None) -> SimulationResult:
+             record=None, threads: int = 1) -> SimulationResult:
     """Run the sampled closed loop for every run of the batch (see the module docstring).
 
     plant, controller, reference : the loop's parts (the controller is reset here)
@@ -154,6 +155,8 @@ def simulate(plant: Plant, controller: Controller, reference: Reference, substep
     engine : ``"auto"`` (compiled when every part supports it), ``"compiled"`` or ``"python"``
     record : None (every array of :data:`RECORDS`) or the names to keep; the
         tracking error is always kept, so a large batch need not store 10 arrays
+    threads : compiled engine only: split the batch into this many chunks run in
+        parallel threads (the compiled loop releases the GIL); results are identical
     """
     if not isinstance(plant, Plant):
         raise ValueError(f"plant must be a Plant, got {type(plant).__name__}")
@@ -171,6 +174,7 @@ def simulate(plant: Plant, controller: Controller, reference: Reference, substep
         raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
     names = _records(record)
     substeps = positive_int("substeps", substeps)
+    threads = positive_int("threads", threads)
     n = reference.n_samples
     sizes = dict(reference=reference.batch, plant_mass=plant.mass.shape[0],
                  plant_friction=plant.friction.n_param_rows, controller=controller.n_param_rows)
@@ -208,7 +212,7 @@ def simulate(plant: Plant, controller: Controller, reference: Reference, substep
     if laws is not None and estimators is not None:
         ref = reference
         arrays = _compiled_loop(plant, laws, estimators, ref, substeps, input_disturbance, measurement, noise,
-                                x, v, names)
+                                x, v, names, threads)
     else:
         ref = reference.broadcast(batch)
         controller.reset(batch, ref)
@@ -228,45 +232,69 @@ def _writable(a, dtype=float) -> np.ndarray:
     return a if a.flags.writeable else a.copy()
 
 
-def _compiled_loop(plant, laws, estimators, ref, substeps, input_disturbance, measurement, noise, x, v, names):
+def _rows(a: np.ndarray, start: int, stop: int) -> np.ndarray:
+    """Runs ``start:stop`` of a per-run array (an array with one shared row stays whole)."""
+    return a if a.shape[0] == 1 else a[start:stop]
+
+
+def _compiled_loop(plant, laws, estimators, ref, substeps, input_disturbance, measurement, noise, x, v, names,
+                   threads=1):
     batch, n = x.shape[0], ref.n_samples
     T = ref.period
-    h = T / substeps
     kept = [name for name in LOOP_RECORDS if name in names]
     index = np.array([kept.index(name) if name in kept else -1 for name in LOOP_RECORDS], dtype=np.int64)
-    record = np.empty((len(kept), batch, n))
-    error = np.empty((batch, n))
-    diverged = np.zeros(batch, dtype=np.bool_)
-    status = np.full(2, -1, dtype=np.int64)
-    last_sliding = np.full(batch, np.nan)
-    state = plant.friction.initial_state(batch)
-    force = np.zeros(batch)
-    mass = np.array(plant.mass, dtype=float)
     empty = np.zeros((1, 1))
-    est_state = np.ascontiguousarray(estimators.kalman_state, dtype=float).copy()
     has_noise = noise is not None and measurement.noise_std != 0
-    compiled_loop(plant.friction)(plant.friction.params_tuple(), state, mass, h, substeps,
-                ref.position, ref.velocity, ref.acceleration,
-                _writable(laws.real), _writable(laws.flags, np.int64),
-                empty if laws.feedforward is None else _writable(laws.feedforward),
-                empty if laws.band is None else _writable(laws.band),
-                _writable(estimators.kind, np.int64), _writable(estimators.smoothing),
-                _writable(estimators.kalman_row, np.int64), _writable(estimators.kalman_F),
-                _writable(estimators.kalman_gain), _writable(estimators.kalman_dim, np.int64),
-                _writable(estimators.kalman_B), est_state,
-                measurement is not None, _writable(noise) if has_noise else empty, has_noise,
-                0.0 if measurement is None else float(measurement.resolution),
-                empty if input_disturbance is None else _writable(input_disturbance),
-                input_disturbance is not None, T, x, v, force, record, index, error, diverged, last_sliding, status)
-    if status[0] >= 0:
-        raise ValueError(f"controller returned a non-finite control for runs {[int(status[1])]} at step "
-                         f"{int(status[0])} (an unstable loop overflowed?)")
+    friction = plant.friction
+    # per-run arrays (sliced for a chunk of runs), then arrays shared by all runs
+    per_run = dict(state=friction.initial_state(batch), mass=np.array(plant.mass, dtype=float),
+                   ref_x=ref.position, ref_v=ref.velocity, ref_a=ref.acceleration,
+                   real=_writable(laws.real), flags=_writable(laws.flags, np.int64),
+                   kind=_writable(estimators.kind, np.int64), smoothing=_writable(estimators.smoothing),
+                   kalman_row=_writable(estimators.kalman_row, np.int64),
+                   kalman_dim=_writable(estimators.kalman_dim, np.int64), kalman_B=_writable(estimators.kalman_B),
+                   est_state=np.array(estimators.kalman_state, dtype=float),
+                   noise=_writable(noise) if has_noise else empty,
+                   disturbance=empty if input_disturbance is None else _writable(input_disturbance),
+                   x=x, v=v, force=np.zeros(batch), error=np.empty((batch, n)),
+                   diverged=np.zeros(batch, dtype=np.bool_), last_sliding=np.full(batch, np.nan))
+    feedforward = empty if laws.feedforward is None else _writable(laws.feedforward)
+    band = empty if laws.band is None else _writable(laws.band)
+    kalman_F, kalman_gain = _writable(estimators.kalman_F), _writable(estimators.kalman_gain)
+    run = compiled_loop(friction)
+    params = friction.params_tuple()
+
+    def chunk(start, stop):
+        r = {k: (tuple(a[start:stop] for a in value) if k == "state" else
+                 value if value is empty else _rows(value, start, stop)) for k, value in per_run.items()}
+        record = np.empty((len(kept), stop - start, n))
+        status = np.full(2, -1, dtype=np.int64)
+        run(tuple(_rows(p, start, stop) for p in params), r["state"], r["mass"], T / substeps, substeps,
+            r["ref_x"], r["ref_v"], r["ref_a"], r["real"], r["flags"], feedforward, band,
+            r["kind"], r["smoothing"], r["kalman_row"], kalman_F, kalman_gain, r["kalman_dim"], r["kalman_B"],
+            r["est_state"], measurement is not None, r["noise"], has_noise,
+            0.0 if measurement is None else float(measurement.resolution), r["disturbance"],
+            input_disturbance is not None, T, r["x"], r["v"], r["force"], record, index, r["error"],
+            r["diverged"], r["last_sliding"], status)
+        return record, status + np.array([0, start])
+
+    edges = np.linspace(0, batch, min(threads, batch) + 1).astype(int)
+    if len(edges) == 2:
+        parts = [chunk(0, batch)]
+    else:
+        with concurrent.futures.ThreadPoolExecutor(len(edges) - 1) as pool:
+            parts = list(pool.map(chunk, edges[:-1], edges[1:]))
+    for _, status in parts:
+        if status[0] >= 0:
+            raise ValueError(f"controller returned a non-finite control for runs {[int(status[1])]} at step "
+                             f"{int(status[0])} (an unstable loop overflowed?)")
+    record = parts[0][0] if len(parts) == 1 else np.concatenate([p[0] for p in parts], axis=1)
     for owner, a, b in laws.owners:
-        owner.finish_compiled(diverged[a:b], last_sliding[a:b])
+        owner.finish_compiled(per_run["diverged"][a:b], per_run["last_sliding"][a:b])
     for owner, a, b in estimators.owners:
-        owner.finish_compiled(est_state[a:b])
+        owner.finish_compiled(per_run["est_state"][a:b])
     out = {name: record[i] for i, name in enumerate(kept)}
-    out["error"] = error
+    out["error"] = per_run["error"]
     return out
 
 

@@ -190,3 +190,18 @@ def test_non_finite_control_is_reported_by_both_engines(ref):
     for engine in ("compiled", "python"):
         with pytest.raises(ValueError, match="non-finite"), np.errstate(over="ignore", invalid="ignore"):
             simulate(plant, PD(PDParams(1e12, 0.0)), ref.take(0), engine=engine, initial_position=1.0)
+
+
+def test_threaded_chunks_equal_one_thread(ref):
+    plant = Plant(_per_run([1.0, 1.1]), FRICTION["gms-per-run"]())
+    runs = {}
+    for threads in (1, 4):
+        guard = DivergenceGuard(SlidingMode(_smc(bandwidth=_per_run([200.0, 300.0]))), 1e-2)
+        estimator = ESTIMATORS["stacked"]()
+        runs[threads] = simulate(plant, guard, ref, estimator=estimator, threads=threads,
+                                 measurement=Measurement(noise_std=5e-8, resolution=1e-7, seed=SEEDS)), guard
+    for name in FIELDS + ("error",):
+        np.testing.assert_array_equal(getattr(runs[1][0], name), getattr(runs[4][0], name), err_msg=name)
+    np.testing.assert_array_equal(runs[1][1].diverged, runs[4][1].diverged)
+    with pytest.raises(ValueError, match="threads"):
+        simulate(plant, PD(PDParams(1.0)), ref, threads=0)

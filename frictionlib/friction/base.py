@@ -133,7 +133,7 @@ def _source_digest(modules) -> str:
     return digest.hexdigest()[:16]
 
 
-def specialise(py_func, kernel, depends_on=()):
+def specialise(py_func, kernel, depends_on=(), nogil: bool = False):
     """A ``numba.njit(cache=True)`` copy of ``py_func`` in which the global name ``kernel`` is the given kernel.
 
     Why: a loop that takes the kernel as an argument compiles per kernel type
@@ -145,7 +145,7 @@ def specialise(py_func, kernel, depends_on=()):
     modules in ``depends_on`` (numba does not track changes in called code),
     so an edited friction model never loads a stale loop.
     """
-    key = (py_func, kernel)
+    key = (py_func, kernel, nogil)
     if key not in _SPECIALISED:
         target = kernel.py_func
         digest = _source_digest((target.__module__, *depends_on))
@@ -154,7 +154,7 @@ def specialise(py_func, kernel, depends_on=()):
         copy.__qualname__ = f"{py_func.__qualname__}__{target.__module__.rsplit('.', 1)[-1]}_{target.__name__}_{digest}"
         copy.__module__ = py_func.__module__
         copy.__doc__ = py_func.__doc__
-        _SPECIALISED[key] = numba.njit(cache=True)(copy)
+        _SPECIALISED[key] = numba.njit(cache=True, nogil=nogil)(copy)
     return _SPECIALISED[key]
 
 
