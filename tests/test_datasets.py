@@ -10,10 +10,11 @@ import pytest
 
 from frictionlib.datasets import (DRIVES, DataFileError, load_start_stop_run, load_steady_state_folder,
                                   load_steady_state_run, load_tribometer, read_epos)
-from frictionlib.params import DATA_DIR
+from frictionlib.config import BookConfig
 
-TRIBOMETER = DATA_DIR / "external" / "tribometer" / "test_data_2.txt"
-EXPERIMENTS = DATA_DIR / "external" / "screwdrives" / "experiments"
+CONFIG = BookConfig.load()
+TRIBOMETER = CONFIG.external_path("tribometer", "test_data_2.txt")
+EXPERIMENTS = CONFIG.external_path("screwdrives", "experiments")
 STEADY = {d: EXPERIMENTS / d / "steady_state" / "0.096kg" for d in DRIVES}
 STEADY_FILES = sorted((d, p) for d in DRIVES for p in STEADY[d].glob("*.csv"))
 START_STOP_FILES = sorted((d, p) for d in DRIVES for p in (EXPERIMENTS / d / "start_stop").glob("*.csv"))

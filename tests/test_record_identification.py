@@ -8,7 +8,6 @@ their definitions, from the same record without noise (same smoother), and from 
 kinematics (a GMS transition ends at twice the largest break point, 2*alpha_i*Fc/k_i).
 """
 import dataclasses
-import json
 
 import numpy as np
 import pytest
@@ -20,9 +19,10 @@ from frictionlib.identification import (MotionRecord, RecordSettings, estimate_m
                                         segment_record)
 from frictionlib.identification.static_maps import SlidingPoints
 from frictionlib.identification.synthetic import ReciprocatingMotion, reciprocating_motion, simulate_record
-from frictionlib.params import DATA_DIR, data_path
+from frictionlib.config import BookConfig
 
-CFG = json.loads(data_path("synthetic_tribometer.json").read_text())
+CONFIG = BookConfig.load()
+CFG = CONFIG.section("synthetic_tribometer")
 SETTINGS = RecordSettings(**CFG["identification"])
 MOTION = ReciprocatingMotion.from_dict(CFG["motion"])
 GMS_TRUE = GMSParams.from_dict(CFG["gms"])
@@ -229,8 +229,8 @@ def test_constant_speed_runs_recover_an_asymmetric_stribeck_map():
 
 
 def test_the_worm_drive_is_asymmetric():
-    folder = load_steady_state_folder(DATA_DIR / "external" / "screwdrives" / "experiments" / "driveNo3" /
-                                      "steady_state" / "0.096kg", "driveNo3")
+    folder = load_steady_state_folder(CONFIG.external_path("screwdrives", "experiments", "driveNo3", "steady_state",
+                                                           "0.096kg"), "driveNo3")
     result = identify_constant_speed_runs([r.data["motor_velocity_rad_s"] for r in folder.runs],
                                           [r.data["motor_torque_Nm"] for r in folder.runs],
                                           dataclasses.replace(SETTINGS, n_bootstrap=50), "rad/s", "N m")
@@ -263,7 +263,7 @@ def test_records_it_cannot_support_are_refused(gms_case):
         identify_record((record.time, record.position), SETTINGS)
     seg = segment_record(record, SETTINGS)
     maps = fit_static_maps(SlidingPoints.from_segmentation(seg), SETTINGS)
-    with pytest.raises(TypeError, match="maps must be StaticMaps"):
+    with pytest.raises(TypeError, match="maps must be a StaticMaps"):
         fit_gms(record, "maps", SETTINGS, seg)
 
 
@@ -290,13 +290,13 @@ def test_motion_record_and_settings_are_checked():
             RecordSettings(**kwargs)
     with pytest.raises(TypeError, match="fit_offset must be a bool"):
         RecordSettings(fit_offset=1)
-    with pytest.raises(TypeError, match="settings must be RecordSettings"):
+    with pytest.raises(TypeError, match="settings must be a RecordSettings"):
         identify_record(MotionRecord(time=t, position=x, friction=np.ones(100)), settings={"mass": 1.0})
 
 
 def test_a_coarse_real_start_stop_run_is_identified_or_refused_honestly():
     from frictionlib.datasets import load_start_stop_run
-    path = DATA_DIR / "external" / "screwdrives" / "experiments" / "driveNo1" / "start_stop" / "200.csv"
+    path = CONFIG.external_path("screwdrives", "experiments", "driveNo1", "start_stop", "200.csv")
     record = load_start_stop_run(path, "driveNo1").motion_record()
     coarse = dataclasses.replace(SETTINGS, smoothing_window=0.2, stiffness_fraction=1.0, fit_models=False)
     with pytest.raises(ValueError, match="sampling too coarse"):

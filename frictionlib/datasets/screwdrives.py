@@ -53,6 +53,7 @@ import numpy as np
 import pandas as pd
 from scipy.integrate import cumulative_trapezoid
 
+from ..validation import one_of
 from ._files import DataFileError, as_path, check_uniform_time, parse_float, read_lines, unit_factor
 
 #: the recorder's percentage unit: 100 % is the motor's nominal torque [N m] (source repository)
@@ -152,8 +153,7 @@ def _int_value(path, line_no: int, key: str, values) -> int:
 def read_epos(path, annotated_rows: str = "drop") -> EposRecord:
     """Read and check one EPOS recorder export (format and checks in the module docstring)."""
     path = as_path("path", path)
-    if annotated_rows not in ANNOTATION_ACTIONS:
-        raise ValueError(f"annotated_rows must be one of {ANNOTATION_ACTIONS}, got {annotated_rows!r}")
+    one_of("annotated_rows", annotated_rows, ANNOTATION_ACTIONS)
     lines = read_lines(path)
     metadata, meta_lines = {}, {}
     k = 0

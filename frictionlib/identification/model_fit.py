@@ -63,6 +63,7 @@ from scipy.optimize import least_squares
 
 from ..friction.gms import GMS, GMSParams
 from ..friction.lugre import LuGre, LuGreParams
+from ..validation import instance
 from .gms_fit import fit_maxwell_slip
 from .records import MotionRecord, RecordSettings, Segmentation, check_settings, segment_record
 from .smc_variables import Estimate
@@ -295,10 +296,8 @@ def _fit(problem: _Problem, settings: RecordSettings, stream: int, seg: Segmenta
 
 def _prepare(record, settings, seg, maps):
     settings = check_settings(settings)
-    if not isinstance(record, MotionRecord):
-        raise TypeError(f"record must be a MotionRecord, got {type(record).__name__}")
-    if not isinstance(maps, StaticMaps):
-        raise TypeError(f"maps must be StaticMaps (fit_static_maps), got {type(maps).__name__}")
+    instance("record", record, MotionRecord)
+    instance("maps", maps, StaticMaps)
     seg = segment_record(record, settings) if seg is None else seg
     target = _target(record, seg)
     warmup = _warmup(seg)
@@ -432,8 +431,7 @@ def validate(fit: ModelFit, record: MotionRecord, settings: RecordSettings | Non
 
     For a record with a drive force the target is ``S0[u] - m S2[x]`` with the fit's mass.
     """
-    if not isinstance(fit, ModelFit):
-        raise TypeError(f"fit must be a ModelFit, got {type(fit).__name__}")
+    instance("fit", fit, ModelFit)
     settings = check_settings(settings)
     if not record.has_measured_friction and fit.mass is None:
         raise ValueError(f"record {record.name!r} has a drive force but the fit was made on measured friction "

@@ -51,9 +51,9 @@ sliding, also when its last elements are soft. On a noisy or coarsely sampled
 record the tangent stiffness is too noisy for a small fraction;
 ``stiffness_fraction = 1`` keeps only the condition that the force no longer
 stiffens. A stroke whose last two quarters have medians further apart than
-that tolerance is still changing and never reaches sliding. *Sliding segments* are the rest of each stroke, one smoothing window
-clear of the transition and of the stroke's end, cut into pieces of near
-constant speed: consecutive one-window blocks whose mean speed stays within
+that tolerance is still changing and never reaches sliding. *Sliding
+segments* are the rest of each stroke, one smoothing window clear of the
+transition and of the stroke's end, cut into pieces of near constant speed: consecutive one-window blocks whose mean speed stays within
 ``speed_tolerance`` of the piece's first block; pieces shorter than
 ``sliding_blocks`` windows are dropped.
 """
@@ -65,8 +65,9 @@ import numpy as np
 import pandas as pd
 
 from ..params import ParameterSet
-from ..validation import as_finite_array, nonnegative, positive, positive_int
-from .smc_variables import MeasuredRuns, estimate_friction
+from ..validation import (as_finite_array, fraction, instance, nonnegative, nonnegative_int, positive,
+                          positive_int)
+from .smc_variables import MeasuredRuns, check_shared_settings, estimate_friction
 
 #: the record's time steps may differ from their median by this fraction
 TIME_STEP_TOLERANCE = 1e-3
@@ -199,9 +200,6 @@ class MotionRecord:
                 self.take(slice(k, None), f"{self.name} (last {1 - fraction:.0%})"))
 
 
-_STATISTICS = ("median", "mean", "max")
-
-
 @dataclass(frozen=True)
 class RecordSettings(ParameterSet):
     """How a record is identified (module docstrings of this package for each definition).
@@ -254,30 +252,16 @@ class RecordSettings(ParameterSet):
         if self.mass is not None:
             object.__setattr__(self, "mass", positive("mass", self.mass))
         object.__setattr__(self, "smoothing_window", positive("smoothing_window", self.smoothing_window))
-        order = positive_int("smoothing_order", self.smoothing_order)
-        if not 2 <= order <= 4:
-            raise ValueError(f"smoothing_order must be 2, 3 or 4 (the second derivative is needed), got {order}")
-        object.__setattr__(self, "smoothing_order", order)
-        for name in ("dwell_fraction", "reversal_fraction", "transition_tolerance", "stiffness_fraction",
-                     "speed_tolerance"):
-            value = positive(name, getattr(self, name))
-            if value > 1 or (value == 1 and name != "stiffness_fraction"):
-                raise ValueError(f"{name} must be in (0, 1){']' if name == 'stiffness_fraction' else ')'}, "
-                                 f"got {value}")
-            object.__setattr__(self, name, value)
+        check_shared_settings(self)
+        for name in ("dwell_fraction", "reversal_fraction", "transition_tolerance", "speed_tolerance"):
+            object.__setattr__(self, name, fraction(name, getattr(self, name)))
+        stiffness = positive("stiffness_fraction", self.stiffness_fraction)
+        if stiffness > 1:
+            raise ValueError(f"stiffness_fraction must be in (0, 1], got {stiffness}")
+        object.__setattr__(self, "stiffness_fraction", stiffness)
         if self.dwell_fraction >= self.reversal_fraction:
             raise ValueError(f"dwell_fraction ({self.dwell_fraction}) must be below reversal_fraction "
                              f"({self.reversal_fraction})")
-        blocks = positive_int("sliding_blocks", self.sliding_blocks)
-        if blocks < 2:
-            raise ValueError(f"sliding_blocks must be >= 2 (bootstrap units), got {blocks}")
-        object.__setattr__(self, "sliding_blocks", blocks)
-        q = positive("band_quantile", self.band_quantile)
-        if q >= 0.5:
-            raise ValueError(f"band_quantile must be in (0, 0.5), got {q}")
-        object.__setattr__(self, "band_quantile", q)
-        if self.v1_statistic not in _STATISTICS:
-            raise ValueError(f"v1_statistic must be one of {_STATISTICS}, got {self.v1_statistic!r}")
         ratio = positive("stribeck_min_speed_ratio", self.stribeck_min_speed_ratio)
         if ratio <= 1:
             raise ValueError(f"stribeck_min_speed_ratio must be > 1, got {ratio}")
@@ -289,24 +273,10 @@ class RecordSettings(ParameterSet):
         object.__setattr__(self, "stribeck_delta", positive("stribeck_delta", self.stribeck_delta))
         object.__setattr__(self, "n_elements", positive_int("n_elements", self.n_elements))
         for name in ("fit_offset", "fit_models"):
-            if not isinstance(getattr(self, name), bool):
-                raise TypeError(f"{name} must be a bool, got {getattr(self, name)!r}")
-        n_boot = positive_int("n_bootstrap", self.n_bootstrap)
-        if n_boot < 20:
-            raise ValueError(f"n_bootstrap must be >= 20 for a percentile interval, got {n_boot}")
-        object.__setattr__(self, "n_bootstrap", n_boot)
-        n_model = self.n_model_bootstrap
-        if isinstance(n_model, bool) or int(n_model) != n_model or n_model < 0 or 0 < n_model < 10:
-            raise ValueError(f"n_model_bootstrap must be 0 or an integer >= 10, got {n_model!r}")
-        object.__setattr__(self, "n_model_bootstrap", int(n_model))
-        seed = self.bootstrap_seed
-        if isinstance(seed, bool) or int(seed) != seed or seed < 0:
-            raise ValueError(f"bootstrap_seed must be a non-negative integer, got {seed!r}")
-        object.__setattr__(self, "bootstrap_seed", int(seed))
-        c = positive("confidence", self.confidence)
-        if c >= 1:
-            raise ValueError(f"confidence must be in (0, 1), got {c}")
-        object.__setattr__(self, "confidence", c)
+            instance(name, getattr(self, name), bool)
+        object.__setattr__(self, "n_model_bootstrap", nonnegative_int("n_model_bootstrap", self.n_model_bootstrap))
+        if 0 < self.n_model_bootstrap < 10:
+            raise ValueError(f"n_model_bootstrap must be 0 or an integer >= 10, got {self.n_model_bootstrap}")
 
     def window_samples(self, period: float) -> int:
         """Odd number of samples of the smoothing window at ``period`` (the rule of chapter 7's settings)."""
@@ -317,16 +287,12 @@ class RecordSettings(ParameterSet):
 
 
 def check_settings(settings) -> RecordSettings:
-    settings = RecordSettings() if settings is None else settings
-    if not isinstance(settings, RecordSettings):
-        raise TypeError(f"settings must be RecordSettings, got {type(settings).__name__}")
-    return settings
+    return RecordSettings() if settings is None else instance("settings", settings, RecordSettings)
 
 
 def check_record(record, settings: RecordSettings) -> int:
     """Refuse a record the smoother cannot support; return the window length in samples."""
-    if not isinstance(record, MotionRecord):
-        raise TypeError(f"record must be a MotionRecord, got {type(record).__name__}")
+    instance("record", record, MotionRecord)
     period = record.period
     needed = settings.smoothing_order + 3
     if settings.smoothing_window / period < needed - 1:

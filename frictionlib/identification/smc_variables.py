@@ -103,7 +103,7 @@ import scipy.signal
 
 from .. import uncertainty_band as ub
 from ..params import ParameterSet
-from ..validation import as_finite_array, nonnegative, per_run, positive, positive_int
+from ..validation import as_finite_array, fraction, nonnegative, one_of, per_run, positive, positive_int, seed
 
 #: the steady-part block speeds of a constant-velocity run may differ from their mean by this fraction
 SPEED_CONSTANCY = 0.1
@@ -168,6 +168,35 @@ def _as_groups(name: str, runs) -> list:
     return groups
 
 
+def check_shared_settings(settings) -> None:
+    """Check and normalise, in place on a frozen settings dataclass, the fields that chapter 7's
+    :class:`IdentificationSettings` and the record identification's settings share: ``smoothing_order``
+    (2..4), ``sliding_blocks`` (>= 2), ``band_quantile`` (0..0.5), ``v1_statistic``, ``n_bootstrap``
+    (>= 20), ``bootstrap_seed`` and ``confidence`` (0..1)."""
+    def put(name, value):
+        object.__setattr__(settings, name, value)
+
+    order = positive_int("smoothing_order", settings.smoothing_order)
+    if not 2 <= order <= 4:
+        raise ValueError(f"smoothing_order must be 2, 3 or 4 (the second derivative is needed), got {order}")
+    put("smoothing_order", order)
+    blocks = positive_int("sliding_blocks", settings.sliding_blocks)
+    if blocks < 2:
+        raise ValueError(f"sliding_blocks must be >= 2 (bootstrap units), got {blocks}")
+    put("sliding_blocks", blocks)
+    q = positive("band_quantile", settings.band_quantile)
+    if q >= 0.5:
+        raise ValueError(f"band_quantile must be in (0, 0.5), got {q}")
+    put("band_quantile", q)
+    one_of("v1_statistic", settings.v1_statistic, _STATISTICS)
+    n_boot = positive_int("n_bootstrap", settings.n_bootstrap)
+    if n_boot < 20:
+        raise ValueError(f"n_bootstrap must be >= 20 for a percentile interval, got {n_boot}")
+    put("n_bootstrap", n_boot)
+    put("bootstrap_seed", seed("bootstrap_seed", settings.bootstrap_seed))
+    put("confidence", fraction("confidence", settings.confidence))
+
+
 @dataclass(frozen=True)
 class IdentificationSettings(ParameterSet):
     """How the SMC variables are computed from the records (SI units; module docstring for the definitions).
@@ -208,36 +237,11 @@ class IdentificationSettings(ParameterSet):
             object.__setattr__(self, name, positive(name, getattr(self, name)))
         for name in ("settle_travel", "v1_hysteresis"):
             object.__setattr__(self, name, nonnegative(name, getattr(self, name)))
-        order = positive_int("smoothing_order", self.smoothing_order)
-        if not 2 <= order <= 4:
-            raise ValueError(f"smoothing_order must be 2, 3 or 4 (the second derivative is needed), got {order}")
-        object.__setattr__(self, "smoothing_order", order)
-        blocks = positive_int("sliding_blocks", self.sliding_blocks)
-        if blocks < 2:
-            raise ValueError(f"sliding_blocks must be >= 2 (bootstrap units), got {blocks}")
-        object.__setattr__(self, "sliding_blocks", blocks)
-        q = positive("band_quantile", self.band_quantile)
-        if q >= 0.5:
-            raise ValueError(f"band_quantile must be in (0, 0.5), got {q}")
-        object.__setattr__(self, "band_quantile", q)
-        if self.v1_statistic not in _STATISTICS:
-            raise ValueError(f"v1_statistic must be one of {_STATISTICS}, got {self.v1_statistic!r}")
+        check_shared_settings(self)
         if self.v1_form not in ("fixed", "power"):
             raise ValueError(f"v1_form must be 'fixed' or 'power', got {self.v1_form!r}")
         if self.law_resampling not in ("cases", "branches"):
             raise ValueError(f"law_resampling must be 'cases' or 'branches', got {self.law_resampling!r}")
-        n_boot = positive_int("n_bootstrap", self.n_bootstrap)
-        if n_boot < 20:
-            raise ValueError(f"n_bootstrap must be >= 20 for a percentile interval, got {n_boot}")
-        object.__setattr__(self, "n_bootstrap", n_boot)
-        seed = self.bootstrap_seed
-        if isinstance(seed, bool) or int(seed) != seed or seed < 0:
-            raise ValueError(f"bootstrap_seed must be a non-negative integer, got {seed!r}")
-        object.__setattr__(self, "bootstrap_seed", int(seed))
-        c = positive("confidence", self.confidence)
-        if c >= 1:
-            raise ValueError(f"confidence must be in (0, 1), got {c}")
-        object.__setattr__(self, "confidence", c)
 
     def window_samples(self, period: float) -> int:
         """Odd number of samples of the smoothing window at ``period``, at least ``order + 3``."""

@@ -41,7 +41,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import minimize_scalar
 
-from ..validation import as_finite_array
+from ..validation import as_finite_array, instance
 from .records import RecordSettings, Segmentation, check_settings
 from .smc_variables import Estimate
 
@@ -239,8 +239,7 @@ class StaticMaps:
 def fit_static_maps(points: SlidingPoints, settings: RecordSettings | None = None) -> StaticMaps:
     """Fit the static maps to sliding points, with cluster-bootstrap intervals (module docstring)."""
     settings = check_settings(settings)
-    if not isinstance(points, SlidingPoints):
-        raise TypeError(f"points must be SlidingPoints, got {type(points).__name__}")
+    instance("points", points, SlidingPoints)
     sign = np.sign(points.speed).astype(int)
     level, speed_abs = points.force * sign, np.abs(points.speed)
     min_ratio = 1.0 + settings.speed_tolerance

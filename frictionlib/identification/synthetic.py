@@ -31,6 +31,7 @@ import numpy as np
 
 from ..friction.base import FrictionModel
 from ..params import ParameterSet
+from .. import validation
 from ..validation import nonnegative, positive, positive_int
 from .records import MotionRecord
 
@@ -90,8 +91,7 @@ def _ramp(v0: float, v1: float, duration: float, h: float) -> np.ndarray:
 
 def reciprocating_motion(motion: ReciprocatingMotion) -> tuple[np.ndarray, np.ndarray]:
     """(time, position) of the motion at the fine step ``motion.step``; the position starts at 0."""
-    if not isinstance(motion, ReciprocatingMotion):
-        raise TypeError(f"motion must be a ReciprocatingMotion, got {type(motion).__name__}")
+    validation.instance("motion", motion, ReciprocatingMotion)
     h = motion.step
     va, vb = motion.speeds
     L, f, tr = motion.stroke, motion.switch_fraction, motion.ramp_time
@@ -125,20 +125,20 @@ def simulate_record(model: FrictionModel, time, position, substeps: int, positio
     Returns ``(record, true_friction)``: the record (measured friction, or the drive force when ``mass``
     is given) and the noise-free friction at the record's samples.
     """
-    if not isinstance(model, FrictionModel) or model.n_param_rows != 1:
-        raise TypeError("model must be a FrictionModel with one parameter row")
+    validation.instance("model", model, FrictionModel)
+    if model.n_param_rows != 1:
+        raise ValueError(f"model must hold one parameter row, got {model.n_param_rows}")
     substeps = positive_int("substeps", substeps)
     resolution = nonnegative("position_resolution", position_resolution)
     noise = nonnegative("force_noise_std", force_noise_std)
     position_noise = nonnegative("position_noise_std", position_noise_std)
-    if isinstance(seed, bool) or int(seed) != seed or seed < 0:
-        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    seed = validation.seed("seed", seed)
     time = np.asarray(time, dtype=float)
     position = np.asarray(position, dtype=float)
     h = float(time[1] - time[0])
     friction = model.drive(position, h)
     pick = np.arange(0, position.size, substeps)
-    rng = np.random.default_rng(int(seed))
+    rng = np.random.default_rng(seed)
     x = position[pick] + position_noise * rng.standard_normal(pick.size)
     if resolution > 0:
         x = resolution * np.round(x / resolution)
