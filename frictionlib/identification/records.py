@@ -53,7 +53,8 @@ record the tangent stiffness is too noisy for a small fraction;
 stiffens. A stroke whose last two quarters have medians further apart than
 that tolerance is still changing and never reaches sliding. *Sliding
 segments* are the rest of each stroke, one smoothing window clear of the
-transition and of the stroke's end, cut into pieces of near constant speed: consecutive one-window blocks whose mean speed stays within
+transition and of the stroke's end, cut into pieces of near constant speed:
+consecutive one-window blocks whose mean speed stays within
 ``speed_tolerance`` of the piece's first block; pieces shorter than
 ``sliding_blocks`` windows are dropped.
 """
