@@ -312,3 +312,14 @@ def test_a_coarse_real_start_stop_run_is_identified_or_refused_honestly():
     # the presliding distance is not resolved: below one sample of travel at 200 rpm
     assert 0 < ident.smc.presliding_distance.value < 200 * 2 * np.pi / 60 * record.period
     assert ident.maps.table()["unit"].iloc[0] == "N m"
+
+
+def test_basic_bootstrap_interval_corrects_the_replicates_bias():
+    from frictionlib.identification.model_fit import basic_interval
+    reps = np.linspace(1.1, 1.3, 201)                       # replicates all above the estimate 1.0
+    linear = basic_interval(1.0, reps, 0.9)
+    assert linear.ci_low == pytest.approx(2 - np.quantile(reps, 0.95)) and linear.ci_high < 1.0
+    log = basic_interval(1.0, reps, 0.9, "log")
+    assert log.ci_low == pytest.approx(1 / np.quantile(reps, 0.95)) and 0 < log.ci_low < log.ci_high < 1.0
+    assert basic_interval(0.01, np.linspace(0.0, 0.5, 201), 0.9, "nonnegative").ci_low == 0.0
+    assert np.isnan(basic_interval(1.0, [], 0.9).std)      # no replicates: no interval

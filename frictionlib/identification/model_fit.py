@@ -46,7 +46,9 @@ then fitted, from the estimate, along the *measured* position, as the data
 were. The replicates thus repeat the estimator's bias as well as its
 spread, and the reported interval is the basic (reverse-percentile)
 bootstrap interval ``[2 theta - q_hi, 2 theta - q_lo]``, which corrects
-for that bias.
+for that bias; for the parameters fitted on their logarithm it is formed on
+that scale (``[theta^2/q_hi, theta^2/q_lo]``, so it stays positive), and for
+``sigma1``, ``sigma2`` its lower end is held at 0.
 
 :func:`validate` drives a fit along another record and reports the RMS error
 and the normalised RMS error (RMS error / standard deviation of the target)
@@ -117,7 +119,7 @@ class ModelFit:
     def estimates(self) -> dict:
         """Parameter name -> :class:`~frictionlib.identification.smc_variables.Estimate` with the basic
         bootstrap interval (module docstring; NaN spread without bootstrap)."""
-        return {name: basic_interval(value, self.replicates.get(name, []), self.confidence)
+        return {name: basic_interval(value, self.replicates.get(name, []), self.confidence, _scale(name))
                 for name, value in self.values().items()}
 
     def table(self) -> pd.DataFrame:
@@ -132,11 +134,31 @@ class ModelFit:
         return pd.DataFrame(rows).astype({"model": object, "parameter": object, "unit": object})
 
 
-def basic_interval(value: float, replicates, confidence: float) -> Estimate:
-    """The basic bootstrap interval ``[2 value - q_hi, 2 value - q_lo]`` (q: replicate quantiles) and the
-    replicates' standard deviation."""
+def basic_interval(value: float, replicates, confidence: float, scale: str = "linear") -> Estimate:
+    """The basic bootstrap interval and the replicates' standard deviation.
+
+    ``scale="linear"``: ``[2 value - q_hi, 2 value - q_lo]`` (q: replicate quantiles); ``"log"`` (a positive
+    parameter, fitted on its logarithm): the same on the log scale, ``[value^2/q_hi, value^2/q_lo]``, which
+    stays positive; ``"nonnegative"``: linear, the lower end held at 0.
+    """
     pct = Estimate.from_replicates(value, replicates, confidence)
-    return Estimate(pct.value, pct.std, 2 * pct.value - pct.ci_high, 2 * pct.value - pct.ci_low)
+    if scale == "log" and pct.value > 0 and pct.ci_low > 0:
+        return Estimate(pct.value, pct.std, pct.value ** 2 / pct.ci_high, pct.value ** 2 / pct.ci_low)
+    low, high = 2 * pct.value - pct.ci_high, 2 * pct.value - pct.ci_low
+    if scale == "nonnegative":
+        low = max(low, 0.0)
+    return Estimate(pct.value, pct.std, low, high)
+
+
+#: how each parameter's interval is formed (its fitted scale); the rest are linear
+_LOG = ("stiffness", "Fc", "Fs", "Vs", "vs", "C", "sigma0")
+_NONNEGATIVE = ("sigma1", "sigma2")
+
+
+def _scale(name: str) -> str:
+    if name in _LOG or name.startswith("k_") or name.startswith("alpha_"):
+        return "log"
+    return "nonnegative" if name in _NONNEGATIVE else "linear"
 
 
 def _named(kind: str, p, offset: float) -> dict:
