@@ -21,7 +21,9 @@ of to designed experiments:
   ``1e-6 F_s``, for a noise-free record). ``f_s`` is the largest
   ``|F|`` from the end of the previous stroke's motion (so the dwell, where
   the contact holds the force, counts) to that entry; its bootstrap resamples
-  the transitions (as chapter 7 resamples the ramps).
+  the transitions (as chapter 7 resamples the ramps). Every interval needs at
+  least two units to resample (transitions, branches, reversals); with one it
+  is NaN, not a zero-width interval.
 - ``v1``: :func:`~frictionlib.uncertainty_band.measure_v1` on the whole
   record, with the sliding curve ``F_s sign(v)`` and the tolerance ``f_p``
   (the band the SMC assumes), branches from the reversals (hysteresis
@@ -153,6 +155,14 @@ def _transitions(record: MotionRecord, seg: Segmentation, F_s: float, f_p: float
     return pd.DataFrame(rows)
 
 
+def _resample(values: np.ndarray, statistic, rng, n_bootstrap: int) -> np.ndarray:
+    """``statistic`` of ``values`` resampled with replacement, per replicate; NaN (no interval) when fewer than
+    two values can be resampled."""
+    if values.size < 2:
+        return np.full(n_bootstrap, np.nan)
+    return statistic(values[rng.integers(0, values.size, (n_bootstrap, values.size))], axis=1)
+
+
 def smc_variables(record: MotionRecord, seg: Segmentation, settings: RecordSettings | None = None
                   ) -> RecordSMCVariables:
     """``F_s, f_p, f_s, v1``, the presliding distance and its law for a segmented record (module docstring)."""
@@ -172,23 +182,20 @@ def smc_variables(record: MotionRecord, seg: Segmentation, settings: RecordSetti
     peaks = transitions.loc[transitions["enters_band"], "peak_abs_friction"].to_numpy()
     if peaks.size == 0:
         raise ValueError(f"record {record.name!r}: no transition enters the sliding band; f_s is undefined")
-    boot_fs = peaks[rng.integers(0, peaks.size, (settings.n_bootstrap, peaks.size))].max(axis=1)
+    boot_fs = _resample(peaks, np.max, rng, settings.n_bootstrap)
     f_s = Estimate.from_replicates(peaks.max(), boot_fs, conf)
     band = lambda v: F_s.value * np.sign(v)  # noqa: E731
     v1, branches = ub.measure_v1(seg.velocity, seg.friction, band, tolerance, statistic=settings.v1_statistic,
                                  hysteresis=settings.reversal_fraction * seg.speed_scale, return_branches=True)
     branches = branches[0][np.isfinite(branches[0])]
     reduce = {"median": np.median, "mean": np.mean, "max": np.max}[settings.v1_statistic]
-    if branches.size:
-        boot_v1 = reduce(branches[rng.integers(0, branches.size, (settings.n_bootstrap, branches.size))], axis=1)
-    else:
-        boot_v1 = np.full(settings.n_bootstrap, np.nan)
+    boot_v1 = _resample(branches, reduce, rng, settings.n_bootstrap)
     v1_estimate = Estimate.from_replicates(v1[0], boot_v1, conf)
     reversals = transitions.loc[transitions["enters_band"] & transitions["after_reversal"], "distance"].to_numpy()
     if reversals.size == 0 or not np.all(reversals > 0):
         raise ValueError(f"record {record.name!r}: no reversal is followed by an entry into the sliding band at a "
                          "positive distance; the presliding distance is undefined")
-    boot_d = np.median(reversals[rng.integers(0, reversals.size, (settings.n_bootstrap, reversals.size))], axis=1)
+    boot_d = _resample(reversals, np.median, rng, settings.n_bootstrap)
     d = float(np.median(reversals))
     kappa_reps = ub.law_coefficient_from_presliding_distance(boot_d)
     return RecordSMCVariables(

@@ -5,7 +5,8 @@ a sliding segment of a record (:meth:`SlidingPoints.from_segmentation`) or one
 constant-speed run (:meth:`SlidingPoints.from_runs`, e.g. a screw drive's
 steady-state folder). Each point belongs to a *cluster* (the stroke or run it
 came from), the unit every bootstrap here resamples, with replacement and
-within each direction.
+within each direction; with a single cluster in a direction there is nothing
+to resample and the intervals are NaN.
 
 Maps (:func:`fit_static_maps`), fitted to the level ``F*sign(v)`` against
 ``|v|``:
@@ -16,8 +17,8 @@ Maps (:func:`fit_static_maps`), fitted to the level ``F*sign(v)`` against
   identified and ``sigma2`` is reported as NaN (0 in the map).
 - **Asymmetry test**: the maps are taken per direction when the bootstrap
   percentile interval (level ``confidence``) of ``Fc+ - Fc-``, or of
-  ``sigma2+ - sigma2-`` when both are identified, excludes 0; otherwise the
-  pooled map is used.
+  ``sigma2+ - sigma2-`` when both are identified, excludes 0; otherwise
+  (also when there is no interval) the pooled map is used.
 - **Stribeck** ``Fc + (Fs - Fc) exp(-(|v|/Vs)^delta) + sigma2*|v|`` with the
   exponent ``delta`` fixed (``stribeck_delta``, 2 by default: with a dozen
   points per direction a free exponent is not identified), fitted by
@@ -48,6 +49,8 @@ from .smc_variables import Estimate
 DIRECTIONS = {1: "+", -1: "-"}
 GROUP_DIRECTION = {"+": 1, "-": -1, "pooled": None}
 STRIBECK_NAMES = ("Fc", "Fs", "Vs", "sigma2")
+#: bootstrap stream id (with the caller's seed) of the maps
+MAPS_STREAM = 2
 #: points of the log grid of Stribeck velocities searched by :func:`fit_stribeck_map`
 STRIBECK_GRID = 60
 
@@ -236,6 +239,11 @@ class StaticMaps:
         return table.astype({c: object for c in ("map", "direction", "parameter", "unit")})
 
 
+def _excludes_zero(e: Estimate) -> bool:
+    """The interval exists and excludes 0."""
+    return bool(np.isfinite(e.ci_low) and np.isfinite(e.ci_high) and not e.ci_low <= 0.0 <= e.ci_high)
+
+
 def fit_static_maps(points: SlidingPoints, settings: RecordSettings | None = None) -> StaticMaps:
     """Fit the static maps to sliding points, with cluster-bootstrap intervals (module docstring)."""
     settings = check_settings(settings)
@@ -247,7 +255,7 @@ def fit_static_maps(points: SlidingPoints, settings: RecordSettings | None = Non
     groups = {DIRECTIONS[d]: np.flatnonzero(sign == d) for d in present}
     groups["pooled"] = np.arange(points.speed.size)
     # cluster bootstrap within each direction: replicate b uses indices boot_index[b]
-    rng = np.random.default_rng(settings.bootstrap_seed)
+    rng = np.random.default_rng((settings.bootstrap_seed, MAPS_STREAM))
     boot_index = []
     for _ in range(settings.n_bootstrap):
         picked = []
@@ -269,6 +277,10 @@ def fit_static_maps(points: SlidingPoints, settings: RecordSettings | None = Non
              for name in groups}
     line_reps = {name: np.array([_line_fit(speed_abs[members(name, b)], level[members(name, b)], min_ratio)
                                  for b in range(settings.n_bootstrap)]) for name in groups}
+    for name in groups:                       # one cluster in a direction: nothing to resample, no interval
+        if any(np.unique(points.cluster[sign == d]).size < 2 for d in present
+               if GROUP_DIRECTION[name] in (None, d)):
+            line_reps[name][:] = np.nan
     conf = settings.confidence
     coulomb_viscous = {name: {"Fc": Estimate.from_replicates(lines[name][0], line_reps[name][:, 0], conf),
                               "sigma2": Estimate.from_replicates(lines[name][1], line_reps[name][:, 1], conf)}
@@ -278,12 +290,12 @@ def fit_static_maps(points: SlidingPoints, settings: RecordSettings | None = Non
         d_fc = Estimate.from_replicates(lines["+"][0] - lines["-"][0], line_reps["+"][:, 0] - line_reps["-"][:, 0],
                                         conf)
         asymmetry["dFc"] = d_fc
-        asymmetric = not (d_fc.ci_low <= 0.0 <= d_fc.ci_high)
+        asymmetric = _excludes_zero(d_fc)
         if np.isfinite(lines["+"][1]) and np.isfinite(lines["-"][1]):
             d_s2 = Estimate.from_replicates(lines["+"][1] - lines["-"][1],
                                             line_reps["+"][:, 1] - line_reps["-"][:, 1], conf)
             asymmetry["dsigma2"] = d_s2
-            asymmetric = asymmetric or not (d_s2.ci_low <= 0.0 <= d_s2.ci_high)
+            asymmetric = asymmetric or _excludes_zero(d_s2)
     selected = [DIRECTIONS[d] for d in present] if asymmetric else ["pooled"]
     stribeck, reasons = {}, {}
     for name in selected:
