@@ -197,7 +197,10 @@ def smc_variables(record: MotionRecord, seg: Segmentation, settings: RecordSetti
                          "positive distance; the presliding distance is undefined")
     boot_d = _resample(reversals, np.median, rng, settings.n_bootstrap)
     d = float(np.median(reversals))
-    kappa_reps = ub.law_coefficient_from_presliding_distance(boot_d)
+    kappa_reps = np.full(boot_d.shape, np.nan)
+    usable = np.isfinite(boot_d) & (boot_d > 0)
+    if np.any(usable):
+        kappa_reps[usable] = ub.law_coefficient_from_presliding_distance(boot_d[usable])
     return RecordSMCVariables(
         sliding=runs, static_friction=F_s, sliding_uncertainty=f_p, presliding_uncertainty=f_s, v1=v1_estimate,
         v1_branches=branches, presliding_distance=Estimate.from_replicates(d, boot_d, conf),
