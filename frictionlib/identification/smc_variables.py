@@ -103,7 +103,7 @@ import scipy.signal
 
 from .. import uncertainty_band as ub
 from ..params import ParameterSet
-from ..validation import as_finite_array, nonnegative, per_run, positive, positive_int
+from ..validation import as_finite_array, fraction, nonnegative, one_of, per_run, positive, positive_int, seed
 
 #: the steady-part block speeds of a constant-velocity run may differ from their mean by this fraction
 SPEED_CONSTANCY = 0.1
@@ -168,6 +168,35 @@ def _as_groups(name: str, runs) -> list:
     return groups
 
 
+def check_shared_settings(settings) -> None:
+    """Check and normalise, in place on a frozen settings dataclass, the fields that chapter 7's
+    :class:`IdentificationSettings` and the record identification's settings share: ``smoothing_order``
+    (2..4), ``sliding_blocks`` (>= 2), ``band_quantile`` (0..0.5), ``v1_statistic``, ``n_bootstrap``
+    (>= 20), ``bootstrap_seed`` and ``confidence`` (0..1)."""
+    def put(name, value):
+        object.__setattr__(settings, name, value)
+
+    order = positive_int("smoothing_order", settings.smoothing_order)
+    if not 2 <= order <= 4:
+        raise ValueError(f"smoothing_order must be 2, 3 or 4 (the second derivative is needed), got {order}")
+    put("smoothing_order", order)
+    blocks = positive_int("sliding_blocks", settings.sliding_blocks)
+    if blocks < 2:
+        raise ValueError(f"sliding_blocks must be >= 2 (bootstrap units), got {blocks}")
+    put("sliding_blocks", blocks)
+    q = positive("band_quantile", settings.band_quantile)
+    if q >= 0.5:
+        raise ValueError(f"band_quantile must be in (0, 0.5), got {q}")
+    put("band_quantile", q)
+    one_of("v1_statistic", settings.v1_statistic, _STATISTICS)
+    n_boot = positive_int("n_bootstrap", settings.n_bootstrap)
+    if n_boot < 20:
+        raise ValueError(f"n_bootstrap must be >= 20 for a percentile interval, got {n_boot}")
+    put("n_bootstrap", n_boot)
+    put("bootstrap_seed", seed("bootstrap_seed", settings.bootstrap_seed))
+    put("confidence", fraction("confidence", settings.confidence))
+
+
 @dataclass(frozen=True)
 class IdentificationSettings(ParameterSet):
     """How the SMC variables are computed from the records (SI units; module docstring for the definitions).
@@ -208,36 +237,11 @@ class IdentificationSettings(ParameterSet):
             object.__setattr__(self, name, positive(name, getattr(self, name)))
         for name in ("settle_travel", "v1_hysteresis"):
             object.__setattr__(self, name, nonnegative(name, getattr(self, name)))
-        order = positive_int("smoothing_order", self.smoothing_order)
-        if not 2 <= order <= 4:
-            raise ValueError(f"smoothing_order must be 2, 3 or 4 (the second derivative is needed), got {order}")
-        object.__setattr__(self, "smoothing_order", order)
-        blocks = positive_int("sliding_blocks", self.sliding_blocks)
-        if blocks < 2:
-            raise ValueError(f"sliding_blocks must be >= 2 (bootstrap units), got {blocks}")
-        object.__setattr__(self, "sliding_blocks", blocks)
-        q = positive("band_quantile", self.band_quantile)
-        if q >= 0.5:
-            raise ValueError(f"band_quantile must be in (0, 0.5), got {q}")
-        object.__setattr__(self, "band_quantile", q)
-        if self.v1_statistic not in _STATISTICS:
-            raise ValueError(f"v1_statistic must be one of {_STATISTICS}, got {self.v1_statistic!r}")
+        check_shared_settings(self)
         if self.v1_form not in ("fixed", "power"):
             raise ValueError(f"v1_form must be 'fixed' or 'power', got {self.v1_form!r}")
         if self.law_resampling not in ("cases", "branches"):
             raise ValueError(f"law_resampling must be 'cases' or 'branches', got {self.law_resampling!r}")
-        n_boot = positive_int("n_bootstrap", self.n_bootstrap)
-        if n_boot < 20:
-            raise ValueError(f"n_bootstrap must be >= 20 for a percentile interval, got {n_boot}")
-        object.__setattr__(self, "n_bootstrap", n_boot)
-        seed = self.bootstrap_seed
-        if isinstance(seed, bool) or int(seed) != seed or seed < 0:
-            raise ValueError(f"bootstrap_seed must be a non-negative integer, got {seed!r}")
-        object.__setattr__(self, "bootstrap_seed", int(seed))
-        c = positive("confidence", self.confidence)
-        if c >= 1:
-            raise ValueError(f"confidence must be in (0, 1), got {c}")
-        object.__setattr__(self, "confidence", c)
 
     def window_samples(self, period: float) -> int:
         """Odd number of samples of the smoothing window at ``period``, at least ``order + 3``."""
@@ -405,7 +409,8 @@ def _interp_rows(s: float, grid: np.ndarray, values: np.ndarray) -> np.ndarray:
     if grid.size == 1:
         return values[:, 0]
     j = int(np.clip(np.searchsorted(grid, s), 1, grid.size - 1))
-    w = (np.log(s) - np.log(grid[j - 1])) / (np.log(grid[j]) - np.log(grid[j - 1]))
+    span = np.log(grid[j]) - np.log(grid[j - 1])      # 0 for speeds equal to rounding (segments of one record)
+    w = (np.log(s) - np.log(grid[j - 1])) / span if span > 0 else 0.0
     return (1 - w) * values[:, j - 1] + w * values[:, j]
 
 
@@ -430,21 +435,40 @@ def _sliding_group(runs: MeasuredRuns, settings: IdentificationSettings, rng, of
                              f"({settings.settle_travel:g} m); need {K} blocks of at least one smoothing window "
                              f"({w} samples): make the run longer")
         seg = slice(start, start + K * length)
-        v = est.velocity[r, seg].reshape(K, length).mean(axis=1)
-        speed = float(v.mean())
-        if speed == 0 or np.max(np.abs(v - speed)) > SPEED_CONSTANCY * abs(speed):
-            raise ValueError(f"sliding run {offset + r} is not at constant velocity: block speeds {v} m/s "
-                             f"(allowed spread {SPEED_CONSTANCY:.0%} of the mean)")
-        friction = est.friction[r, seg]
-        magnitude = (friction * np.sign(speed)).reshape(K, length)
-        out["speed"][r] = speed
-        out["mean"][r] = friction.mean()
-        out["std"][r] = friction.std()
-        out["low"][r], out["high"][r] = np.quantile(magnitude, [q, 1 - q])
-        pick = rng.integers(0, K, size=(settings.n_bootstrap, K))
-        resampled = magnitude[pick].reshape(settings.n_bootstrap, -1)
-        out["boot_low"][:, r], out["boot_high"][:, r] = np.quantile(resampled, [q, 1 - q], axis=1)
+        stats = block_statistics(est.velocity[r, seg], est.friction[r, seg], K, q, settings.n_bootstrap, rng,
+                                 f"sliding run {offset + r}")
+        for key, value in stats.items():
+            if key.startswith("boot_"):
+                out[key][:, r] = value
+            else:
+                out[key][r] = value
     return out
+
+
+def block_statistics(velocity, friction, n_blocks: int, quantile: float, n_bootstrap: int, rng,
+                     label: str, speed_constancy: float = SPEED_CONSTANCY) -> dict:
+    """Sliding statistics of one steady stretch, split into ``n_blocks`` contiguous blocks of equal length.
+
+    ``velocity`` and ``friction``: 1-D samples of the stretch (length a multiple of ``n_blocks``).
+    Returns ``speed`` (mean, signed), ``mean`` and ``std`` of the friction, ``low``/``high``: the
+    ``quantile`` and ``1 - quantile`` quantiles of ``|F|`` (friction times the sign of the speed), and
+    ``boot_low``/``boot_high`` (n_bootstrap,): the same quantiles with the blocks resampled with
+    replacement. The block speeds must stay within ``speed_constancy`` of their mean (``label``
+    names the stretch in the error).
+    """
+    v = np.asarray(velocity, dtype=float).reshape(n_blocks, -1).mean(axis=1)
+    speed = float(v.mean())
+    if speed == 0 or np.max(np.abs(v - speed)) > speed_constancy * abs(speed):
+        raise ValueError(f"{label} is not at constant velocity: block speeds {v} "
+                         f"(allowed spread {speed_constancy:.0%} of the mean)")
+    friction = np.asarray(friction, dtype=float)
+    magnitude = (friction * np.sign(speed)).reshape(n_blocks, -1)
+    low, high = np.quantile(magnitude, [quantile, 1 - quantile])
+    pick = rng.integers(0, n_blocks, size=(n_bootstrap, n_blocks))
+    resampled = magnitude[pick].reshape(n_bootstrap, -1)
+    boot_low, boot_high = np.quantile(resampled, [quantile, 1 - quantile], axis=1)
+    return {"speed": speed, "mean": float(friction.mean()), "std": float(friction.std()), "low": float(low),
+            "high": float(high), "boot_low": boot_low, "boot_high": boot_high}
 
 
 def _sliding_runs(groups: list, settings: IdentificationSettings, rng) -> SlidingRuns:
