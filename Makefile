@@ -7,8 +7,14 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 CHAPTERS := $(sort $(wildcard chapters/*.ipynb))
 NBVAL := --nbval --nbval-current-env --nbval-sanitize-with tests/sanitize.cfg
+# MathJax is served by the book itself (no CDN): a pinned release from the npm registry,
+# checked against its sha256, unpacked into the untracked _vendor/ (html_static_path in _config.yml)
+MATHJAX_VERSION := 3.2.2
+MATHJAX_SHA256 := 1b9c0a1c44df864e915690558e72adb9cc5203360daefd385084ced3b6c64c09
+MATHJAX := _vendor/mathjax/tex-chtml.js
+HTML := _build/html
 
-.PHONY: book test unit nbval html execute bench clean
+.PHONY: book test unit nbval html browser mathjax execute bench clean
 
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -28,19 +34,38 @@ execute: $(STAMP)
 	$(BIN)/jupyter nbconvert --to notebook --execute --inplace \
 	    --ExecutePreprocessor.timeout=1200 --ExecutePreprocessor.record_timing=False --ExecutePreprocessor.kernel_name=python3 $(NB)
 
+## make mathjax: the pinned MathJax (npm registry), needs npm on the PATH
+mathjax: $(MATHJAX)
+$(MATHJAX):
+	rm -rf _vendor/mathjax _vendor/npm && mkdir -p _vendor/npm
+	cd _vendor/npm && npm pack --silent mathjax@$(MATHJAX_VERSION) > /dev/null
+	echo "$(MATHJAX_SHA256)  _vendor/npm/mathjax-$(MATHJAX_VERSION).tgz" | sha256sum --check --quiet
+	tar -xzf _vendor/npm/mathjax-$(MATHJAX_VERSION).tgz -C _vendor/npm
+	# keep only what tex-chtml.js loads: TeX input extensions, CommonHTML fonts, menu, a11y, speech
+	mkdir -p _vendor/mathjax/output
+	cd _vendor/npm/package && cp -r LICENSE es5/tex-chtml.js es5/input es5/ui es5/a11y es5/sre ../../mathjax/
+	cp -r _vendor/npm/package/es5/output/chtml _vendor/mathjax/output/
+	rm -rf _vendor/npm
+	test -s $(MATHJAX)
+
 ## make html: build the book from the stored outputs, warnings are errors
-html: $(STAMP)
+html: $(STAMP) $(MATHJAX)
 	rm -rf _build
 	$(BIN)/jupyter-book build . -W -n --keep-going
 
-## make test: unit tests, nbval over every chapter, and the book build from stored outputs
+## make browser: open every page of the built book in headless Chromium (no network)
+browser: $(STAMP)
+	BOOK_HTML=$(HTML) $(BIN)/python -m pytest tests/test_browser.py -q
+
+## make test: the book build from stored outputs (warnings are errors), unit tests with the
+## browser test on that build, nbval over every chapter
 test: $(STAMP)
-	$(BIN)/python -m pytest tests -q
-	PYTHONHASHSEED=0 $(BIN)/python -m pytest $(NBVAL) chapters -q
 	$(MAKE) --no-print-directory html
+	BOOK_HTML=$(HTML) $(BIN)/python -m pytest tests -q
+	PYTHONHASHSEED=0 $(BIN)/python -m pytest $(NBVAL) chapters -q
 
 unit: $(STAMP)
-	$(BIN)/python -m pytest tests -q
+	$(BIN)/python -m pytest tests -q --ignore=tests/test_browser.py
 
 nbval: $(STAMP)
 	PYTHONHASHSEED=0 $(BIN)/python -m pytest $(NBVAL) chapters -q
@@ -49,4 +74,4 @@ bench: $(STAMP)
 	$(BIN)/python bench/bench_friction.py
 
 clean:
-	rm -rf _build
+	rm -rf _build _vendor

@@ -3,7 +3,7 @@ author: "The frictionlib developers"
 copyright: "2026"
 logo: ""
 only_build_toc_files: true
-exclude_patterns: [".venv/*", "_build/*", "data/*", "tests/*", "bench/*", "README.md", "**.ipynb_checkpoints"]
+exclude_patterns: [".venv/*", "_build/*", "_vendor/*", "_assets/*", "data/*", "tests/*", "bench/*", "README.md", "**.ipynb_checkpoints"]
 
 execute:
   # Chapters are executed by `make book` (nbconvert, fresh kernel, in place) and
@@ -28,6 +28,16 @@ sphinx:
     numfig_secnum_depth: 1
     html_show_copyright: false
     suppress_warnings: ["mystnb.unknown_mime_type"]
+    # text/markdown outputs are parsed as MyST, so frictionlib.display.table can emit a
+    # numbered, captioned {list-table} directive that {numref} resolves
+    nb_render_markdown_format: myst
+    # MathJax from the build itself, never a CDN: `make mathjax` unpacks the pinned npm release
+    # into the untracked _vendor/mathjax, and Sphinx copies _vendor/ into _build/html/_static/.
+    # _assets/ holds the book's own CSS. Do not add a top-level _static/ folder: Jupyter Book
+    # then loads every .js file found under every static path on every page (all of MathJax).
+    html_static_path: ["_vendor", "_assets"]
+    html_css_files: ["frictionlib.css"]
+    mathjax_path: "mathjax/tex-chtml.js"
 
 html:
   use_issues_button: false

@@ -1,5 +1,8 @@
 format: jb-book
 root: intro
+# per-chapter numbers: Figure 3.2, Table 3.1, eq. (3.4); the paper's numbers are written "the paper's Figure 7"
+options:
+  numbered: true
 chapters:
   - file: chapters/01_derivation
   - file: chapters/02_friction_models

@@ -1,14 +1,23 @@
-"""Print settings and text fingerprints that make stored notebook outputs checkable.
+"""What a chapter shows the reader, in a form nbval can check.
 
 Every chapter calls :func:`setup` first, so numpy, pandas and matplotlib print
-and draw the same way in every chapter and on every machine.
+and draw the same way in every chapter and on every machine (the figure style
+is :mod:`frictionlib.figures.style`).
 
-nbval compares text outputs but not PNG images. :func:`fingerprint` turns the
-data behind a figure into a short, rounded text line; the plot helpers in
-:mod:`frictionlib.plotting` print it under each figure, so a changed curve
-changes a compared output and fails nbval.
+- :func:`table` shows a DataFrame as a numbered, captioned table
+  (``Table 3.1``, cited with ``{numref}`tab-...```): a MyST ``{list-table}``
+  as ``text/markdown``, with the same cells as aligned ``text/plain`` beside it.
+  nbval compares both.
+- :func:`glue` gives the prose a computed number (``{glue:text}`name```) and
+  prints a check line ``glue name = value`` for nbval; the cell is tagged
+  ``remove-stdout`` so the reader does not see it.
+- :func:`fingerprint` turns the data behind a figure into a short rounded text
+  line; :func:`frictionlib.plotting.show` prints it with each figure (hidden
+  by ``remove-stdout``), so a changed curve fails nbval, which ignores PNGs.
 """
 from __future__ import annotations
+
+import re
 
 import numpy as np
 
@@ -18,24 +27,16 @@ SIG_FIGS = 4
 
 def setup() -> None:
     """Fix print options for numpy, pandas and matplotlib (call once at the top of a chapter)."""
-    import matplotlib
     import pandas as pd
+
+    from .figures import style
 
     np.set_printoptions(precision=4, suppress=True, linewidth=100, legacy=False)
     pd.set_option("display.precision", 4)
     pd.set_option("display.width", 120)
     pd.set_option("display.max_columns", 30)
     pd.set_option("display.float_format", format_float)
-    matplotlib.rcParams.update({
-        "figure.dpi": 100,
-        "savefig.dpi": 100,
-        "figure.figsize": (7.0, 4.0),
-        "axes.grid": True,
-        "grid.alpha": 0.3,
-        "font.size": 9,
-        "legend.fontsize": 8,
-        "svg.hashsalt": "frictionlib",
-    })
+    style.apply()
 
 
 def format_float(x: float) -> str:
@@ -86,8 +87,8 @@ def fingerprint(values, sig: int = SIG_FIGS) -> str:
     return " ".join(parts)
 
 
-def table(df, sig: int = SIG_FIGS):
-    """Round every float column of a DataFrame to ``sig`` significant figures for display."""
+def rounded(df, sig: int = SIG_FIGS):
+    """Round every float column of a DataFrame to ``sig`` significant figures."""
     import pandas as pd
 
     out = df.copy()
@@ -95,3 +96,148 @@ def table(df, sig: int = SIG_FIGS):
         if pd.api.types.is_float_dtype(out[col].dtype):
             out[col] = round_sig(out[col].to_numpy(), sig)
     return out
+
+
+#: a table name: what {numref} cites (``tab-`` then lower-case words joined by ``-``)
+_TABLE_NAME = re.compile(r"^tab-[a-z0-9]+(-[a-z0-9]+)*$")
+#: a glue name: what {glue:text} pastes (no ``:``, which starts the role's format)
+_GLUE_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+#: ASCII spellings a table header must not use outside $...$: (pattern, what to write instead)
+_HEADER_SPELLINGS = [
+    (re.compile(r"\bum\b"), "µm"),
+    (re.compile(r"\^"), "a superscript character (m/s², s⁻¹) or $...$"),
+    (re.compile(r"\b(lambda|eta|Phi|phi|delta|Delta|sigma|mu|tau|kappa)\b"), "a symbol ($\\lambda$ or λ)"),
+    (re.compile(r"\b(f_hat|x_d|v_1|v1|F_s|f_s|f_p)\b"), "math: $\\hat f$, $x_d$, $v_1$, $F_s$"),
+]
+#: what an empty (NaN) cell shows
+EMPTY_CELL = "–"
+
+
+def table(df, sig: int = SIG_FIGS, *, name: str | None = None, caption: str | None = None,
+          index: bool | None = None):
+    """Show ``df`` as a numbered, captioned table, floats rounded to ``sig`` significant figures.
+
+    ``name`` (``tab-...``) is the label ``{numref}`name``` cites; ``caption`` is
+    MyST text (``$...$`` math, ``{cite}``). The index is shown as the first
+    column only if it carries meaning (``index=None``: any index but a plain
+    0..n-1 range). NaN cells show :data:`EMPTY_CELL`. Headers use µm, typeset
+    symbols (``$\\lambda$`` or λ) and superscripts; ASCII spellings (``um``,
+    ``lambda``, ``m/s^2``) raise ValueError. Displays the table and returns None.
+
+    Without ``name`` and ``caption`` (chapters not yet converted) it returns the
+    rounded DataFrame, for the notebook to display as before.
+    """
+    if name is None and caption is None:
+        return rounded(df, sig)
+    if not isinstance(name, str) or not _TABLE_NAME.match(name):
+        raise ValueError(f"name must look like 'tab-what-it-shows' (lower case, digits, '-'), got {name!r}")
+    if not isinstance(caption, str) or not caption.strip():
+        raise ValueError(f"caption of table {name!r} must be a non-empty string, got {caption!r}")
+    header, rows = table_cells(df, sig, index=index)
+    for text in header:
+        _check_header(text, name)
+    from IPython.display import display
+
+    display({"text/markdown": _list_table(name, caption, header, rows),
+             "text/plain": _plain_table(name, caption, header, rows)}, raw=True)
+
+
+def table_cells(df, sig: int = SIG_FIGS, *, index: bool | None = None) -> tuple[list[str], list[list[str]]]:
+    """The header and the rows of cell texts that :func:`table` shows."""
+    import pandas as pd
+
+    if not isinstance(df, pd.DataFrame):
+        raise TypeError(f"df must be a pandas DataFrame, got {type(df).__name__}")
+    frame = df
+    if index is None:
+        index = not (isinstance(df.index, pd.RangeIndex) and df.index.start == 0 and df.index.step == 1
+                     and df.index.name is None)
+    if index:
+        frame = df.reset_index()
+    header = [" ".join(str(level) for level in col if str(level)) if isinstance(col, tuple) else str(col)
+              for col in frame.columns]
+    rows = [[_cell(value, sig) for value in record] for record in frame.itertuples(index=False, name=None)]
+    return header, rows
+
+
+def _cell(value, sig: int) -> str:
+    if value is None:
+        return EMPTY_CELL
+    if isinstance(value, (bool, np.bool_)):
+        return "yes" if value else "no"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        if not np.isfinite(value):
+            if np.isnan(value):
+                return EMPTY_CELL
+            return "∞" if value > 0 else "-∞"
+        v = round_sig(float(value), sig)
+        return str(int(v)) if v == int(v) and abs(v) < 1e15 else f"{v:.{sig}g}"
+    text = str(value)
+    if text.strip().lower() in ("nan", "none", "<na>", "nat"):
+        return EMPTY_CELL
+    return text
+
+
+def _check_header(text: str, name: str) -> None:
+    plain = re.sub(r"\$[^$]*\$", "", text)
+    for pattern, instead in _HEADER_SPELLINGS:
+        if pattern.search(plain):
+            raise ValueError(f"table {name!r}: header {text!r}: write {instead}")
+
+
+def _escape(text: str) -> str:
+    """Markdown-escape a cell's text outside its ``$...$`` math."""
+    parts = re.split(r"(\$[^$]*\$)", text)
+    out = []
+    for part in parts:
+        if part.startswith("$") and part.endswith("$") and len(part) > 1:
+            out.append(part)
+        else:
+            out.append(re.sub(r"([\\`*_\[\]<>|#])", r"\\\1", part))
+    return "".join(out) or " "
+
+
+def _list_table(name: str, caption: str, header: list[str], rows: list[list[str]]) -> str:
+    lines = [f"```{{list-table}} {caption.strip()}", f":name: {name}", ":header-rows: 1",
+             ":widths: auto", ":class: frictionlib-table", ""]
+    for row in [header, *rows]:
+        for j, text in enumerate(row):
+            lines.append(("* - " if j == 0 else "  - ") + _escape(text))
+    lines.append("```")
+    return "\n".join(lines) + "\n"
+
+
+def _plain_table(name: str, caption: str, header: list[str], rows: list[list[str]]) -> str:
+    widths = [max(len(r[j]) for r in [header, *rows]) for j in range(len(header))]
+    fmt = lambda row: "  ".join(t.rjust(w) if j else t.ljust(w) for j, (t, w) in enumerate(zip(row, widths)))  # noqa: E731
+    return "\n".join([f"{name}: {caption.strip()}", fmt(header), *(fmt(r) for r in rows)])
+
+
+def glue_value(value, sig: int = SIG_FIGS):
+    """The value :func:`glue` stores: a number rounded to ``sig`` significant figures
+    (an int when it is a whole number), or a string unchanged."""
+    if isinstance(value, str):
+        return value
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"value must be a number or a string, got {type(value).__name__}")
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if not np.isfinite(value):
+        raise ValueError(f"value must be finite, got {value!r}")
+    v = round_sig(float(value), sig)
+    return int(v) if v == int(v) and abs(v) < 1e15 else v
+
+
+def glue(name: str, value, sig: int = SIG_FIGS) -> None:
+    """Glue ``value`` (rounded to ``sig`` significant figures) for ``{glue:text}`name``` and print
+    its check line ``glue name = value``, which nbval compares. Tag the cell ``remove-stdout``.
+    """
+    if not isinstance(name, str) or not _GLUE_NAME.match(name):
+        raise ValueError(f"name must be letters, digits and '_' starting with a letter, got {name!r}")
+    shown = glue_value(value, sig)
+    from myst_nb import glue as myst_glue
+
+    myst_glue(name, shown, display=False)
+    print(f"glue {name} = {shown!r}")

@@ -2,10 +2,13 @@
 
 :func:`show` prints one fingerprint line per plotted curve (lines, filled
 areas, scatter points and images) so nbval, which ignores PNG data, still
-fails when a curve changes. Chapter-specific figure builders live next to
-the experiments that produce their data, end with :func:`show` and return
-None: nbval executes cells without IPython history, so a trailing ``;`` does
-not suppress a returned figure there, and the figure would appear twice.
+fails when a curve changes; the chapter tags the figure cell ``remove-stdout``
+so the reader sees the figure only. A figure made with
+:func:`frictionlib.figures.style.figure` is checked against the book's style
+first. Chapter figure builders live in :mod:`frictionlib.figures` (one module
+per chapter), end with :func:`show` and return None: nbval executes cells
+without IPython history, so a trailing ``;`` does not suppress a returned
+figure there, and the figure would appear twice.
 """
 from __future__ import annotations
 
@@ -56,7 +59,11 @@ def show(fig=None) -> None:
     The fingerprint is printed to stdout (compared by nbval); the image itself
     follows as the cell's display output.
     """
+    from .figures import style
+
     fig = fig or plt.gcf()
+    if style.is_styled(fig):
+        style.check(fig)
     print("\n".join(figure_fingerprint(fig)))
     # Display explicitly and close, so the figure appears exactly once whatever
     # backend the kernel runs (nbval counts the outputs of each cell).

@@ -1,27 +1,36 @@
 """Chapter 1's checks of the derivation, on the library's sliding-mode controller."""
 import numpy as np
+import pytest
 
 from frictionlib.experiments import derivation
 
 
-def test_corrected_law_meets_the_reaching_condition_everywhere_in_the_band():
-    table = derivation.reaching_condition_check(points=5)
-    for law in ("corrected law, m = 1 kg", "corrected law, m = 2 kg"):
-        assert table.loc[law, "reaching condition holds"] == 1.0
-        assert table.loc[law, "worst sign(s)*sdot + eta (m/s^2)"] <= 1e-9
+@pytest.fixture(scope="module")
+def check():
+    return derivation.reaching_condition_check(points=5)
 
 
-def test_the_paper_slips_break_the_reaching_condition():
-    table = derivation.reaching_condition_check(points=5)
+def test_corrected_law_meets_the_reaching_condition_everywhere_in_the_band(check):
+    for law in ("corrected", "corrected_heavy"):
+        assert check.loc[law, "holds"] == 1.0
+        assert check.loc[law, "worst_margin"] <= 1e-9
+    assert check.loc["corrected_heavy", "mass"] == 2 * check.loc["corrected", "mass"]
+
+
+def test_the_paper_slips_break_the_reaching_condition(check):
     # K = Delta_f + eta with m = 2 kg gives only half the reaching rate at the band edge: eta/2 short
-    gain_row = table.loc["paper eq. 18 gain (no mass), m = 2 kg"]
-    assert gain_row["reaching condition holds"] < 1.0
     params = derivation.load_params()
-    np.testing.assert_allclose(gain_row["worst sign(s)*sdot + eta (m/s^2)"], params.reaching_rate / 2)
+    assert check.loc["paper_gain", "holds"] < 1.0
+    np.testing.assert_allclose(check.loc["paper_gain", "worst_margin"], params.reaching_rate / 2)
     # -f_hat instead of +f_hat: in sliding the error is 2*F_s, beyond any band f_p < F_s
-    sign_row = table.loc["paper eq. 16 sign of f_hat, m = 1 kg"]
-    assert sign_row["reaching condition holds"] < 1.0
-    assert sign_row["worst sign(s)*sdot + eta (m/s^2)"] > params.static_friction
+    assert check.loc["paper_sign", "holds"] < 1.0
+    assert check.loc["paper_sign", "worst_margin"] > params.static_friction
+
+
+def test_reaching_table_shows_every_law_in_percent(check):
+    table = derivation.reaching_table(check)
+    assert list(table["law"]) == [derivation.LAWS[key][0] for key in check.index]
+    np.testing.assert_allclose(table["reaching condition holds (% of points)"], 100 * check["holds"])
 
 
 def test_switching_law_curves_saturate_inside_the_layer_only():
@@ -29,3 +38,7 @@ def test_switching_law_curves_saturate_inside_the_layer_only():
     gain, s = c["gain"], c["s"]
     np.testing.assert_allclose(c["switching"], -gain * np.sign(s))
     np.testing.assert_allclose(c["boundary_layer_law"], -gain * np.clip(s / 1e-3, -1, 1), atol=1e-12)
+
+
+def test_paper_boundary_layer_is_the_papers_number():
+    assert derivation.paper_boundary_layer_mm() == 0.02

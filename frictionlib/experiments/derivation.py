@@ -5,20 +5,21 @@ on a grid of states and true friction forces inside the uncertainty band and
 computes ``sign(s)*sdot + eta`` from the plant equation; the reaching condition
 ``s*sdot <= -eta*|s|`` is that this is <= 0 wherever ``s != 0``. The paper's
 slips (gain without the mass, estimate with the wrong sign) are run on the same
-grid for comparison. :func:`switching_law_curves` gives the paper's Figure 1
-(switching term and its boundary-layer interpolation) from the same controller.
+grid for comparison; :func:`reaching_table` is that check as the reader sees it.
+:func:`switching_law_curves` gives the paper's Figure 1 (switching term and its
+boundary-layer interpolation) from the same controller; its drawing is
+:func:`frictionlib.figures.derivation.switching_law`.
 """
 from __future__ import annotations
 
 import dataclasses
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
 from ..controllers import SlidingMode, SlidingModeParams
-from ..plotting import show
 from ..references import Reference
+from .tracking import paper_results
 
 PARAMS_FILE = "derivation_check.json"
 #: control period used to build the two-sample references of the grid (any value works: the law is static)
@@ -69,34 +70,57 @@ def _reaching_margin(params: SlidingModeParams, plant_mass: float, points: int, 
     return np.sign(s[keep]) * s_dot[keep]
 
 
+#: the law variants of the check: key -> (what the reader reads, plant mass factor, the paper's gain, the paper's sign)
+LAWS = {
+    "corrected": ("corrected law", 1.0, False, False),
+    "corrected_heavy": ("corrected law, heavier plant", 2.0, False, False),
+    "paper_gain": ("the paper's eq. 18 gain (no mass), heavier plant", 2.0, True, False),
+    "paper_sign": ("the paper's eq. 16 sign of $\\hat f$", 1.0, False, True),
+}
+
+
 def reaching_condition_check(params: SlidingModeParams | None = None, points: int = 9) -> pd.DataFrame:
     """The reaching condition on a grid, for the corrected law and for the paper's slips.
 
-    Returns one row per law variant: plant mass, number of grid points with
-    ``s != 0``, the fraction where ``s*sdot <= -eta*|s|`` holds (to 1e-9 m/s^2),
-    and the worst value of ``sign(s)*sdot + eta`` [m/s^2], with ``eta`` the
-    reaching rate the design asks for (``data/derivation_check.json``).
+    Returns one row per law variant of :data:`LAWS` (index: its key) with the
+    plant mass ``mass`` [kg], the number of grid points with ``s != 0``
+    (``points``), the fraction of them where ``s*sdot <= -eta*|s|`` holds to
+    1e-9 m/s^2 (``holds``), and the worst value of ``sign(s)*sdot + eta``
+    (``worst_margin`` [m/s^2]), with ``eta`` the reaching rate the design asks
+    for (``data/derivation_check.json``). The heavier plant has twice the mass
+    of ``params``, so the paper's missing mass changes the result.
     """
     params = params or load_params()
     eta = float(params.reaching_rate)
-    heavy = dataclasses.replace(params, mass=2.0)
-    # the paper's eq. 18, K = Delta_f + eta, is our law with eta/m in place of eta
-    paper_gain = dataclasses.replace(heavy, reaching_rate=eta / 2.0)
-    variants = [
-        ("corrected law, m = 1 kg", params, float(params.mass), False),
-        ("corrected law, m = 2 kg", heavy, 2.0, False),
-        ("paper eq. 18 gain (no mass), m = 2 kg", paper_gain, 2.0, False),
-        ("paper eq. 16 sign of f_hat, m = 1 kg", params, float(params.mass), True),
-    ]
-    rows = []
-    for name, law, plant_mass, paper_sign in variants:
+    rows = {}
+    for key, (_, mass_factor, paper_gain, paper_sign) in LAWS.items():
+        plant_mass = mass_factor * float(params.mass)
+        law = dataclasses.replace(params, mass=plant_mass)
+        if paper_gain:  # the paper's eq. 18, K = Delta_f + eta, is our law with eta/m in place of eta
+            law = dataclasses.replace(law, reaching_rate=eta / plant_mass)
         margin = _reaching_margin(law, plant_mass, points, paper_sign) + eta
-        rows.append({"law": name, "plant mass (kg)": plant_mass, "grid points": margin.size,
-                     "reaching condition holds": float(np.mean(margin <= 1e-9)),
+        rows[key] = {"mass": plant_mass, "points": margin.size,
+                     "holds": float(np.mean(margin <= 1e-9)),
                      # rounded to 1e-9 m/s^2: at the band edges the corrected law meets the condition with
                      # equality, and the last bits of that zero are not a result
-                     "worst sign(s)*sdot + eta (m/s^2)": float(np.round(margin.max(), 9)) + 0.0})
-    return pd.DataFrame(rows).set_index("law")
+                     "worst_margin": float(np.round(margin.max(), 9)) + 0.0}
+    return pd.DataFrame.from_dict(rows, orient="index")
+
+
+def reaching_table(check: pd.DataFrame) -> pd.DataFrame:
+    """:func:`reaching_condition_check` as the reader reads it (one row per law, typeset headers)."""
+    return pd.DataFrame({
+        "law": [LAWS[key][0] for key in check.index],
+        "plant mass $m$ (kg)": check["mass"].to_numpy(),
+        "grid points with $s \\neq 0$": check["points"].to_numpy(),
+        "reaching condition holds (% of points)": 100.0 * check["holds"].to_numpy(),
+        "worst $\\operatorname{sign}(s)\\,\\dot s + \\eta$ (m/s²)": check["worst_margin"].to_numpy(),
+    })
+
+
+def paper_boundary_layer_mm() -> float:
+    """The boundary-layer thickness of the paper's last section, in mm (``data/paper_results.json``)."""
+    return float(paper_results()["figure9"]["boundary_layer_thickness_mm"])
 
 
 def switching_law_curves(params: SlidingModeParams | None = None, boundary_layer: float = 1.0e-3,
@@ -122,20 +146,3 @@ def switching_law_curves(params: SlidingModeParams | None = None, boundary_layer
         out[key] = controller(0, e, np.zeros(points), reference)
         out["s"] = controller.sliding_variable.copy()
     return out
-
-
-def plot_switching_law(curves: dict):
-    """The paper's Figure 1: sign(s) and its interpolation in a layer of width Phi (axes in mm/s)."""
-    fig, ax = plt.subplots(figsize=(6.0, 3.5))
-    s_mm = 1e3 * curves["s"]
-    phi = 1e3 * curves["boundary_layer"]
-    ax.axvspan(-phi, phi, color="0.88", label=f"layer $|s| \\leq \\Phi$ = {phi:.3g} mm/s")
-    ax.plot(s_mm, curves["switching"], label="switching: $-K\\,\\mathrm{sign}(s)$", lw=2)
-    ax.plot(s_mm, curves["boundary_layer_law"], "--", lw=2,
-            label="boundary layer: $-K\\,\\mathrm{sat}(s/\\Phi)$")
-    ax.set_xlabel("sliding variable $s$ (mm/s)")
-    ax.set_ylabel("switching term of $u$ (N)")
-    ax.set_title("Switching law and its boundary-layer interpolation")
-    ax.legend(loc="upper right")
-    fig.tight_layout()
-    show(fig)

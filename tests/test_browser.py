@@ -1,0 +1,303 @@
+"""The built book in a real browser: headless Chromium, no network, a 1280 px window.
+
+Opens every page of the HTML build (``BOOK_HTML``, which ``make test`` sets to
+the build it just made; without it the book is built into a temporary folder)
+and checks what a reader sees:
+
+- on every page: math rendered by the book's own MathJax (no raw ``\\(``,
+  ``\\[`` or ``$$`` left), every image loaded, every internal link and anchor
+  resolves, no script, style or image fetched from the network;
+- on the pages of converted chapters (tests/book.py CONVERTED) and the landing
+  page: nothing wider than the text column (tables, code, figures, outputs,
+  equations), no figure fingerprint or glue check line visible, no ``NaN``, no
+  ``...`` cut in a table, figures shown at their drawn size and stored at twice
+  it. ``FRICTIONLIB_BROWSER_ALL=1`` applies these to every page (to survey the
+  chapters not yet converted).
+
+Chromium is Debian's ``chromium`` and ``chromium-driver`` (``.ci/run`` installs
+them). Where they are missing the test skips and says so; in CI (``CI=true``)
+it fails instead.
+"""
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+from urllib.parse import unquote, urlsplit
+
+import pytest
+
+from book import CONVERTED, ROOT
+from frictionlib.figures import style
+
+CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                  "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                  "--window-size=1280,1000",
+                  # no network: names do not resolve, and every http(s) request goes to a dead proxy
+                  "--host-resolver-rules=MAP * ~NOTFOUND", "--proxy-server=127.0.0.1:9"]
+#: index.html only redirects to intro.html (checked by test_the_book_has_its_pages)
+SKIPPED_PAGES = {"genindex.html", "search.html", "index.html"}
+FINGERPRINT = re.compile(r"(\b[xy]\(n=\d+ mean=|\bn=\d+ mean=\S+ rms=|\bimage: n=\d+)")
+GLUE_CHECK = re.compile(r"^glue [A-Za-z]\w* = ", re.M)
+RAW_TEX = re.compile(r"\\\(|\\\[|\$\$")
+
+# What the page shows once MathJax has typeset it and every image has settled.
+COLLECT_JS = r"""
+const done = arguments[arguments.length - 1];
+const sleep = ms => new Promise(r => setTimeout(r, ms));
+const settle = async () => {
+  while (document.readyState !== 'complete') { await sleep(50); }
+  // MathJax loads deferred; give it 10 s to start before judging the page's math
+  for (let t = 0; t < 200 && !(window.MathJax && MathJax.startup && MathJax.startup.promise); t++) {
+    await sleep(50);
+  }
+  if (window.MathJax && MathJax.startup && MathJax.startup.promise) { await MathJax.startup.promise; }
+  await Promise.all([...document.images].map(i => i.complete ? null :
+      new Promise(r => { i.addEventListener('load', r); i.addEventListener('error', r); })));
+  const art = document.querySelector('article.bd-article');
+  const acs = getComputedStyle(art), ar = art.getBoundingClientRect();
+  const left = ar.left + parseFloat(acs.paddingLeft), right = ar.right - parseFloat(acs.paddingRight);
+  const describe = el => el.tagName.toLowerCase() + (el.className && typeof el.className === 'string' ?
+      '.' + el.className.trim().split(/\s+/).slice(0, 2).join('.') : '') + ' "' +
+      (el.innerText || el.getAttribute('src') || '').trim().slice(0, 60).replace(/\s+/g, ' ') + '"';
+  const wide = [];
+  const selector = 'table, pre, img, figure, .cell_output, .output, div.math, mjx-container[display="true"], ' +
+      '.pst-scrollable-table-container, div.highlight, p, li, dl, blockquote';
+  for (const el of art.querySelectorAll(selector)) {
+    const b = el.getBoundingClientRect();
+    if (b.width === 0 || b.height === 0) continue;
+    const ox = getComputedStyle(el).overflowX;
+    const scrolls = ['auto', 'scroll', 'hidden'].includes(ox) && el.scrollWidth > el.clientWidth + 1;
+    if (b.left < left - 1 || b.right > right + 1 || scrolls) {
+      wide.push(describe(el) + ` is ${Math.round(Math.max(b.width, el.scrollWidth))} px wide`);
+    }
+  }
+  const figure = art.querySelector('figure');
+  let figureWidth = null;
+  if (figure) {
+    const fcs = getComputedStyle(figure);
+    figureWidth = figure.getBoundingClientRect().width - parseFloat(fcs.paddingLeft) - parseFloat(fcs.paddingRight);
+  }
+  const images = [...document.images].map(i => ({src: i.getAttribute('src'), natural: i.naturalWidth,
+      shown: i.getBoundingClientRect().width,
+      drawn: parseFloat(i.style.width) || parseFloat(i.getAttribute('width')) || null,
+      output: !!i.closest('.cell_output')}));
+  const cells = [...art.querySelectorAll('td, th')].map(c => c.innerText);
+  done({column: right - left, figureWidth, wide, images, cells,
+        mathNodes: document.querySelectorAll('span.math, div.math').length,
+        mathRendered: document.querySelectorAll('mjx-container').length,
+        mathErrors: document.querySelectorAll('mjx-merror').length,
+        text: art.innerText});
+};
+settle().catch(e => done({error: String(e)}));
+"""
+
+
+def _chromium():
+    browser, driver = shutil.which("chromium"), shutil.which("chromedriver")
+    if browser and driver:
+        return browser, driver
+    message = ("Chromium is not installed, so the browser test cannot run: install Debian's chromium and "
+               "chromium-driver (apt-get install chromium chromium-driver, as root; .ci/run does it)")
+    if os.environ.get("CI") == "true":
+        pytest.fail(message + ". CI must run the browser test.")
+    pytest.skip(message)
+
+
+@pytest.fixture(scope="module")
+def html_dir(tmp_path_factory) -> Path:
+    given = os.environ.get("BOOK_HTML")
+    if given:
+        path = Path(given)
+        if not path.is_absolute():
+            path = ROOT / path
+        assert (path / "index.html").is_file(), f"BOOK_HTML={given} holds no built book (make html)"
+        return path
+    assert (ROOT / "_vendor" / "mathjax" / "tex-chtml.js").is_file(), \
+        "the book's MathJax is missing: run `make mathjax` (or `make html`) first"
+    out = tmp_path_factory.mktemp("book")
+    proc = subprocess.run([str(Path(sys.executable).with_name("jupyter-book")), "build", str(ROOT),
+                           "--path-output", str(out), "-W", "-n", "--keep-going"],
+                          capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return out / "_build" / "html"
+
+
+def _pages(html_dir: Path) -> list[str]:
+    pages = []
+    for path in sorted(html_dir.rglob("*.html")):
+        rel = path.relative_to(html_dir).as_posix()
+        if rel in SKIPPED_PAGES or rel.split("/")[0] in ("_static", "_sources", "_images"):
+            continue
+        pages.append(rel)
+    return pages
+
+
+def _content_checked(page: str) -> bool:
+    if os.environ.get("FRICTIONLIB_BROWSER_ALL") == "1":
+        return True
+    return page == "intro.html" or Path(page).stem == "scorecard" or \
+        any(page == f"chapters/{name}.html" for name in CONVERTED)
+
+
+@pytest.fixture(scope="module")
+def seen(html_dir) -> dict[str, dict]:
+    """What Chromium shows on every page: page (relative path) -> collected facts."""
+    browser, driver_path = _chromium()
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    results = {}
+    with tempfile.TemporaryDirectory() as profile:
+        options = webdriver.ChromeOptions()
+        options.binary_location = browser
+        for flag in CHROMIUM_FLAGS + [f"--user-data-dir={profile}"]:
+            options.add_argument(flag)
+        driver = webdriver.Chrome(service=Service(driver_path), options=options)
+        try:
+            driver.set_script_timeout(60)
+            for page in _pages(html_dir):
+                driver.get((html_dir / page).as_uri())
+                results[page] = driver.execute_async_script(COLLECT_JS)
+                assert "error" not in results[page], f"{page}: {results[page]['error']}"
+        finally:
+            driver.quit()
+    return results
+
+
+def _report(problems: dict[str, list[str]]) -> str:
+    return "\n".join(f"{page}:\n  " + "\n  ".join(found) for page, found in problems.items() if found)
+
+
+def test_the_book_has_its_pages(html_dir, seen):
+    assert 'url=intro.html' in (html_dir / "index.html").read_text()
+    assert "intro.html" in seen
+    for name in CONVERTED:
+        assert f"chapters/{name}.html" in seen
+
+
+def test_math_is_rendered_by_the_books_own_mathjax(seen):
+    problems = {}
+    for page, s in seen.items():
+        found = []
+        if s["mathRendered"] < s["mathNodes"]:
+            found.append(f"{s['mathNodes']} math elements, {s['mathRendered']} rendered by MathJax")
+        if s["mathErrors"]:
+            found.append(f"{s['mathErrors']} MathJax errors")
+        raw = RAW_TEX.findall(s["text"])
+        if raw:
+            found.append(f"raw TeX delimiters in the visible text: {raw[:5]}")
+        problems[page] = found
+    assert not any(problems.values()), _report(problems)
+
+
+def test_every_image_loads(seen):
+    problems = {page: [f"{i['src']} did not load" for i in s["images"] if i["natural"] == 0]
+                for page, s in seen.items()}
+    assert not any(problems.values()), _report(problems)
+
+
+def test_nothing_is_wider_than_the_text_column(seen):
+    problems = {page: s["wide"] for page, s in seen.items() if _content_checked(page)}
+    assert not any(problems.values()), _report(problems)
+
+
+def test_no_machinery_in_sight(seen):
+    problems = {}
+    for page, s in seen.items():
+        if not _content_checked(page):
+            continue
+        found = [f"fingerprint text visible: {len(FINGERPRINT.findall(s['text']))} times"] \
+            if FINGERPRINT.search(s["text"]) else []
+        if GLUE_CHECK.search(s["text"]):
+            found.append("glue check lines visible (tag the cell remove-stdout)")
+        if re.search(r"\bNaN\b", s["text"]):
+            found.append("NaN visible")
+        cut = [c for c in s["cells"] if "..." in c or "…" in c]
+        if cut:
+            found.append(f"table cells cut with '...': {cut[:3]}")
+        problems[page] = found
+    assert not any(problems.values()), _report(problems)
+
+
+def test_figures_are_shown_at_their_drawn_size_and_stored_sharp(seen):
+    problems = {}
+    for page, s in seen.items():
+        if not _content_checked(page):
+            continue
+        found = []
+        for i in (i for i in s["images"] if i["output"]):
+            if i["drawn"] is None or abs(i["shown"] - float(i["drawn"])) > 1:
+                found.append(f"{i['src']} drawn {i['drawn']} px wide, shown {i['shown']:.0f} px "
+                             "(make it with frictionlib.figures.style.figure)")
+            elif i["natural"] < 2 * i["shown"] - 2:
+                found.append(f"{i['src']} stored {i['natural']} px for {i['shown']:.0f} px shown (not 2x)")
+        problems[page] = found
+    assert not any(problems.values()), _report(problems)
+
+
+def test_the_column_is_as_wide_as_the_figure_style_assumes(seen):
+    for page, s in seen.items():
+        assert abs(s["column"] - style.COLUMN_WIDTH_PX) <= 1, \
+            f"{page}: text column {s['column']} px, frictionlib.figures.style says {style.COLUMN_WIDTH_PX}"
+        if s["figureWidth"] is not None:
+            assert abs(s["figureWidth"] - style.FIGURE_WIDTH_PX) <= 1, \
+                f"{page}: figure column {s['figureWidth']} px, the style says {style.FIGURE_WIDTH_PX}"
+
+
+def _links(html_dir: Path, page: str):
+    """(tag, url) of every link and asset of a page."""
+    from bs4 import BeautifulSoup
+
+    soup = BeautifulSoup((html_dir / page).read_text(), "html.parser")
+    for tag, attr in (("a", "href"), ("img", "src"), ("script", "src"), ("link", "href")):
+        for el in soup.find_all(tag):
+            if el.get(attr):
+                yield tag, el[attr]
+
+
+def _ids(html_dir: Path, page: str, cache: dict) -> set[str]:
+    if page not in cache:
+        from bs4 import BeautifulSoup
+
+        soup = BeautifulSoup((html_dir / page).read_text(), "html.parser")
+        cache[page] = {el["id"] for el in soup.find_all(id=True)} | \
+            {el["name"] for el in soup.find_all("a", attrs={"name": True})}
+    return cache[page]
+
+
+def _broken_links(html_dir: Path, page: str, cache: dict) -> list[str]:
+    broken = []
+    for tag, url in _links(html_dir, page):
+        parts = urlsplit(url)
+        if parts.scheme in ("http", "https") or url.startswith("//"):
+            if tag != "a":
+                broken.append(f"<{tag}> fetched from the network: {url}")
+            continue
+        if parts.scheme in ("mailto", "javascript", "data"):
+            continue
+        target = (html_dir / page).parent / unquote(parts.path) if parts.path else html_dir / page
+        target = target.resolve()
+        if not target.exists():
+            broken.append(f"<{tag}> {url}: no such file")
+        elif tag == "a" and parts.fragment and target.suffix == ".html":
+            rel = target.relative_to(html_dir.resolve()).as_posix()
+            if unquote(parts.fragment) not in _ids(html_dir, rel, cache):
+                broken.append(f"<a> {url}: no anchor #{parts.fragment} in {rel}")
+    return broken
+
+
+def test_every_internal_link_resolves_and_nothing_comes_from_the_network(html_dir, seen):
+    cache: dict = {}
+    problems = {page: _broken_links(html_dir, page, cache) for page in seen}
+    assert not any(problems.values()), _report(problems)
+    # the scorecard (when the book has one) is a page of links to the evidence: it must have them
+    for page in (p for p in seen if Path(p).stem == "scorecard"):
+        internal = [url for tag, url in _links(html_dir, page)
+                    if tag == "a" and not urlsplit(url).scheme and not url.startswith("#")
+                    and "_static" not in url and "genindex" not in url and "search" not in url]
+        assert internal, f"{page} links to no section of the book"
