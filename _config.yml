@@ -26,6 +26,8 @@ sphinx:
     numfig: true
     math_numfig: true
     numfig_secnum_depth: 1
+    # the book's own numbers read "Figure 3.2", "Table 3.1"; the paper's are "the paper's Figure 7"
+    numfig_format: {figure: "Figure %s", table: "Table %s", code-block: "Listing %s", section: "Section %s"}
     html_show_copyright: false
     suppress_warnings: ["mystnb.unknown_mime_type"]
     # text/markdown outputs are parsed as MyST, so frictionlib.display.table can emit a

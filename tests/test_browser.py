@@ -87,7 +87,10 @@ const settle = async () => {
       drawn: parseFloat(i.style.width) || parseFloat(i.getAttribute('width')) || null,
       output: !!i.closest('.cell_output')}));
   const cells = [...art.querySelectorAll('td, th')].map(c => c.innerText);
-  done({column: right - left, figureWidth, wide, images, cells,
+  const number = (el, sel) => { const n = el.querySelector(sel); return n ? n.innerText.trim() : null; };
+  const tables = [...art.querySelectorAll('table')].map(t => number(t, 'caption .caption-number'));
+  const figures = [...art.querySelectorAll('figure')].map(f => number(f, 'figcaption .caption-number'));
+  done({column: right - left, figureWidth, wide, images, cells, tables, figures,
         mathNodes: document.querySelectorAll('span.math, div.math').length,
         mathRendered: document.querySelectorAll('mjx-container').length,
         mathErrors: document.querySelectorAll('mjx-merror').length,
@@ -221,6 +224,18 @@ def test_no_machinery_in_sight(seen):
         if cut:
             found.append(f"table cells cut with '...': {cut[:3]}")
         problems[page] = found
+    assert not any(problems.values()), _report(problems)
+
+
+def test_every_table_and_figure_is_numbered_per_chapter(seen):
+    problems = {}
+    for page, s in seen.items():
+        if not _content_checked(page):
+            continue
+        problems[page] = [f"a table without a number ({n!r})" for n in s["tables"]
+                          if not (n and re.match(r"^Table \d+\.\d+", n))]
+        problems[page] += [f"a figure without a number ({n!r})" for n in s["figures"]
+                           if not (n and re.match(r"^Figure \d+\.\d+", n))]
     assert not any(problems.values()), _report(problems)
 
 
