@@ -11,7 +11,10 @@ as each chapter's owner converts it, until it holds every chapter.
 from __future__ import annotations
 
 import json
+import os
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -62,3 +65,13 @@ def glue_records(cell: dict) -> dict[str, str]:
 def glue_lines(cell: dict) -> dict[str, str]:
     """The glue check lines a code cell printed: name -> printed value."""
     return {m["name"]: m["value"] for m in map(GLUE_LINE.match, stdout(cell).splitlines()) if m}
+
+
+def run_nbval(notebook: Path) -> subprocess.CompletedProcess:
+    """nbval over one notebook (a copy in a temporary folder, say), as ``make test`` runs it."""
+    return subprocess.run(
+        [sys.executable, "-m", "pytest", "--nbval", "--nbval-current-env",
+         "--nbval-sanitize-with", str(ROOT / "tests" / "sanitize.cfg"), str(notebook), "-q", "-p", "no:cacheprovider"],
+        cwd=Path(notebook).parent, capture_output=True, text=True, timeout=600,
+        env={**os.environ, "PYTHONHASHSEED": "0"},
+    )

@@ -12,8 +12,6 @@ from __future__ import annotations
 
 import json
 import re
-import subprocess
-import sys
 
 import pytest
 
@@ -81,10 +79,7 @@ def test_a_hand_edited_glued_value_fails_the_glue_check_and_nbval(tmp_path):
     assert any(name in p and "printed as" in p for p in problems), problems
     copy = tmp_path / source.name
     copy.write_text(json.dumps(nb))
-    proc = subprocess.run(
-        [sys.executable, "-m", "pytest", "--nbval", "--nbval-current-env", "--nbval-sanitize-with",
-         str(book.ROOT / "tests" / "sanitize.cfg"), str(copy), "-q", "-p", "no:cacheprovider"],
-        cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    proc = book.run_nbval(copy)
     assert proc.returncode != 0 and "failed" in proc.stdout, proc.stdout[-2000:]
 
 

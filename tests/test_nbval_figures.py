@@ -7,9 +7,6 @@ chapter passes.
 """
 import json
 import shutil
-import subprocess
-import sys
-from pathlib import Path
 
 import matplotlib
 
@@ -17,21 +14,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from book import notebook_path, run_nbval  # noqa: E402
 from frictionlib.plotting import figure_fingerprint  # noqa: E402
 
-ROOT = Path(__file__).resolve().parent.parent
-CHAPTER = ROOT / "chapters" / "01_derivation.ipynb"
-SANITIZE = ROOT / "tests" / "sanitize.cfg"
+CHAPTER = notebook_path("01_derivation")
 FIGURE_NAME = "fig-switching-law"
 ORIGINAL, MUTATED = "boundary_layer=1.0", "boundary_layer=1.2"
-
-
-def run_nbval(notebook: Path) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "pytest", "--nbval", "--nbval-current-env",
-         "--nbval-sanitize-with", str(SANITIZE), str(notebook), "-q", "-p", "no:cacheprovider"],
-        cwd=notebook.parent, capture_output=True, text=True, timeout=600,
-    )
 
 
 def _figure_cell(nb: dict) -> dict:
@@ -59,6 +47,22 @@ def test_nbval_passes_on_the_stored_chapter(tmp_path):
     shutil.copy(CHAPTER, copy)
     proc = run_nbval(copy)
     assert proc.returncode == 0, proc.stdout[-3000:]
+
+
+def test_nbval_fails_when_a_stored_table_cell_is_edited(tmp_path):
+    """display.table stores text/markdown and text/plain; nbval compares both (not only printed text)."""
+    for mime in ("text/markdown", "text/plain"):
+        nb = json.loads(CHAPTER.read_text())
+        output = next(o for c in nb["cells"] for o in c.get("outputs", [])
+                      if "text/markdown" in o.get("data", {}))
+        text = "".join(output["data"][mime])
+        assert "62.25" in text, "the reaching-check table no longer holds the number this test edits"
+        output["data"][mime] = text.replace("62.25", "62.35")
+        copy = tmp_path / mime.replace("/", "_") / CHAPTER.name
+        copy.parent.mkdir()
+        copy.write_text(json.dumps(nb))
+        proc = run_nbval(copy)
+        assert proc.returncode != 0 and "failed" in proc.stdout, (mime, proc.stdout[-2000:])
 
 
 def _line_figure(y):
