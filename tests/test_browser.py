@@ -176,6 +176,12 @@ def _report(problems: dict[str, list[str]]) -> str:
     return "\n".join(f"{page}:\n  " + "\n  ".join(found) for page, found in problems.items() if found)
 
 
+def _assert_every_page(seen, check, content: bool = False) -> None:
+    """``check(facts) -> problems`` on every page (``content``: on the content-checked pages)."""
+    problems = {page: check(s) for page, s in seen.items() if not content or _content_checked(page)}
+    assert not any(problems.values()), _report(problems)
+
+
 def test_the_book_has_its_pages(html_dir, seen):
     assert 'url=intro.html' in (html_dir / "index.html").read_text()
     assert "intro.html" in seen
@@ -183,76 +189,71 @@ def test_the_book_has_its_pages(html_dir, seen):
         assert f"chapters/{name}.html" in seen
 
 
+def _math(s) -> list[str]:
+    found = []
+    if s["mathRendered"] < s["mathNodes"]:
+        found.append(f"{s['mathNodes']} math elements, {s['mathRendered']} rendered by MathJax")
+    if s["mathErrors"]:
+        found.append(f"{s['mathErrors']} MathJax errors")
+    raw = RAW_TEX.findall(s["text"])
+    if raw:
+        found.append(f"raw TeX delimiters in the visible text: {raw[:5]}")
+    return found
+
+
 def test_math_is_rendered_by_the_books_own_mathjax(seen):
-    problems = {}
-    for page, s in seen.items():
-        found = []
-        if s["mathRendered"] < s["mathNodes"]:
-            found.append(f"{s['mathNodes']} math elements, {s['mathRendered']} rendered by MathJax")
-        if s["mathErrors"]:
-            found.append(f"{s['mathErrors']} MathJax errors")
-        raw = RAW_TEX.findall(s["text"])
-        if raw:
-            found.append(f"raw TeX delimiters in the visible text: {raw[:5]}")
-        problems[page] = found
-    assert not any(problems.values()), _report(problems)
+    _assert_every_page(seen, _math)
 
 
 def test_every_image_loads(seen):
-    problems = {page: [f"{i['src']} did not load" for i in s["images"] if i["natural"] == 0]
-                for page, s in seen.items()}
-    assert not any(problems.values()), _report(problems)
+    _assert_every_page(seen, lambda s: [f"{i['src']} did not load" for i in s["images"] if i["natural"] == 0])
 
 
 def test_nothing_is_wider_than_the_text_column(seen):
-    problems = {page: s["wide"] for page, s in seen.items() if _content_checked(page)}
-    assert not any(problems.values()), _report(problems)
+    _assert_every_page(seen, lambda s: s["wide"], content=True)
+
+
+def _machinery(s) -> list[str]:
+    found = [f"fingerprint text visible: {len(FINGERPRINT.findall(s['text']))} times"] \
+        if FINGERPRINT.search(s["text"]) else []
+    if GLUE_CHECK.search(s["text"]):
+        found.append("glue check lines visible (tag the cell remove-stdout)")
+    if re.search(r"\bNaN\b", s["text"]):
+        found.append("NaN visible")
+    cut = [c for c in s["cells"] if "..." in c or "…" in c]
+    if cut:
+        found.append(f"table cells cut with '...': {cut[:3]}")
+    return found
 
 
 def test_no_machinery_in_sight(seen):
-    problems = {}
-    for page, s in seen.items():
-        if not _content_checked(page):
-            continue
-        found = [f"fingerprint text visible: {len(FINGERPRINT.findall(s['text']))} times"] \
-            if FINGERPRINT.search(s["text"]) else []
-        if GLUE_CHECK.search(s["text"]):
-            found.append("glue check lines visible (tag the cell remove-stdout)")
-        if re.search(r"\bNaN\b", s["text"]):
-            found.append("NaN visible")
-        cut = [c for c in s["cells"] if "..." in c or "…" in c]
-        if cut:
-            found.append(f"table cells cut with '...': {cut[:3]}")
-        problems[page] = found
-    assert not any(problems.values()), _report(problems)
+    _assert_every_page(seen, _machinery, content=True)
+
+
+def _numbers(s) -> list[str]:
+    return [f"a table without a number ({n!r})" for n in s["tables"]
+            if not (n and re.match(r"^Table \d+\.\d+", n))] + \
+        [f"a figure without a number ({n!r})" for n in s["figures"]
+         if not (n and re.match(r"^Figure \d+\.\d+", n))]
 
 
 def test_every_table_and_figure_is_numbered_per_chapter(seen):
-    problems = {}
-    for page, s in seen.items():
-        if not _content_checked(page):
-            continue
-        problems[page] = [f"a table without a number ({n!r})" for n in s["tables"]
-                          if not (n and re.match(r"^Table \d+\.\d+", n))]
-        problems[page] += [f"a figure without a number ({n!r})" for n in s["figures"]
-                           if not (n and re.match(r"^Figure \d+\.\d+", n))]
-    assert not any(problems.values()), _report(problems)
+    _assert_every_page(seen, _numbers, content=True)
+
+
+def _figure_sizes(s) -> list[str]:
+    found = []
+    for i in (i for i in s["images"] if i["output"]):
+        if i["drawn"] is None or abs(i["shown"] - float(i["drawn"])) > 1:
+            found.append(f"{i['src']} drawn {i['drawn']} px wide, shown {i['shown']:.0f} px "
+                         "(make it with frictionlib.figures.style.figure)")
+        elif i["natural"] < 2 * i["shown"] - 2:
+            found.append(f"{i['src']} stored {i['natural']} px for {i['shown']:.0f} px shown (not 2x)")
+    return found
 
 
 def test_figures_are_shown_at_their_drawn_size_and_stored_sharp(seen):
-    problems = {}
-    for page, s in seen.items():
-        if not _content_checked(page):
-            continue
-        found = []
-        for i in (i for i in s["images"] if i["output"]):
-            if i["drawn"] is None or abs(i["shown"] - float(i["drawn"])) > 1:
-                found.append(f"{i['src']} drawn {i['drawn']} px wide, shown {i['shown']:.0f} px "
-                             "(make it with frictionlib.figures.style.figure)")
-            elif i["natural"] < 2 * i["shown"] - 2:
-                found.append(f"{i['src']} stored {i['natural']} px for {i['shown']:.0f} px shown (not 2x)")
-        problems[page] = found
-    assert not any(problems.values()), _report(problems)
+    _assert_every_page(seen, _figure_sizes, content=True)
 
 
 def test_the_column_is_as_wide_as_the_figure_style_assumes(seen):
