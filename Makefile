@@ -14,7 +14,7 @@ MATHJAX_SHA256 := 1b9c0a1c44df864e915690558e72adb9cc5203360daefd385084ced3b6c64c
 MATHJAX := _vendor/mathjax/tex-chtml.js
 HTML := _build/html
 
-.PHONY: book test unit nbval html browser mathjax execute bench clean
+.PHONY: book results test unit nbval html browser mathjax execute bench clean
 
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -22,8 +22,13 @@ $(STAMP): pyproject.toml constraints.txt
 	$(BIN)/python -m pip install --quiet -c constraints.txt -e ".[book,test,study]"
 	touch $(STAMP)
 
-## make book: re-execute every chapter from scratch in a fresh kernel, then build the HTML
+## make results: produce every derived result of data/results/ from scratch, in dependency order
+results: $(STAMP)
+	$(BIN)/python -m frictionlib.pipeline
+
+## make book: the derived results from scratch, every chapter re-executed in a fresh kernel, the HTML
 book: $(STAMP)
+	$(MAKE) --no-print-directory results
 	for nb in $(CHAPTERS); do $(MAKE) --no-print-directory execute NB=$$nb; done
 	$(MAKE) --no-print-directory html
 
@@ -72,6 +77,7 @@ nbval: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python bench/bench_friction.py
+	$(BIN)/python bench/bench_loop.py
 
 clean:
 	rm -rf _build _vendor
