@@ -28,8 +28,11 @@ class DivergenceGuard(Controller):
         self.inner = inner
         self.limit = positive("limit", limit)
         self.diverged: np.ndarray | None = None
-        super().__init__(inner.params)
+        # the inner controller's rows (a stacked controller has no parameter set of its own)
+        self.params = inner.params
         self.n_param_rows = inner.n_param_rows
+        self._batch = None
+        self._n_samples = None
 
     @property
     def sliding_variable(self):
