@@ -1,105 +1,120 @@
-"""Chapter 3 experiments: stability tools, the tuned optimum, the SMC variables, Table 2, the feedforward check."""
+"""Chapter 3: the loop, the tuned optimum, the SMC variables, Table 2 and its step-size check, the offset check."""
+import dataclasses
 import json
 
 import numpy as np
 import pandas as pd
 import pytest
-import scipy.signal
 
-from frictionlib.controllers import PD, PDParams, SlidingModeParams
+from frictionlib import stats
+from frictionlib.config import BookConfig
+from frictionlib.controllers import (PD, DivergenceGuard, PDParams, SlidingModeParams, StackedController,
+                                     load_parameter_sets)
 from frictionlib.experiments import tracking as tr
+from frictionlib.experiments.tracking import checks, table2, tuning
 from frictionlib.friction import CoulombViscous, CoulombViscousParams
 from frictionlib.friction.asperity import AsperityModel
-from frictionlib.params import data_path
-from frictionlib.plant import simulate_open_loop
+from frictionlib.plant import Plant, simulate_open_loop
 from frictionlib.references import sinusoid
-from frictionlib.simulate import Plant, simulate
+from frictionlib.simulate import simulate
 
-T = 1e-3
-PROTOCOL = tr.TuningProtocol()
-
-
-# ----------------------------------------------------------------------------- the sampled linear loop
-
-def test_sampled_loop_map_matches_the_simulator():
-    """The (x, v, F) map iterated with u = -Kp x - Kd v reproduces simulate() on a viscous-only plant."""
-    viscous, mass, kp, kd = 0.4, 1.0, 3e4, 150.0
-    plant = Plant(mass, CoulombViscous(CoulombViscousParams(Fc=0.0, sigma2=viscous)))
-    ref = sinusoid(0.0, 1.0, duration=0.3)
-    r = simulate(plant, PD(PDParams(kp, kd)), ref, initial_position=1e-4)
-    A, B = tr.sampled_loop_map(mass, viscous, T, 10)
-    state = np.array([1e-4, 0.0, 0.0])
-    xs = []
-    for _ in range(ref.n_samples):
-        xs.append(state[0])
-        state = A @ state + B * (-kp * state[0] - kd * state[1])
-    np.testing.assert_allclose(r.position[0], xs, rtol=0, atol=1e-9 * 1e-4)
+CONFIG = BookConfig.load()
+PROTOCOL = tuning.TuningProtocol.from_config(CONFIG)
 
 
-@pytest.mark.filterwarnings("ignore::scipy.signal.BadCoefficients")
-def test_spectral_radius_and_sensitivity_peak_against_scipy():
-    """M_s from scipy.signal's discrete frequency response of the same loop; radius from the closed-loop poles."""
-    A, B = tr.sampled_loop_map(1.0, 0.4, T, 10)
-    gains = [(4e4, 400.0), (5e5, 800.0), (2e5, 1000.0)]
-    w = np.geomspace(1e-3 / T, np.pi / T, 4000)
-    for kp, kd in gains:
-        C = np.array([[kp, kd, 0.0]])
-        _, L = scipy.signal.dfreqresp(scipy.signal.StateSpace(A, B[:, None], C, 0.0, dt=T), w=w * T)
-        expected = np.abs(1 / (1 + L.ravel())).max()
-        assert tr.sensitivity_peak(kp, kd) == pytest.approx(expected, rel=1e-9)
-        poles = np.linalg.eigvals(A - B[:, None] @ C)
-        assert tr.spectral_radius(kp, kd) == pytest.approx(np.abs(poles).max(), rel=1e-12)
-    np.testing.assert_allclose(tr.spectral_radius([g[0] for g in gains], [g[1] for g in gains]),
-                               [tr.spectral_radius(*g) for g in gains], rtol=1e-14)
+@pytest.fixture(scope="module")
+def loop():
+    return tr.tracking_loop(CONFIG)
 
 
-def test_pure_p_linear_loop_is_unstable_above_about_one_kn_per_m():
+@pytest.fixture(scope="module")
+def tuned():
+    return CONFIG.results.tuned_controllers()
+
+
+# ----------------------------------------------------------------------------- the loop and its runs
+
+def test_pure_p_linear_loop_is_unstable_above_about_one_kn_per_m(loop, tuned):
     """The claim behind the P/PD split: the hold's lag beats the viscous damping above ~1 kN/m."""
-    table = tr.pure_p_linear_stability([100.0, 300.0, 3e3, 2e4, 1e5])
-    radius = table["spectral radius"].to_numpy()
+    table = checks.pure_p_linear_stability(loop, [100.0, 300.0, 3e3, 2e4, 1e5])
+    radius = table["spectral_radius"].to_numpy()
     assert np.all(radius[:2] < 1) and np.all(radius[2:] > 1)
     assert np.all(np.diff(radius[2:]) > 0)
-    # PD with the tuned gains is stable and inside the stated sensitivity peak
-    pd_params = tr.load_tuned("PD")
-    assert tr.spectral_radius(pd_params.proportional_gain, pd_params.derivative_gain) < 1
-    assert tr.sensitivity_peak(pd_params.proportional_gain, pd_params.derivative_gain) <= PROTOCOL.max_sensitivity
+    assert np.all((table["growth_rate"] > 0) == (radius > 1))
+    # the tuned P and P+FF are linearly unstable (friction-limited), the tuned PD is stable inside the margin
+    rows = checks.tuned_parameter_table(loop, tuned, PROTOCOL.frequency_points).set_index("scheme")
+    assert rows.loc["P", "spectral_radius"] > 1 and rows.loc["P_feedforward", "spectral_radius"] > 1
+    assert rows.loc["PD", "spectral_radius"] < 1
+    assert rows.loc["PD", "sensitivity_peak"] <= PROTOCOL.max_sensitivity + 1e-9
+    assert np.isnan(rows.loc["P", "sensitivity_peak"])
 
 
-def test_divergence_guard_stops_only_the_diverging_run():
+def test_divergence_guard_stops_only_the_diverging_run_also_around_a_stacked_controller():
     plant = Plant(1.0, CoulombViscous(CoulombViscousParams(Fc=0.0, sigma2=0.4)))
     ref = sinusoid(1e-3, 1.0, duration=1.0)
-    params = PDParams([3e6, 2e4], [0.0, 200.0])           # the first is violently unstable
-    guarded, diverged = tr.run_guarded(PD(params), ref, limit=1e-2, loop_plant=plant)
-    assert diverged.tolist() == [True, False]
-    alone = simulate(plant, PD(PDParams(2e4, 200.0)), ref)
-    np.testing.assert_array_equal(guarded.position[1], alone.position[0])
-    rms, mx = tr.error_measures(guarded, diverged, transient=0.1)
-    assert np.isinf(rms[0]) and np.isinf(mx[0]) and np.isfinite(rms[1])
+    unstable, stable = PD(PDParams(3e6, 0.0)), PD(PDParams(2e4, 200.0))
+    for controller in (PD(PDParams([3e6, 2e4], [0.0, 200.0])), StackedController([unstable, stable], [1, 1])):
+        guarded, diverged = tr.run_guarded(plant, controller, ref.broadcast(2), 1e-2, 10)
+        assert diverged.tolist() == [True, False]
+        alone = simulate(plant, PD(PDParams(2e4, 200.0)), ref)
+        np.testing.assert_array_equal(guarded.error[1], alone.error[0])
+        rms, mx = tr.error_measures(guarded, diverged, transient=0.1)
+        assert np.isinf(rms[0]) and np.isinf(mx[0]) and np.isfinite(rms[1])
     with pytest.raises(ValueError, match="limit"):
-        tr.DivergenceGuard(PD(params), limit=0.0)
+        DivergenceGuard(unstable, limit=0.0)
+
+
+def test_a_batched_evaluation_equals_each_request_run_alone(loop):
+    """The contract behind the side-by-side tuning: a run's result does not depend on its batch."""
+    runs = tuning.CandidateRuns(dataclasses.replace(loop, threads=2), (2,))
+    requests = {"p": runs.feedback("feedback", [2e4, 5e4], 0.0), "ff": runs.feedback("feedforward", 2.4e4, 0.0)}
+    together = runs.evaluate(requests)
+    for name, controller in (("p", runs.feedback("feedback", [2e4, 5e4], 0.0)),
+                             ("ff", runs.feedback("feedforward", 2.4e4, 0.0))):
+        alone = tuning.CandidateRuns(dataclasses.replace(loop, threads=1), (2,)).evaluate({name: controller})[name]
+        np.testing.assert_array_equal(together[name].rms, alone.rms)
+        np.testing.assert_array_equal(together[name].max, alone.max)
+    assert together["p"].rms.shape == (2, 1) and together["ff"].rms.shape == (1, 1)
+    with pytest.raises(ValueError, match="kind"):
+        runs.feedback("lead-lag", 1.0, 0.0)
+
+
+def test_loop_parts_are_checked(loop):
+    with pytest.raises(TypeError, match="plant"):
+        dataclasses.replace(loop, plant="asperity")
+    with pytest.raises(TypeError, match="friction_estimate"):
+        dataclasses.replace(loop, friction_estimate=None)
+    with pytest.raises(ValueError, match="substeps"):
+        loop.with_substeps(0)
+    with pytest.raises(ValueError, match="divergence_limit"):
+        dataclasses.replace(loop, divergence_limit=-1.0)
 
 
 # ----------------------------------------------------------------------------- the tuned optimum
 
 @pytest.fixture(scope="module")
-def neighbours():
-    """Mean RMS over the tuning seeds at the tuned P and PD and at neighbours x/÷ 1.15 (one batch per kind)."""
-    seeds = tr.tuning_seeds(PROTOCOL)
+def neighbours(loop, tuned):
+    """Mean RMS over the tuning seeds at the tuned P and PD and at neighbours x/÷ 1.15, in one batch."""
+    runs = tuning.CandidateRuns(loop, loop.design_seeds[:PROTOCOL.n_tuning_seeds])
     step = 1.15
-    p = tr.load_tuned("P").proportional_gain
-    pd_params = tr.load_tuned("PD")
-    kp0, kd0 = pd_params.proportional_gain, pd_params.derivative_gain
+    p = tuned["P"].proportional_gain
+    kp0, kd0 = tuned["PD"].proportional_gain, tuned["PD"].derivative_gain
     p_gains = np.array([p, p / step, p * step])
     pd_kp = np.array([kp0, kp0 / step, kp0 * step, kp0, kp0])
     pd_kd = np.array([kd0, kd0, kd0, kd0 / step, kd0 * step])
-    # pure P: the margin runs (2 x gain) in the same batch
-    kp_all = np.concatenate([p_gains, PROTOCOL.gain_margin * p_gains, pd_kp])
-    kd_all = np.concatenate([np.zeros(6), pd_kd])
-    ev = tr.evaluate_gains("feedback", kp_all, kd_all, seeds, PROTOCOL)
-    mean = np.where(ev["diverged"].any(axis=1), np.inf, ev["rms"].mean(axis=1))
-    p_admissible = ~ev["diverged"][:3].any(axis=1) & ~ev["diverged"][3:6].any(axis=1)
-    pd_admissible = tr.linear_margin_ok(pd_kp, pd_kd, PROTOCOL.max_sensitivity) & np.isfinite(mean[6:])
-    return {"p": mean[:3], "p_ok": p_admissible, "pd": mean[6:], "pd_ok": pd_admissible}
+    ev = runs.evaluate({"p": runs.feedback("feedback", np.concatenate([p_gains, PROTOCOL.gain_margin * p_gains]), 0),
+                        "pd": runs.feedback("feedback", pd_kp, pd_kd)})
+    p_mean = np.where(ev["p"].diverged.any(axis=1), np.inf, ev["p"].rms.mean(axis=1))
+    p_ok = ~ev["p"].diverged[:3].any(axis=1) & ~ev["p"].diverged[3:].any(axis=1)
+    pd_mean = ev["pd"].rms.mean(axis=1)
+    pd_ok = (loop_margin_ok(loop, pd_kp, pd_kd)) & np.isfinite(pd_mean)
+    return {"p": p_mean[:3], "p_ok": p_ok, "pd": pd_mean, "pd_ok": pd_ok}
+
+
+def loop_margin_ok(loop, kp, kd):
+    from frictionlib import stability
+    return stability.linear_margin_ok(kp, kd, PROTOCOL.max_sensitivity, PROTOCOL.frequency_points,
+                                      **loop.linear_loop)
 
 
 def test_tuned_p_is_a_minimum_of_its_neighbourhood(neighbours):
@@ -118,33 +133,69 @@ def test_tuned_pd_is_a_minimum_of_its_neighbourhood(neighbours):
     assert ok[1]   # a lower Kp is admissible: the optimum is where the margin starts to bind
 
 
+def test_the_stored_trace_ends_at_the_stored_gains_and_obeys_the_margins(tuned):
+    trace = CONFIG.results.read_csv("tuning_trace.csv")
+    for key in ("P", "P_feedforward", "PD", "PD_feedforward"):
+        t = trace[trace["scheme"] == key]
+        best = t.loc[t["mean_rms"].idxmin()]
+        assert best["status"] == tuning.ADMISSIBLE
+        assert best["proportional_gain"] == pytest.approx(tuned[key].proportional_gain, rel=1e-8)
+        assert np.all(np.isinf(t.loc[t["status"] != tuning.ADMISSIBLE, "mean_rms"]))
+    pd_trace = trace[trace["scheme"] == "PD"]
+    rejected = pd_trace[pd_trace["status"] == tuning.OUTSIDE_MARGIN]
+    assert not np.any(loop_margin_ok(tr.tracking_loop(CONFIG), rejected["proportional_gain"].to_numpy(),
+                                     rejected["derivative_gain"].to_numpy()))
+
+
+def test_tuned_file_is_the_registrys_json_with_every_scheme(tmp_path):
+    path = CONFIG.results.require("controllers_tuned.json")
+    sets = load_parameter_sets(path)
+    assert set(sets) == {*tr.SCHEMES, "SMC_boundary_layer"}
+    assert sets["P"].derivative_gain == 0.0 and sets["P_feedforward"].derivative_gain == 0.0
+    assert sets["PD"].derivative_gain > 0
+    layer = sets["SMC_boundary_layer"]
+    assert layer.boundary_layer == pytest.approx(layer.bandwidth * PROTOCOL.layer_error_bound)
+    assert "tuning" in json.loads(path.read_text())["description"]
+
+
+@pytest.mark.parametrize("field, value", [("gain_margin", 0.5), ("max_sensitivity", 1.0), ("n_tuning_seeds", 0),
+                                          ("p_gain_bounds", (1e4, 1e3)), ("bandwidth_period_range", (0.3, 0.1)),
+                                          ("reaching_rate", 0.0), ("reaching_rates", ()), ("p_line_steps", (1, 3)),
+                                          ("layer_error_bound", -1.0)])
+def test_protocol_validation_names_the_field(field, value):
+    with pytest.raises(ValueError, match=field):
+        dataclasses.replace(PROTOCOL, **{field: value})
+
+
 # ----------------------------------------------------------------------------- SMC variables
 
 @pytest.fixture(scope="module")
-def variables():
-    return tr.smc_variables(PROTOCOL)
+def variables(loop):
+    seeds = loop.design_seeds
+    return tr.plant_smc_variables(CONFIG.plant, CONFIG.results.v1_law(), loop.reference(seeds), seeds,
+                                  loop.transient, PROTOCOL.speed_points, PROTOCOL.fluctuation_sigmas)
 
 
-def test_smc_variables_are_the_stored_ones(variables):
-    smc = tr.load_tuned("SMC")
+def test_smc_variables_are_the_stored_ones(variables, tuned, loop):
+    stored = tr.read_smc_variables(CONFIG.results)
+    smc = tuned["SMC"]
     assert isinstance(smc, SlidingModeParams) and smc.boundary_layer is None
-    for field, value in (("static_friction", variables.static_friction),
-                         ("sliding_uncertainty", variables.sliding_uncertainty),
-                         ("presliding_uncertainty", variables.presliding_uncertainty),
-                         ("presliding_velocity", variables.presliding_velocity)):
-        assert getattr(smc, field) == pytest.approx(value, rel=1e-9), field
+    for name in ("static_friction", "sliding_uncertainty", "presliding_uncertainty", "presliding_velocity"):
+        assert getattr(smc, name) == pytest.approx(getattr(variables, name), rel=1e-12), name
+        assert getattr(stored, name) == getattr(smc, name), name
+    np.testing.assert_array_equal(stored.designed_v1, variables.designed_v1)
     lo, hi = PROTOCOL.bandwidth_period_range
-    assert lo - 1e-12 <= smc.bandwidth * T <= hi + 1e-12
+    assert lo - 1e-12 <= smc.bandwidth * loop.period <= hi + 1e-12
 
 
-def test_v1_is_the_law_at_the_equivalent_sinusoid(variables):
+def test_v1_is_the_law_at_the_equivalent_sinusoid(variables, loop):
     """Independent arithmetic: A = sqrt(2) std(x), f = std(v)/(2 pi std(x)), v1 = kappa f sqrt(A), largest seed."""
-    ref = tr.reference()
-    law = json.loads(data_path(tr.V1_LAW_FILE).read_text())
+    ref = loop.reference(loop.design_seeds)
+    law = CONFIG.results.v1_law()
     A = np.sqrt(2) * ref.position.std(axis=1)
     f = ref.velocity.std(axis=1) / (2 * np.pi * ref.position.std(axis=1))
-    assert law["frequency_exponent"] == 1.0 and law["amplitude_exponent"] == 0.5
-    assert variables.presliding_velocity == pytest.approx((law["kappa"] * f * np.sqrt(A)).max(), rel=1e-9)
+    assert law.frequency_exponent == 1.0 and law.amplitude_exponent == 0.5
+    assert variables.presliding_velocity == pytest.approx((law.kappa * f * np.sqrt(A)).max(), rel=1e-9)
 
 
 def test_fs_fp_cover_the_plants_sliding_friction(variables):
@@ -154,7 +205,7 @@ def test_fs_fp_cover_the_plants_sliding_friction(variables):
     lo, hi = variables.speed_range
     grid = np.geomspace(lo, hi, PROTOCOL.speed_points)
     between = np.sqrt(grid[1:] * grid[:-1])[::2]                  # not used by the derivation
-    steady = fp.steady_sliding(tr.plant_parameters(), speeds=np.concatenate([-between, between]))
+    steady = fp.steady_sliding(CONFIG.plant, speeds=np.concatenate([-between, between]))
     F = np.abs(steady.force)
     assert np.all(np.abs(F - variables.static_friction) <= variables.sliding_uncertainty)
     # the band is tight: the derivation's own envelope touches both edges
@@ -169,62 +220,78 @@ def test_fs_bounds_the_presliding_friction(variables):
     h = 1e-4
     t = np.arange(int(4.0 / h)) * h
     u = 1.45 * np.sin(np.pi * t / 4.0) ** 2                        # peaks at 1.45 N < break-away
-    r = simulate_open_loop(AsperityModel.plant(), u[None], 1.0, h)
+    r = simulate_open_loop(AsperityModel(CONFIG.plant), u[None], 1.0, h)
     assert np.abs(r["x"]).max() < 50e-6                            # premise: presliding throughout
     assert np.abs(r["f"]).max() <= variables.presliding_uncertainty
     assert np.abs(r["f"]).max() > 0.9 * 1.45                       # and the ramp really loaded it
 
 
+def test_smc_variables_round_trip_and_choose_bandwidth(variables):
+    back = tr.SMCVariables.from_dict(json.loads(json.dumps(variables.to_dict())))
+    for name in variables.__dataclass_fields__:
+        np.testing.assert_array_equal(np.asarray(getattr(back, name)), np.asarray(getattr(variables, name)))
+    with pytest.raises(ValueError, match="missing"):
+        tr.SMCVariables.from_dict({"static_friction": 1.0})
+    choose = tr.smc_design.choose_bandwidth
+    assert choose([50, 100, 300, 1000], [4.0, 3.0, 2.0, 1.0], 1e-3, (0.1, 0.3)) == 300.0   # best inside the range
+    assert choose([50, 100, 300, 1000], [4.0, 1.0, 2.0, 0.5], 1e-3, (0.1, 0.3)) == 100.0
+    with pytest.raises(ValueError, match="no swept bandwidth"):
+        choose([50.0], [1.0], 1e-3, (0.1, 0.3))
+
+
 # ----------------------------------------------------------------------------- Table 2 and the step-size check
 
-def _fake_comparison(scale=1.0, substeps=10):
-    n_seeds = 4
-    # seed spread of +-0.6 %
-    rms = np.array([[6.0], [1.0], [1.5], [0.2], [1.4]]) * 1e-5 * (1 + 0.004 * np.arange(n_seeds)) * scale
-    mx = 3 * rms
-    n = 11
-    return tr.SchemeComparison(schemes=tr.SCHEMES, seeds=(1, 2, 3, 4), substeps=substeps, transient=1.0,
-                               rms=rms, max=mx, control_rms=np.ones((5, n_seeds)),
-                               control_tv=np.ones((5, n_seeds)), diverged=np.zeros((5, n_seeds), bool),
-                               figure_seed=1, t=np.arange(n) * T, reference=np.zeros(n), errors=np.zeros((5, n)))
+def _fake_runs(scales=None):
+    """Five schemes on four seeds at 10 substeps, and the given schemes again at finer steps, scaled."""
+    seeds = np.arange(1, 5)
+    level = {"P": 60.0, "PD": 1.0, "P_feedforward": 15.0, "PD_feedforward": 0.2, "SMC": 14.0}
+    frames = []
+    for substeps, factor, keys in [(10, 1.0, tr.SCHEMES)] + (scales or []):
+        for key in keys:
+            rms = level[key] * 1e-6 * (1 + 0.01 * seeds) * factor
+            frames.append(pd.DataFrame({"scheme": key, "seed": seeds, "substeps": substeps, "rms": rms,
+                                        "max": 3 * rms, "control_rms": 1.0, "control_tv": 50.0, "diverged": False}))
+    return pd.concat(frames, ignore_index=True)
 
 
-def test_table2_shape_columns_and_ratios(tmp_path):
-    comp = _fake_comparison()
-    out = tmp_path / "table2.csv"
-    df = tr.table2(comp, write=True, name=str(out))
-    assert list(df["scheme"]) == ["P", "PD", "P+FF", "PD+FF", "SMC"]
-    for col in ("RMS (mm)", "RMS CI (mm)", "max (mm)", "max CI (mm)", "RMS / SMC", "max / SMC",
-                "paper RMS (mm)", "paper max (mm)", "paper RMS / SMC", "paper max / SMC"):
-        assert col in df.columns, col
-    np.testing.assert_allclose(df["RMS (mm)"], comp.rms.mean(axis=1) * 1e3)
-    np.testing.assert_allclose(df["RMS / SMC"], (comp.rms / comp.rms[4]).mean(axis=1))
-    smc = df.set_index("scheme").loc["SMC"]
-    assert smc["RMS / SMC"] == pytest.approx(1.0) and smc["RMS / SMC CI"] == pytest.approx(0.0, abs=1e-12)
-    paper = tr.paper_results()["table2"]
-    by = df.set_index("scheme")
-    assert by.loc["P", "paper RMS (mm)"] == paper["P"]["rms_error_mm"]
-    assert by.loc["P+FF", "paper RMS / SMC"] == pytest.approx(paper["P+FF"]["rms_error_mm"]
-                                                                / paper["SMC"]["rms_error_mm"])
-    assert np.isnan(by.loc["PD", "paper RMS (mm)"])              # the paper has no PD
-    shown = tr.format_table2(df).set_index("scheme")
-    assert shown.loc["P+FF", "paper RMS / SMC"] == 1.04 and shown.loc["P", "paper max (mm)"] == 0.171
-    assert shown.loc["P", "RMS (mm)"] == 0.06                    # ours: 0.0604 to two figures
-    written = pd.read_csv(out)
-    assert len(written) == 5 and {"seeds", "substeps"} <= set(written.columns)
-    assert written["seeds"].iloc[0] == 4
+def test_table2_summary_intervals_ratios_and_the_papers_columns():
+    runs = _fake_runs([(20, 1.1, ("P",))])
+    paper = CONFIG.paper["table2"]
+    table = table2.summary(runs, paper).set_index("scheme")
+    assert list(table.index) == list(tr.SCHEMES)
+    p = runs[(runs["scheme"] == "P") & (runs["substeps"] == 10)]
+    assert (table.loc["P", "rms"], table.loc["P", "rms_low"], table.loc["P", "rms_high"]) == pytest.approx(
+        stats.interval(p["rms"].to_numpy()))
+    smc = runs[(runs["scheme"] == "SMC") & (runs["substeps"] == 10)]
+    assert table.loc["P", "ratio_rms"] == pytest.approx(np.mean(p["rms"].to_numpy() / smc["rms"].to_numpy()))
+    assert table.loc["SMC", "ratio_rms"] == 1.0 and table.loc["SMC", "ratio_rms_high"] == 1.0
+    assert table.loc["P", "paper_rms"] == pytest.approx(paper["P"]["rms_error_mm"] * 1e-3)
+    assert table.loc["P_feedforward", "paper_ratio_rms"] == pytest.approx(
+        paper["P+FF"]["rms_error_mm"] / paper["SMC"]["rms_error_mm"])
+    assert np.isnan(table.loc["PD", "paper_rms"]) and table.loc["P", "seeds"] == 4
+    rows = dict((q, v) for q, v, *_ in table2.scorecard_rows(table.reset_index()))
+    assert rows["table2.P+FF.max"] == table.loc["P_feedforward", "max"]
+    assert rows["table2.ratio.P/SMC.rms"] == table.loc["P", "ratio_rms"]
 
 
-def test_step_size_check_flags_printed_changes():
-    coarse = _fake_comparison(substeps=10)
-    same = tr.step_size_check(coarse, _fake_comparison(scale=1.0001, substeps=20))
-    assert same["within printed precision"].all()
-    moved = tr.step_size_check(coarse, _fake_comparison(scale=1.2, substeps=20))   # > 1 unit at 2 figures
-    assert not moved["within printed precision"].any()
-    np.testing.assert_allclose(same["printed unit (mm)"].iloc[:2], [1e-3, 1e-2])   # 0.060 and 0.18 mm
-    assert len(same) == 2 * len(tr.SCHEMES) and "substeps 20" in same.columns
-    with pytest.raises(ValueError, match="same schemes"):
-        tr.step_size_check(coarse, tr.SchemeComparison(**{**coarse.__dict__, "seeds": (9,)}))
+def test_step_size_check_and_the_precision_it_supports():
+    runs = _fake_runs([(20, 1.2, ("P_feedforward", "SMC")), (40, 1.26, ("P_feedforward",))])
+    check = table2.step_size_check(runs).set_index(["scheme", "measure", "fine"])
+    assert check.loc[("P_feedforward", "rms", 20), "mean_change"] == pytest.approx(0.2)
+    assert check.loc[("P_feedforward", "rms", 40), "mean_change"] == pytest.approx(0.05)     # 1.26 / 1.2
+    assert check.loc[("P_feedforward", "max", 20), "largest_seed_change"] == pytest.approx(0.2)
+    assert ("P", "rms", 20) not in check.index
+    precision = table2.step_precision(runs, "P_feedforward", "max")
+    value = runs[(runs["scheme"] == "P_feedforward") & (runs["substeps"] == 10)]["max"].mean()
+    assert precision.value == pytest.approx(value)
+    assert precision.step_uncertainty == pytest.approx(0.26 * value)   # the largest change over the halvings
+    assert precision.place == 10.0 ** np.floor(np.log10(0.26 * value))
+    assert precision.rounded == pytest.approx(np.round(value / precision.place) * precision.place)
+    assert precision.significant_figures == 1
+    with pytest.raises(ValueError, match="one plant step"):
+        table2.step_precision(runs, "PD", "rms")
+    with pytest.raises(ValueError, match="measure"):
+        table2.step_precision(runs, "SMC", "median")
 
 
 def test_band_statistics_counts_by_regime():
@@ -232,39 +299,66 @@ def test_band_statistics_counts_by_regime():
                                presliding_uncertainty=1.5, sliding_uncertainty=0.2, presliding_velocity=1e-3)
     v = np.array([[0.0, 5e-4, 2e-3, -2e-3]])
     f = np.array([[1.6, -1.0, 1.1, -0.7]])      # outside, inside, inside, outside (|-0.7 + 1| = 0.3 > 0.2)
-    df = tr.band_statistics(params, f, v).set_index("regime")
-    assert df.iloc[0]["share of time"] == 0.5 and df.iloc[0]["outside the band"] == 0.5
-    assert df.iloc[1]["outside the band"] == 0.5
-    assert df.iloc[0]["largest excess (N)"] == pytest.approx(0.1)
-    assert df.iloc[1]["largest excess (N)"] == pytest.approx(0.1)
+    df = table2.band_statistics(params, f, v).set_index("regime")
+    assert df.loc["presliding", "share of time"] == 0.5 and df.loc["presliding", "outside the band"] == 0.5
+    assert df.loc["sliding", "outside the band"] == 0.5
+    assert df.loc["presliding", "largest excess"] == pytest.approx(0.1)
+    assert df.loc["sliding", "largest excess"] == pytest.approx(0.1)
+    with pytest.raises(ValueError, match="friction"):
+        table2.band_statistics(params, f, v[:, :2])
 
 
-# ----------------------------------------------------------------------------- the feedforward is really used
+def test_stored_table2_is_the_summary_of_the_stored_runs():
+    runs = CONFIG.results.read_csv("table2_runs.csv")
+    stored = CONFIG.results.read_csv("table2.csv")
+    again = table2.summary(runs, CONFIG.paper["table2"])
+    pd.testing.assert_frame_equal(stored, again, check_dtype=False, rtol=1e-9)
+    settings = tr.Table2Settings.from_config(CONFIG)
+    assert stored["seeds"].min() == len(settings.seeds) >= 100
+    assert not runs["diverged"].any()
 
-def test_feedforward_with_the_plants_own_model_tracks_far_better_than_with_the_identified_gms():
-    """The issue's check with the identified GMS (data/gms_identified.json) and the tuned PD+FF gains."""
-    check = tr.feedforward_check(seeds=[1])
+
+def test_table2_settings_are_checked():
+    settings = tr.Table2Settings.from_config(CONFIG)
+    with pytest.raises(ValueError, match="figure_seed"):
+        dataclasses.replace(settings, figure_seed=10 ** 6)
+    with pytest.raises(ValueError, match=r"step_checks\[0\]: schemes"):
+        dataclasses.replace(settings, step_checks=({"substeps": 20, "schemes": ["PI"], "seeds": 10},))
+    with pytest.raises(ValueError, match=r"step_checks\[0\]: seeds"):
+        dataclasses.replace(settings, step_checks=({"substeps": 20, "schemes": ["P"], "seeds": 10 ** 4},))
+    with pytest.raises(ValueError, match="substeps"):
+        dataclasses.replace(settings, step_checks=({"substeps": 0, "schemes": ["P"], "seeds": 10},))
+    with pytest.raises(ValueError, match="seeds"):
+        dataclasses.replace(settings, seeds=(1, 1, 2))
+
+
+# ----------------------------------------------------------------------------- the smaller checks
+
+def test_the_p_loop_is_only_locally_bounded(loop, tuned):
+    """Started 0.1 mm off the reference the tuned P loop settles; started 1 mm off it diverges. PD settles."""
+    sweep = checks.offset_sweep(loop, tuned, [1e-4, 1e-3], [1], window=5.0, schemes=("P", "PD"))
+    by = sweep.set_index(["scheme", "offset"])
+    assert not by.loc[("P", 1e-4), "diverged"] and by.loc[("P", 1e-3), "diverged"]
+    assert not by.loc[("PD", 1e-3), "diverged"] and by.loc[("PD", 1e-3), "envelope"] < 1e-5
+    largest = checks.largest_settling_offset(sweep).set_index("scheme")
+    assert largest.loc["P", "largest_settled"] == 1e-4 and largest.loc["P", "smallest_diverged"] == 1e-3
+    assert largest.loc["PD", "largest_settled"] == 1e-3 and np.isnan(largest.loc["PD", "smallest_diverged"])
+
+
+def test_feedforward_with_the_plants_own_model_tracks_far_better_than_with_the_identified_gms(loop, tuned):
+    check = checks.feedforward_check(loop, tuned["PD_feedforward"], AsperityModel(CONFIG.plant), seeds=[1])
     rms = dict(zip(check.estimates, check.rms[:, 0]))
     assert rms["plant's own model"] < 0.2 * rms["identified GMS"]
     assert rms["identified GMS"] < 0.5 * rms["none (inertia only)"]
+    with pytest.raises(TypeError, match="params"):
+        checks.feedforward_check(loop, tuned["PD"], AsperityModel(CONFIG.plant), seeds=[1])
 
 
-# ----------------------------------------------------------------------------- validation
-
-@pytest.mark.parametrize("field, value", [("gain_margin", 0.5), ("max_sensitivity", 1.0), ("n_tuning_seeds", 0),
-                                          ("divergence_limit", -1.0), ("p_gain_bounds", (1e4, 1e3)),
-                                          ("bandwidth_period_range", (0.3, 0.1)), ("reaching_rate", 0.0)])
-def test_protocol_validation(field, value):
-    with pytest.raises(ValueError, match=field):
-        tr.TuningProtocol(**{field: value})
-
-
-def test_tuned_file_loads_every_scheme_and_names_its_writer():
-    entries = json.loads(data_path(tr.TUNED_FILE).read_text())
-    assert "write_tuned_parameters" in entries["description"]
-    for key in (*tr.SCHEMES, "SMC_boundary_layer"):
-        tr.load_tuned(key)
-    assert tr.load_tuned("P").derivative_gain == 0.0 and tr.load_tuned("P_feedforward").derivative_gain == 0.0
-    assert tr.load_tuned("PD").derivative_gain > 0
-    with pytest.raises(ValueError, match="kind"):
-        tr.evaluate_gains("lead-lag", 1.0, 0.0, [1])
+def test_the_figure_run_is_one_seed_of_table2(loop, tuned):
+    run = checks.figure_run(loop, tuned, 1, schemes=("P", "P_feedforward", "SMC"))
+    runs = CONFIG.results.read_csv("table2_runs.csv")
+    base = runs[(runs["seed"] == 1) & (runs["substeps"] == loop.substeps)].set_index("scheme")
+    for key in ("P", "P_feedforward", "SMC"):
+        assert run.rms[key] == pytest.approx(base.loc[key, "rms"], rel=1e-9)
+        assert run.max[key] == pytest.approx(base.loc[key, "max"], rel=1e-9)
+    assert run.p_largest == (base.loc["P", "rms"] > base.loc[["P_feedforward", "SMC"], "rms"].max())

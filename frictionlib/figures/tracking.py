@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib.lines import Line2D
-from matplotlib.ticker import FixedLocator, NullLocator, ScalarFormatter
+from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
 
 from ..experiments.tracking.loop import LABELS, PAPER_SCHEMES
 from ..plotting import show
@@ -24,7 +24,7 @@ COLORS = {"P": "C3", "PD": "C4", "P_feedforward": "C1", "PD_feedforward": "C5", 
 def _plain_log_ticks(axis, ticks) -> None:
     axis.set_major_locator(FixedLocator(ticks))
     axis.set_minor_locator(NullLocator())
-    axis.set_major_formatter(ScalarFormatter())
+    axis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -80,22 +80,25 @@ def smc_sweeps(sweeps, chosen_bandwidth: float, chosen_rate: float, bandwidth_ra
     ax1.loglog(lam["bandwidth"] * period, lam["rms"] * UM, "o-", color="C0", ms=4, label="RMS")
     ax1.loglog(lam["bandwidth"] * period, lam["max"] * UM, "s--", color="C3", ms=4, label="maximum")
     ax1.axvline(chosen_bandwidth * period, color="k", ls=":", lw=1.0)
+    _plain_log_ticks(ax1.xaxis, [0.05, 0.1, 0.2, 0.5, 1.0])
     ax1.set_xlabel("$\\lambda T$")
-    ax1.set_ylabel("error, mean over seeds (µm)")
+    ax1.set_ylabel("error, mean over references (µm)")
     ax1.set_title(f"$\\eta$ = {chosen_rate:g} m/s²")
     ax1.legend(loc="lower left")
     ax2.loglog(eta["reaching_rate"], eta["rms"] * UM, "o-", color="C0", ms=4, label="RMS")
     ax2.loglog(eta["reaching_rate"], eta["max"] * UM, "s--", color="C3", ms=4, label="maximum")
     ax2.axvline(chosen_rate, color="k", ls=":", lw=1.0)
+    _plain_log_ticks(ax2.xaxis, [0.02, 0.1, 0.5, 2.0, 10.0])
     ax2.set_xlabel("$\\eta$ (m/s²)")
-    ax2.set_title(f"$\\lambda$ = {chosen_bandwidth:g} 1/s")
+    ax2.set_title(f"$\\lambda$ = {chosen_bandwidth:g} s⁻¹")
+    _plain_log_ticks(ax1.yaxis, [1, 2, 5, 10, 20, 50])
     show(fig)
 
 
 def smc_variables(variables) -> None:
     """Steady-sliding friction with its fluctuation envelope, the estimate $F_s \\pm f_p$, $f_s$ and $v_1$
     (an :class:`~frictionlib.experiments.tracking.smc_design.SMCVariables`)."""
-    fig, ax = style.figure(aspect=0.55)
+    fig, ax = style.figure(aspect=0.62)
     pos = variables.speed > 0
     v = variables.speed[pos] * MM
     order = np.argsort(v)
@@ -113,10 +116,10 @@ def smc_variables(variables) -> None:
     ax.axvline(variables.presliding_velocity * MM, color="C2", ls=":", lw=1.5, label="$v_1$")
     ax.axhline(fs, color="C1", ls="-.", label="$f_s$")
     _plain_log_ticks(ax.xaxis, [2.0, 5.0, 10.0, 20.0, 30.0])
-    ax.set_ylim(0.8, 1.65)
+    ax.set_ylim(0.8, 1.6)
     ax.set_xlabel("sliding speed $|v|$ (mm/s)")
     ax.set_ylabel("friction force (N)")
-    ax.legend(loc="upper right", ncol=2)
+    fig.legend(loc="outside lower center", ncol=4, handlelength=1.5, columnspacing=1.0)
     show(fig)
 
 
@@ -167,7 +170,7 @@ def save_figure7(run, path) -> None:
 def initial_offset(sweep, limit: float) -> None:
     """The error envelope (largest ``|e|`` over the last part of the record) against the initial offset, per
     scheme, mean over the seeds (``initial_offset.csv``); a diverged run is drawn at the divergence limit."""
-    fig, ax = style.figure(aspect=0.5)
+    fig, ax = style.figure(aspect=0.58)
     grouped = sweep.groupby(["scheme", "offset"], sort=False).agg(
         envelope=("envelope", lambda e: np.mean(np.minimum(e, limit))), diverged=("diverged", "sum"),
         runs=("diverged", "size")).reset_index()
@@ -179,7 +182,8 @@ def initial_offset(sweep, limit: float) -> None:
             ax.loglog(d["offset"] * UM, d["envelope"] * UM, "x", color=COLORS[key], ms=9, mew=2,
                       label=f"_{key} diverged")
     ax.axhline(limit * UM, color="k", ls="--", lw=1.0, label="divergence limit")
+    _plain_log_ticks(ax.xaxis, [50, 100, 200, 500, 1000, 2000])
     ax.set_xlabel("initial offset $x(0) - x_d(0)$ (µm)")
     ax.set_ylabel("late error envelope (µm)")
-    ax.legend(loc="upper left", ncol=3)
+    fig.legend(loc="outside lower center", ncol=6, handlelength=1.5, columnspacing=1.0)
     show(fig)

@@ -156,6 +156,20 @@ def pure_p_linear_stability(loop: TrackingLoop, proportional_gains) -> pd.DataFr
                          "natural_frequency": np.sqrt(kp / loop.mass) / (2 * np.pi)})
 
 
+def p_stability_limit(loop: TrackingLoop, bracket=(1.0, 1e6)) -> float:
+    """The P gain [N/m] above which the sampled linear P loop is unstable (spectral radius 1; ``scipy.optimize.brentq``)."""
+    import scipy.optimize
+
+    lo, hi = (positive("bracket", b) for b in bracket)
+
+    def excess(kp):
+        return float(stability.spectral_radius(kp, 0.0, **loop.linear_loop)) - 1.0
+
+    if not excess(lo) < 0 < excess(hi):
+        raise ValueError(f"bracket {tuple(bracket)} does not hold the stability limit of the P loop")
+    return float(scipy.optimize.brentq(excess, lo, hi, xtol=1e-9 * hi, rtol=1e-12))
+
+
 def tuned_parameter_table(loop: TrackingLoop, tuned, frequency_points: int) -> pd.DataFrame:
     """The tuned sets side by side, with the sampled linear loop's spectral radius and (if stable) M_s."""
     frequency_points = positive_int("frequency_points", frequency_points)

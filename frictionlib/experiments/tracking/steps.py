@@ -86,8 +86,9 @@ def produce_table2(config) -> None:
     tuned = config.results.tuned_controllers()
     runs, band = run_schemes(loop, tuned, settings.seeds)
     frames = [runs]
-    for substeps, schemes in zip(settings.step_check_substeps, settings.step_check_schemes):
-        finer, _ = run_schemes(loop.with_substeps(substeps), tuned, settings.seeds, schemes)
+    for check in settings.step_checks:
+        finer, _ = run_schemes(loop.with_substeps(check.substeps), tuned, settings.seeds[:check.seeds],
+                               check.schemes)
         frames.append(finer)
     runs = pd.concat(frames, ignore_index=True)
     table = summary(runs, config.paper["table2"])

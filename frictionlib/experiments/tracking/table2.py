@@ -33,12 +33,29 @@ RUN_COLUMNS = ("scheme", "seed", "substeps", "rms", "max", "control_rms", "contr
 
 
 @dataclass(frozen=True)
+class StepCheck:
+    """One rerun of the step-size check: ``schemes`` with ``substeps`` plant steps per period on the first ``seeds``."""
+
+    substeps: int
+    schemes: tuple
+    seeds: int
+
+    def __post_init__(self):
+        object.__setattr__(self, "substeps", positive_int("substeps", self.substeps))
+        schemes = tuple(self.schemes) if isinstance(self.schemes, (list, tuple)) else ()
+        unknown = [k for k in schemes if k not in SCHEMES]
+        if unknown or not schemes:
+            raise ValueError(f"schemes must name schemes of {SCHEMES}, got {self.schemes!r}")
+        object.__setattr__(self, "schemes", schemes)
+        object.__setattr__(self, "seeds", positive_int("seeds", self.seeds))
+
+
+@dataclass(frozen=True)
 class Table2Settings(ParameterSet):
     """The Monte Carlo of Table 2 (``data/tracking.json``, entry ``table2``).
 
     seeds : the reference seeds of Table 2 (distinct; the design seeds first)
-    step_check_substeps : the finer plant-step counts of the step-size check, increasing
-    step_check_schemes : per finer count, the schemes rerun at it
+    step_checks : the reruns of the step-size check (:class:`StepCheck`, or dicts of one)
     figure_seed : the seed of the paper's Figure 7 run (one of ``seeds``)
     offsets : initial offsets ``x(0) - x_d(0)`` [m] of the local-stability check
     offset_seeds : how many of the first seeds the offset check runs
@@ -46,8 +63,7 @@ class Table2Settings(ParameterSet):
     """
 
     seeds: tuple
-    step_check_substeps: tuple
-    step_check_schemes: tuple
+    step_checks: tuple
     figure_seed: int
     offsets: tuple
     offset_seeds: int
@@ -58,19 +74,16 @@ class Table2Settings(ParameterSet):
         set_("seeds", check_seeds("seeds", self.seeds))
         if len(self.seeds) < 2:
             raise ValueError("seeds must hold at least 2 seeds (an interval needs two)")
-        finer = tuple(positive_int(f"step_check_substeps[{i}]", s) for i, s in enumerate(self.step_check_substeps))
-        if list(finer) != sorted(set(finer)):
-            raise ValueError(f"step_check_substeps must increase, got {list(self.step_check_substeps)}")
-        set_("step_check_substeps", finer)
-        schemes = tuple(tuple(group) for group in self.step_check_schemes)
-        if len(schemes) != len(finer):
-            raise ValueError(f"step_check_schemes must give one list of schemes per step_check_substeps entry "
-                             f"({len(finer)}), got {len(schemes)}")
-        for i, group in enumerate(schemes):
-            unknown = [k for k in group if k not in SCHEMES]
-            if unknown or not group:
-                raise ValueError(f"step_check_schemes[{i}] must name schemes of {SCHEMES}, got {list(group)}")
-        set_("step_check_schemes", schemes)
+        checks = []
+        for i, c in enumerate(self.step_checks):
+            try:
+                check = c if isinstance(c, StepCheck) else StepCheck(**c)
+            except (TypeError, ValueError) as exc:
+                raise ValueError(f"step_checks[{i}]: {exc}") from None
+            if not 2 <= check.seeds <= len(self.seeds):
+                raise ValueError(f"step_checks[{i}]: seeds must be in [2, {len(self.seeds)}], got {check.seeds}")
+            checks.append(check)
+        set_("step_checks", tuple(checks))
         if self.figure_seed not in self.seeds:
             raise ValueError(f"figure_seed must be one of seeds, got {self.figure_seed}")
         offsets = tuple(positive(f"offsets[{i}]", v) for i, v in enumerate(self.offsets))
@@ -81,6 +94,12 @@ class Table2Settings(ParameterSet):
         if n > len(self.seeds):
             raise ValueError(f"offset_seeds ({n}) exceeds the {len(self.seeds)} seeds")
         positive("offset_window", self.offset_window)
+
+    def to_dict(self) -> dict:
+        d = super().to_dict()
+        d["step_checks"] = [{"substeps": c.substeps, "schemes": list(c.schemes), "seeds": c.seeds}
+                            for c in self.step_checks]
+        return d
 
     @classmethod
     def from_config(cls, config) -> "Table2Settings":
@@ -278,6 +297,21 @@ def control_table(runs: pd.DataFrame) -> pd.DataFrame:
         r = _runs(runs, key, substeps)
         rows.append({"scheme": key, "control_rms": r["control_rms"].mean(), "control_tv": r["control_tv"].mean()})
     return pd.DataFrame(rows)
+
+
+def half_widths(table: pd.DataFrame) -> dict:
+    """``{(scheme, measure): half-width / mean}`` of the RMS and maximum intervals of :func:`summary`."""
+    return {(r["scheme"], m): 0.5 * (r[f"{m}_high"] - r[f"{m}_low"]) / r[m]
+            for _, r in table.iterrows() for m in ("rms", "max")}
+
+
+def relative_half_widths(table: pd.DataFrame) -> np.ndarray:
+    """The half-width of every interval of :func:`summary` over its mean (the SMC's ratio to itself left out)."""
+    out = []
+    for _, r in table.iterrows():
+        names = ("rms", "max") if r["scheme"] == "SMC" else ("rms", "max", "ratio_rms", "ratio_max")
+        out += [0.5 * (r[f"{n}_high"] - r[f"{n}_low"]) / r[n] for n in names]
+    return np.asarray(out)
 
 
 def scorecard_rows(table: pd.DataFrame) -> list[tuple]:

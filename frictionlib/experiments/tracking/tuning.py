@@ -214,6 +214,18 @@ class CandidateRuns:
         return out
 
 
+def phase_margin_bound(max_sensitivity: float) -> float:
+    """The phase margin [deg] a sensitivity peak of at most ``max_sensitivity`` guarantees: ``2 asin(1/(2 M_s))``.
+
+    (The Nyquist curve stays outside the circle of radius ``1/M_s`` about -1;
+    the gain margin it guarantees is ``M_s/(M_s - 1)``.)
+    """
+    ms = positive("max_sensitivity", max_sensitivity)
+    if ms <= 1:
+        raise ValueError(f"max_sensitivity must be > 1, got {max_sensitivity}")
+    return float(np.degrees(2.0 * np.arcsin(1.0 / (2.0 * ms))))
+
+
 def _mean_or_inf(rms: np.ndarray) -> float:
     return float(np.inf) if not np.all(np.isfinite(rms)) else float(np.mean(rms))
 
