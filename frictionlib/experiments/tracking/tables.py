@@ -34,13 +34,13 @@ def interval_text(mean: float, low: float, high: float, sig: int = 3, scale: flo
     half = 0.5 * (high - low)
     if np.isfinite(half) and half > 0:
         d = min(max(d, _decimals(round_sig(half, 1), 1)), d + 2)
-    return f"{mean:.{d}f} [{low:.{d}f}, {high:.{d}f}]"
+    return f"{mean:.{d}f}\u00a0[{low:.{d}f},\u00a0{high:.{d}f}]"   # no-break spaces: one line per cell
 
 
 def pure_p(stability: pd.DataFrame) -> pd.DataFrame:
     """:func:`.checks.pure_p_linear_stability` with typeset headers."""
     return pd.DataFrame({"$K_p$ (N/m)": stability["proportional_gain"],
-                         "spectral radius $\\rho$": stability["spectral_radius"],
+                         "spectral radius $\\rho$": [f"{r:.6f}" for r in stability["spectral_radius"]],
                          "growth rate $\\ln\\rho / T$ (1/s)": stability["growth_rate"],
                          "natural frequency (Hz)": stability["natural_frequency"]})
 
@@ -80,7 +80,7 @@ def smc_variables(variables) -> pd.DataFrame:
 def _precision_cell(precision) -> str:
     place = precision.place * UM
     d = max(0, -int(np.floor(np.log10(place) + 1e-9)))
-    return f"{precision.rounded * UM:.{d}f} ± {precision.step_uncertainty * UM:.{d}f}"
+    return f"{precision.rounded * UM:.{d}f}\u00a0±\u00a0{precision.step_uncertainty * UM:.{d}f}"
 
 
 def table2_errors(table: pd.DataFrame, precision=None, sig: int = 3) -> pd.DataFrame:
@@ -109,10 +109,10 @@ def table2_ratios(table: pd.DataFrame, sig: int = 3) -> pd.DataFrame:
         if r["scheme"] == "SMC":
             continue
         row = {"scheme": LABELS[r["scheme"]]}
-        for measure, name in (("rms", "RMS"), ("max", "maximum")):
-            row[f"{name} / SMC, ours"] = interval_text(r[f"ratio_{measure}"], r[f"ratio_{measure}_low"],
-                                                       r[f"ratio_{measure}_high"], sig)
-            row[f"{name} / SMC, paper"] = r[f"paper_ratio_{measure}"]
+        for measure, name in (("rms", "RMS"), ("max", "max.")):
+            row[f"{name}, ours"] = interval_text(r[f"ratio_{measure}"], r[f"ratio_{measure}_low"],
+                                                 r[f"ratio_{measure}_high"], sig)
+            row[f"{name}, paper"] = r[f"paper_ratio_{measure}"]
         rows.append(row)
     return pd.DataFrame(rows)
 
