@@ -82,7 +82,7 @@ def test_build_from_a_results_folder(tmp_path):
         shutil.copy(p, inputs / p.name)
     spec = json.loads((inputs / "scorecard.json").read_text())
     spec["claims"] = [c for c in spec["claims"] if c["id"] in ("t2_p_rms", "fig1", "t2_p_worst")]
-    spec["claims"][0]["mechanism"] = "P over SMC is {table2.ratio.P/SMC.rms:.2g}"
+    next(c for c in spec["claims"] if c["id"] == "t2_p_rms")["mechanism"] = "P over SMC is {table2.ratio.P/SMC.rms:.2g}"
     (inputs / "scorecard.json").write_text(json.dumps(spec))
     config = BookConfig.load(inputs, tmp_path / "results")
     store = ResultStore(tmp_path / "results")

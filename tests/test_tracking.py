@@ -147,7 +147,7 @@ def test_the_stored_trace_ends_at_the_stored_gains_and_obeys_the_margins(tuned):
                                      rejected["derivative_gain"].to_numpy()))
 
 
-def test_tuned_file_is_the_registrys_json_with_every_scheme(tmp_path):
+def test_tuned_file_is_the_registrys_json_with_every_scheme():
     path = CONFIG.results.require("controllers_tuned.json")
     sets = load_parameter_sets(path)
     assert set(sets) == {*tr.SCHEMES, "SMC_boundary_layer"}
@@ -156,6 +156,32 @@ def test_tuned_file_is_the_registrys_json_with_every_scheme(tmp_path):
     layer = sets["SMC_boundary_layer"]
     assert layer.boundary_layer == pytest.approx(layer.bandwidth * PROTOCOL.layer_error_bound)
     assert "tuning" in json.loads(path.read_text())["description"]
+
+
+def test_pd_search_ends_where_the_sensitivity_limit_binds():
+    """On a Coulomb + viscous plant the error falls with the gains, so the search must end on the M_s limit,
+    with a smaller error than where it started; it runs through the same code as the book's tuning."""
+    from frictionlib import stability
+    from frictionlib.friction import CoulombViscous, CoulombViscousParams
+
+    friction = CoulombViscous(CoulombViscousParams(Fc=1.0, sigma2=0.4))
+    reference = dataclasses.replace(CONFIG.reference, duration=1.0, transient=0.2, seeds=(1,))
+    small = tr.TrackingLoop(plant=Plant(1.0, friction), friction_estimate=friction, reference_params=reference,
+                            period=1e-3, substeps=10, divergence_limit=1e-2)
+    runs = tuning.CandidateRuns(small, (1,))
+    protocol = dataclasses.replace(PROTOCOL, max_evaluations=60)
+    ask = lambda controller: runs.evaluate({"x": controller})["x"]  # noqa: E731
+    result = tuning.tune_pd("PD", runs, protocol, ask)
+    kp, kd = result.params.proportional_gain, result.params.derivative_gain
+    peak = float(stability.sensitivity_peak(kp, kd, protocol.frequency_points, **small.linear_loop))
+    assert protocol.max_sensitivity * 0.9 < peak <= protocol.max_sensitivity
+    start = ask(runs.feedback("feedback", *tuning.pd_start(1.0, protocol.bandwidth0))).rms.mean()
+    assert result.objective < 0.5 * start
+    assert len(result.trace) == result.evaluations
+    assert set(result.trace["status"]) <= {tuning.ADMISSIBLE, tuning.OUTSIDE_MARGIN, tuning.DIVERGED}
+    assert tuning.phase_margin_bound(2.0) == pytest.approx(28.955, abs=1e-3)
+    with pytest.raises(ValueError, match="max_sensitivity"):
+        tuning.phase_margin_bound(1.0)
 
 
 @pytest.mark.parametrize("field, value", [("gain_margin", 0.5), ("max_sensitivity", 1.0), ("n_tuning_seeds", 0),

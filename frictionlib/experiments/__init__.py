@@ -12,8 +12,9 @@ holds one call per experiment and no simulation logic. Modules:
   small displacement, step-size convergence).
 - :mod:`frictionlib.experiments.gms_identification`: chapter 2, the GMS
   identified from the asperity plant.
-- :mod:`frictionlib.experiments.tracking`: chapter 3, tuning of P/PD, P(D)+FF and
-  SMC, the paper's Table 2 and Figure 7, the step-size check.
+- :mod:`frictionlib.experiments.tracking` (a package): chapter 3, the tuning of
+  P/PD, P(D)+FF and SMC (pipeline step ``tuning``), the paper's Table 2 over many
+  references and its Figure 7 (step ``table2``), the step-size and offset checks.
 - :mod:`frictionlib.experiments.v1_design`: chapter 4, the band ``v1`` of
   sinusoidal motions (the paper's Figures 5 and 6), its law, and the v1 sweep.
 - :mod:`frictionlib.experiments.noise_robustness`: chapter 5, the input
