@@ -322,4 +322,7 @@ def test_basic_bootstrap_interval_corrects_the_replicates_bias():
     log = basic_interval(1.0, reps, 0.9, "log")
     assert log.ci_low == pytest.approx(1 / np.quantile(reps, 0.95)) and 0 < log.ci_low < log.ci_high < 1.0
     assert basic_interval(0.01, np.linspace(0.0, 0.5, 201), 0.9, "nonnegative").ci_low == 0.0
+    # an estimate at the bound 0 with every replicate above it: the interval still holds the replicates' spread
+    at_bound = basic_interval(0.0, np.linspace(1e-3, 2e-3, 201), 0.9, "nonnegative")
+    assert at_bound.ci_low == 0.0 and at_bound.ci_high == pytest.approx(np.quantile(np.linspace(1e-3, 2e-3, 201), 0.95))
     assert np.isnan(basic_interval(1.0, [], 0.9).std)      # no replicates: no interval

@@ -48,7 +48,8 @@ spread, and the reported interval is the basic (reverse-percentile)
 bootstrap interval ``[2 theta - q_hi, 2 theta - q_lo]``, which corrects
 for that bias; for the parameters fitted on their logarithm it is formed on
 that scale (``[theta^2/q_hi, theta^2/q_lo]``, so it stays positive), and for
-``sigma1``, ``sigma2`` its lower end is held at 0.
+``sigma1``, ``sigma2`` its lower end is held at 0 (and its upper end at least the replicates' upper
+quantile, for an estimate at that bound).
 
 :func:`validate` drives a fit along another record and reports the RMS error
 and the normalised RMS error (RMS error / standard deviation of the target)
@@ -139,14 +140,16 @@ def basic_interval(value: float, replicates, confidence: float, scale: str = "li
 
     ``scale="linear"``: ``[2 value - q_hi, 2 value - q_lo]`` (q: replicate quantiles); ``"log"`` (a positive
     parameter, fitted on its logarithm): the same on the log scale, ``[value^2/q_hi, value^2/q_lo]``, which
-    stays positive; ``"nonnegative"``: linear, the lower end held at 0.
+    stays positive; ``"nonnegative"``: linear, the lower end held at 0 and the upper end at least the
+    replicates' upper quantile (for an estimate at the bound 0, whose replicates all lie above it, the basic
+    interval would lie below the estimate).
     """
     pct = Estimate.from_replicates(value, replicates, confidence)
     if scale == "log" and pct.value > 0 and pct.ci_low > 0:
         return Estimate(pct.value, pct.std, pct.value ** 2 / pct.ci_high, pct.value ** 2 / pct.ci_low)
     low, high = 2 * pct.value - pct.ci_high, 2 * pct.value - pct.ci_low
     if scale == "nonnegative":
-        low = max(low, 0.0)
+        low, high = max(low, 0.0), max(high, pct.ci_high)
     return Estimate(pct.value, pct.std, low, high)
 
 
