@@ -12,3 +12,4 @@ chapters:
   - file: chapters/06_boundary_layer
   - file: chapters/07_identification
   - file: chapters/08_adaptive_smc
+  - file: chapters/09_real_friction

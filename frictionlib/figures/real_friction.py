@@ -63,7 +63,7 @@ def tribometer_window(time, position, friction, regimes, start: float, stop: flo
         for i, (a, b) in enumerate(zip(edges[::2], edges[1::2])):
             for ax in (ax_x, ax_f):
                 ax.axvspan(t[a], t[b - 1], color=colour, alpha=0.25, lw=0, label=label if (i == 0 and ax is ax_f)
-                           else None)
+                           else "_nolegend_")
     ax_x.set_ylabel("position (µm)")
     ax_f.set_ylabel("friction (N)")
     ax_f.set_xlabel("time (s)")

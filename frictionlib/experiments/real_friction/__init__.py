@@ -49,4 +49,7 @@ from .settings import SECTION, RealDataSettings, load_settings  # noqa: F401
 from .tribometer import (MODELS_FILE, StoredModel, TribometerIdentification, element_table,  # noqa: F401
                          identify_tribometer, model_parameter_table, models_json, overlay_windows, parts,
                          record_summary, stored_model, tribometer_file, tribometer_record, v1_design_table)
+from .tables import (asymmetry_display, band_display, drive_band_display, elements_display,  # noqa: F401
+                     gms_display, phenomena_display, smc_variable_display, start_stop_display,
+                     validation_display, with_interval)
 from . import identification  # noqa: F401,E402  (declares the pipeline step)

@@ -1,0 +1,134 @@
+"""The tables chapter 9 shows, built from the stored results: display units (mN m, µm, mm/s), typeset headers,
+intervals written beside their value. Each takes the result table as read from the store."""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from ...units import UM
+
+#: N m -> mN m
+MILLI = 1e3
+
+
+def with_interval(value: float, low: float, high: float, sig: int = 3) -> str:
+    """``value [low, high]`` at ``sig`` significant figures; the value alone when there is no interval."""
+    fmt = lambda x: f"{x:.{sig}g}"  # noqa: E731
+    if not (np.isfinite(low) and np.isfinite(high)):
+        return fmt(value)
+    return f"{fmt(value)} [{fmt(low)}, {fmt(high)}]"
+
+
+def _text(df: pd.DataFrame) -> pd.DataFrame:
+    return df.astype({c: object for c in df.columns if df[c].dtype == object})
+
+
+def asymmetry_display(asym: pd.DataFrame) -> pd.DataFrame:
+    """:func:`~frictionlib.experiments.real_friction.asymmetry_table` in mN m: levels, difference, payload."""
+    return _text(pd.DataFrame({
+        "drive": asym["kind"],
+        "$F_c^+$": asym["Fc+"] * MILLI,
+        "$F_c^-$": asym["Fc-"] * MILLI,
+        "$F_c^+ - F_c^-$": [with_interval(v * MILLI, lo * MILLI, hi * MILLI)
+                            for v, lo, hi in zip(asym["dFc"], asym["dFc low"], asym["dFc high"])],
+        "payload, $2mgp/2\\pi$": asym["payload torque"] * MILLI}))
+
+
+def band_display(asym: pd.DataFrame) -> pd.DataFrame:
+    """The sliding bands of :func:`~frictionlib.experiments.real_friction.asymmetry_table` in mN m."""
+    return _text(pd.DataFrame({
+        "drive": asym["kind"],
+        "$F_s$": asym["F_s"] * MILLI,
+        "$f_p$, one odd estimate": asym["f_p symmetric"] * MILLI,
+        "$f_p$, per direction": asym["f_p per direction"] * MILLI,
+        "ratio": asym["band ratio"]}))
+
+
+def phenomena_display(phenomena: pd.DataFrame) -> pd.DataFrame:
+    """The phenomena table with the evidence and its unit in one column."""
+    return _text(pd.DataFrame({
+        "phenomenon": phenomena["phenomenon"],
+        "evidence": [e if u == "-" else f"{e} ({u})" for e, u in zip(phenomena["evidence"], phenomena["unit"])],
+        "plant": phenomena["asperity plant"],
+        "tribometer": phenomena["tribometer"],
+        "plant shows it": phenomena["asperity plant shows it"],
+        "tribometer shows it": phenomena["tribometer shows it"]}))
+
+
+def validation_display(validation: pd.DataFrame) -> pd.DataFrame:
+    """Normalised RMS error per fit: on the first half, on the second half (all samples), and in the
+    transitions and sliding of the half the fit did not see."""
+    rows = []
+    v = validation.set_index(["model", "fitted on", "validated on", "samples"])["nrmse"]
+    for kind in ("GMS", "LuGre"):
+        for fitted, other in (("first half", "second half"), ("second half", "first half")):
+            rows.append({"model": kind, "fitted on": fitted,
+                         "first half": v[(kind, fitted, "first half", "all")],
+                         "second half": v[(kind, fitted, "second half", "all")],
+                         "other half, transitions": v[(kind, fitted, other, "transition")],
+                         "other half, sliding": v[(kind, fitted, other, "sliding")]})
+    return _text(pd.DataFrame(rows))
+
+
+def elements_display(elements: pd.DataFrame) -> pd.DataFrame:
+    return pd.DataFrame({"elements": elements["elements"], "carrying force": elements["carrying force"],
+                         "first half (fitted)": elements["nrmse first half"],
+                         "second half (held out)": elements["nrmse second half"]})
+
+
+#: the GMS parameters shown, with their symbol and unit
+GMS_ROWS = (("k_1", "$k_1$", "N/m"), ("k_2", "$k_2$", "N/m"), ("alpha_1", "$\\alpha_1$", "-"),
+            ("alpha_2", "$\\alpha_2$", "-"), ("stiffness", "$k_1 + k_2$", "N/m"), ("Fc", "$F_c = F_s$", "N"),
+            ("offset", "offset", "N"), ("C", "$C$", "N/s"), ("sigma2", "$\\sigma_2$", "N s/m"))
+
+
+def gms_display(params: pd.DataFrame) -> pd.DataFrame:
+    """The two-element GMS of each half: the first half's value with its interval, the second half's value."""
+    p = params[params["model"] == "GMS"].set_index(["fitted on", "parameter"])
+    rows = []
+    for name, symbol, unit in GMS_ROWS:
+        a, b = p.loc[("first half", name)], p.loc[("second half", name)]
+        rows.append({"parameter": symbol, "unit": unit,
+                     "first half [95 % interval]": with_interval(a["value"], a["low"], a["high"]),
+                     "second half": f"{b['value']:.3g}"})
+    return _text(pd.DataFrame(rows))
+
+
+#: the tribometer's SMC variables: (variable, symbol, unit label, scale)
+SMC_ROWS = (("F_s", "$F_s$", "N", 1.0), ("f_p", "$f_p$", "N", 1.0), ("f_s", "$f_s$", "N", 1.0),
+            ("d", "$d$", "µm", UM), ("kappa", "$\\kappa = 2\\pi\\sqrt{2d}$", "m^0.5", 1.0))
+UNIT_LABELS = {"m^0.5": "m$^{1/2}$"}
+
+
+def smc_variable_display(smc: pd.DataFrame, sets=("tribometer", "tribometer first half",
+                                                   "tribometer second half")) -> pd.DataFrame:
+    """Variables as rows, the record's parts as columns, ``value [low, high]``."""
+    s = smc.set_index(["set", "variable"])
+    rows = []
+    for name, symbol, unit, scale in SMC_ROWS:
+        row = {"variable": symbol, "unit": UNIT_LABELS.get(unit, unit)}
+        for part in sets:
+            r = s.loc[(part, name)]
+            label = "whole record" if part == "tribometer" else part.replace("tribometer ", "")
+            row[label] = with_interval(r["value"] * scale, r["low"] * scale, r["high"] * scale)
+        rows.append(row)
+    return _text(pd.DataFrame(rows))
+
+
+def drive_band_display(smc: pd.DataFrame, drives, kinds: dict) -> pd.DataFrame:
+    """Per drive: ``F_s`` and ``f_p`` for both directions together and per direction, mN m."""
+    s = smc.set_index(["set", "variable"])["value"]
+    rows = []
+    for d in drives:
+        rows.append({"drive": kinds[d], "$F_s$": s[(d, "F_s")] * MILLI, "$f_p$": s[(d, "f_p")] * MILLI,
+                     "$F_s^+$": s[(d, "F_s (+)")] * MILLI, "$f_p^+$": s[(d, "f_p (+)")] * MILLI,
+                     "$F_s^-$": s[(d, "F_s (-)")] * MILLI, "$f_p^-$": s[(d, "f_p (-)")] * MILLI})
+    return _text(pd.DataFrame(rows))
+
+
+def start_stop_display(attempts: pd.DataFrame) -> pd.DataFrame:
+    """Each start-stop run: drive, speed, outcome, transition in samples, the identification's reason."""
+    return _text(pd.DataFrame({
+        "drive": attempts["drive"], "speed (rpm)": attempts["speed_rpm"], "outcome": attempts["outcome"],
+        "transition (samples)": attempts["transition_samples"],
+        "reason": attempts["reason"].fillna("")}))
