@@ -37,6 +37,8 @@ def _window(name: str, signal, period: float, transient: float) -> tuple[np.ndar
     x = as_finite_array(name, signal)
     if x.ndim not in (1, 2):
         raise ValueError(f"{name} must have shape (n,) or (B, n), got {x.shape}")
+    if x.shape[-1] < 2 or (x.ndim == 2 and x.shape[0] == 0):
+        raise ValueError(f"{name} must hold at least 2 samples per run, got shape {x.shape}")
     period = positive("period", period)
     transient = nonnegative("transient", transient)
     n = x.shape[-1]

@@ -48,6 +48,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.signal
 
+from . import validation
 from .params import ParameterSet
 from .validation import (as_finite_array, nonnegative, nonnegative_array, positive, positive_array,
                          positive_int)
@@ -156,13 +157,7 @@ class FilteredRandomParams(ParameterSet):
 
 
 def _check_seeds(seeds) -> tuple:
-    seeds = tuple(np.atleast_1d(np.asarray(seeds)).tolist())
-    if len(seeds) == 0:
-        raise ValueError("seeds must hold at least one seed")
-    for s in seeds:
-        if isinstance(s, bool) or not isinstance(s, int) or s < 0:
-            raise ValueError(f"seeds must be non-negative integers, got {seeds!r}")
-    return seeds
+    return validation.seeds("seeds", np.atleast_1d(np.asarray(seeds, dtype=object)).tolist(), distinct=False)
 
 
 def _sample_times(duration: float, period: float) -> np.ndarray:
@@ -219,7 +214,15 @@ def filtered_random(params: FilteredRandomParams, seeds=None, duration: float | 
     if not isinstance(params, FilteredRandomParams):
         raise ValueError(f"params must be FilteredRandomParams, got {type(params).__name__}")
     seeds = params.seeds if seeds is None else _check_seeds(seeds)
-    duration = params.duration if duration is None else positive("duration", duration)
+    if duration is None:
+        duration = params.duration
+    else:
+        # an override must still leave a record after the start ramp and the transient the metrics skip
+        duration = positive("duration", duration)
+        shortest = max(params.transient, params.ramp_duration)
+        if duration <= shortest:
+            raise ValueError(f"duration ({duration} s) must exceed the transient ({params.transient} s) and the "
+                             f"start ramp ({params.ramp_duration} s) of the reference")
     period = positive("period", period)
     t = _sample_times(duration, period)
     sos = butterworth_derivative_sos(params.order, params.cutoff_frequency, period)

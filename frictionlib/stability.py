@@ -32,7 +32,7 @@ import numpy as np
 
 from .plant import period_map
 from .references import CONTROL_PERIOD
-from .validation import nonnegative, positive, positive_int
+from .validation import as_finite_array, nonnegative, positive, positive_int
 
 LOOP_ARGUMENTS = ("mass", "viscous", "period", "substeps")
 
@@ -67,14 +67,19 @@ def closed_loop_poles(proportional_gain: float, derivative_gain: float = 0.0, **
 
 
 def _gains(proportional_gain, derivative_gain):
-    kp, kd = np.broadcast_arrays(np.asarray(proportional_gain, dtype=float), np.asarray(derivative_gain, dtype=float))
+    kp = as_finite_array("proportional_gain", proportional_gain)
+    kd = as_finite_array("derivative_gain", derivative_gain)
+    try:
+        kp, kd = np.broadcast_arrays(kp, kd)
+    except ValueError:
+        raise ValueError(f"proportional_gain {kp.shape} and derivative_gain {kd.shape} must broadcast") from None
     return kp, kd
 
 
 def spectral_radius(proportional_gain, derivative_gain=0.0, **loop) -> np.ndarray:
     """Spectral radius of the sampled PD loop ``w = -Kp*x - Kd*v`` (< 1: stable), broadcast over the gains."""
-    plant = sampled_plant(**loop)
     kp, kd = _gains(proportional_gain, derivative_gain)
+    plant = sampled_plant(**loop)
     K = np.stack([kp.ravel(), kd.ravel(), np.zeros(kp.size)], axis=1)
     closed = plant.A[None] - plant.B[None, :, :1] * K[:, None, :]
     return np.abs(np.linalg.eigvals(closed)).max(axis=1).reshape(kp.shape)

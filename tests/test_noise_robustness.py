@@ -93,7 +93,7 @@ def test_regime_misjudgement_is_zero_with_the_true_state_and_counts_disagreement
 
 @pytest.fixture(scope="module")
 def short_loop():
-    ref = filtered_random(FilteredRandomParams.load("reference_random.json"), seeds=[1, 2, 3, 4, 5], duration=0.6)
+    ref = filtered_random(FilteredRandomParams.load("reference_random.json"), seeds=[1, 2, 3, 4, 5], duration=1.2)
     plant = Plant(1.0, StaticStribeck(StribeckParams(Fc=1.0, Fs=1.4, Vs=1e-3, sigma2=0.4)))
     smc = SlidingModeParams(mass=1.0, bandwidth=200.0, reaching_rate=[0.5, 1.0, 2.0], static_friction=1.2,
                             presliding_uncertainty=1.5, sliding_uncertainty=0.35, presliding_velocity=1e-3)

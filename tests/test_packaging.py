@@ -27,7 +27,7 @@ SCRIPT = textwrap.dedent("""
     print("inputs", config.inputs)
     table = reaching_condition_check(config.section("derivation_check", SlidingModeParams))
     print("reaching", table["holds"].iloc[0])
-    ref = filtered_random(config.reference, seeds=[1], duration=1.0, period=config.setup.control_period)
+    ref = filtered_random(config.reference, seeds=[1], duration=1.5, period=config.setup.control_period)
     result = simulate(Plant(config.setup.plant_mass, AsperityModel(config.plant)),
                       SlidingMode(config.controllers["SMC"]), ref, substeps=config.setup.substeps)
     print("rms", float(rms_error(result.error, ref.period, 0.5)[0]))
