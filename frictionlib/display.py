@@ -114,7 +114,7 @@ EMPTY_CELL = "–"
 
 
 def table(df, sig: int = SIG_FIGS, *, name: str | None = None, caption: str | None = None,
-          index: bool | None = None):
+          index: bool | None = None, markup: tuple = ()):
     """Show ``df`` as a numbered, captioned table, floats rounded to ``sig`` significant figures.
 
     ``name`` (``tab-...``) is the label ``{numref}`name``` cites; ``caption`` is
@@ -122,7 +122,10 @@ def table(df, sig: int = SIG_FIGS, *, name: str | None = None, caption: str | No
     column only if it carries meaning (``index=None``: any index but a plain
     0..n-1 range). NaN cells show :data:`EMPTY_CELL`. Headers use µm, typeset
     symbols (``$\\lambda$`` or λ) and superscripts; ASCII spellings (``um``,
-    ``lambda``, ``m/s^2``) raise ValueError. Displays the table and returns None.
+    ``lambda``, ``m/s^2``) raise ValueError. ``markup`` names columns whose
+    cells are MyST markup kept as written (cross-references such as
+    ``{ref}`text <sec-label>```); every other cell is escaped. Displays the
+    table and returns None.
 
     Without ``name`` and ``caption`` (chapters not yet converted) it returns the
     rounded DataFrame, for the notebook to display as before.
@@ -136,9 +139,13 @@ def table(df, sig: int = SIG_FIGS, *, name: str | None = None, caption: str | No
     header, rows = table_cells(df, sig, index=index)
     for text in header:
         _check_header(text, name)
+    unknown = [c for c in markup if c not in header]
+    if unknown:
+        raise ValueError(f"markup names column(s) {unknown} that table {name!r} does not have")
+    keep = {header.index(c) for c in markup}
     from IPython.display import display
 
-    display({"text/markdown": _list_table(name, caption, header, rows),
+    display({"text/markdown": _list_table(name, caption, header, rows, keep),
              "text/plain": _plain_table(name, caption, header, rows)}, raw=True)
 
 
@@ -199,12 +206,13 @@ def _escape(text: str) -> str:
     return "".join(out) or " "
 
 
-def _list_table(name: str, caption: str, header: list[str], rows: list[list[str]]) -> str:
+def _list_table(name: str, caption: str, header: list[str], rows: list[list[str]], keep=frozenset()) -> str:
     lines = [f"```{{list-table}} {caption.strip()}", f":name: {name}", ":header-rows: 1",
              ":widths: auto", ":class: frictionlib-table", ""]
-    for row in [header, *rows]:
+    for i, row in enumerate([header, *rows]):
         for j, text in enumerate(row):
-            lines.append(("* - " if j == 0 else "  - ") + _escape(text))
+            cell = text if (i > 0 and j in keep) else _escape(text)
+            lines.append(("* - " if j == 0 else "  - ") + cell)
     lines.append("```")
     return "\n".join(lines) + "\n"
 

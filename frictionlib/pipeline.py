@@ -49,6 +49,7 @@ from typing import Callable, Sequence
 
 #: modules that declare pipeline steps (imported to collect them), one line each
 STEP_MODULES = (
+    "frictionlib.experiments.derivation",
     "frictionlib.experiments.gms_identification",
 )
 

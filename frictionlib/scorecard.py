@@ -225,3 +225,69 @@ def summary(table: pd.DataFrame) -> dict[str, int]:
     counts = {v: int((table["verdict"] == v).sum()) for v in VERDICTS}
     counts["not evaluated"] = int((table["verdict"] == "").sum())
     return counts
+
+
+# ---------------------------------------------------------------------------------------------
+# what the scorecard page shows
+
+def _number(x: float, sig: int = 3) -> str:
+    from .display import round_sig
+
+    if not math.isfinite(x):
+        return ""
+    v = round_sig(x, sig)
+    return f"{v:.{sig}g}"
+
+
+def _with_unit(text: str, unit: str) -> str:
+    return f"{text} {unit}" if text and unit else text
+
+
+def _ours_text(row) -> str:
+    if row["rule"] == "check":
+        return "" if not math.isfinite(row["ours"]) else ("yes" if row["ours"] == 1.0 else "no")
+    text = _number(row["ours"])
+    if text and math.isfinite(row["low"]) and math.isfinite(row["high"]):
+        text += f" [{_number(row['low'], 2)}, {_number(row['high'], 2)}]"
+    return _with_unit(text, row["unit"])
+
+
+def _evidence(label: str) -> str:
+    return f"{{ref}}`{label}`"
+
+
+def reader_tables(table: pd.DataFrame) -> dict[str, pd.DataFrame]:
+    """The three tables of the scorecard page, from :func:`build`'s table.
+
+    ``verdicts``: artefact, claim, the paper's number, ours with its interval,
+    ours over the paper's, the verdict and the link to the evidence (the
+    ``Evidence`` column is MyST markup, for ``display.table(..., markup=("Evidence",))``);
+    ``why``: the mechanism behind each verdict; ``beyond``: each verdict on the
+    plant whose friction was identified from real measurements and its share
+    among the plausible setups of the study (rows only where either exists).
+    """
+    verdicts = pd.DataFrame({
+        "Paper's": table["artefact"],
+        "Claim": table["claim"],
+        "Paper": [_with_unit(_number(p), u) if math.isfinite(p) else "" for p, u in zip(table["paper"], table["unit"])],
+        "Ours [95 % interval]": [_ours_text(r) for _, r in table.iterrows()],
+        "Ours / paper": [_number(x) for x in table["ratio"]],
+        "Verdict": table["verdict"],
+        "Evidence": [_evidence(s) for s in table["section"]],
+    })
+    why = pd.DataFrame({"Paper's": table["artefact"], "Claim": table["claim"], "Verdict": table["verdict"],
+                        "Why": table["mechanism"]})
+    why = why[why["Why"] != ""].reset_index(drop=True)
+    beyond = table[table["real_verdict"].astype(str).ne("") | table["share"].notna()]
+    beyond = pd.DataFrame({
+        "Claim": beyond["claim"],
+        "Book's plant": beyond["verdict"],
+        "Real friction": [_with_unit(_number(v), u) if math.isfinite(v) else "" for v, u in
+                          zip(beyond["real"].astype(float), beyond["unit"])],
+        "Verdict there": beyond["real_verdict"],
+        "Plausible setups where it holds": [
+            "" if not math.isfinite(s) else f"{_number(100 * s, 2)} % [{_number(100 * lo, 2)}, {_number(100 * hi, 2)}]"
+            for s, lo, hi in zip(beyond["share"].astype(float), beyond["share_low"].astype(float),
+                                 beyond["share_high"].astype(float))],
+    }).reset_index(drop=True)
+    return {"verdicts": verdicts, "why": why, "beyond": beyond}

@@ -17,18 +17,19 @@ import dataclasses
 import numpy as np
 import pandas as pd
 
+from .. import pipeline, scorecard
 from ..controllers import SlidingMode, SlidingModeParams
 from ..references import Reference
-from .tracking import paper_results
 
-PARAMS_FILE = "derivation_check.json"
+#: the configuration section with chapter 1's illustrative SMC variables (``data/derivation_check.json``)
+SECTION = "derivation_check"
 #: control period used to build the two-sample references of the grid (any value works: the law is static)
 _PERIOD = 1e-3
 
 
-def load_params() -> SlidingModeParams:
-    """The illustrative SMC variables of chapter 1 (``data/derivation_check.json``)."""
-    return SlidingModeParams.load(PARAMS_FILE)
+def chapter_params(config) -> SlidingModeParams:
+    """The illustrative SMC variables of chapter 1, from the book's configuration."""
+    return config.section(SECTION, SlidingModeParams)
 
 
 def _state_grid(params: SlidingModeParams, points: int):
@@ -43,17 +44,11 @@ def _state_grid(params: SlidingModeParams, points: int):
     return [g.ravel() for g in grids]
 
 
-def _friction_estimate_and_band(params: SlidingModeParams, velocity):
-    sliding = np.abs(velocity) >= params.presliding_velocity
-    estimate = np.where(sliding, params.static_friction * np.sign(velocity), 0.0)
-    band = np.where(sliding, params.sliding_uncertainty, params.presliding_uncertainty)
-    return estimate, band
-
-
 def _reaching_margin(params: SlidingModeParams, plant_mass: float, points: int, paper_sign: bool):
     """``sign(s)*sdot + eta`` at every grid point with s != 0 (<= 0 means the reaching condition holds)."""
     e, edot, velocity, acceleration, band_position = _state_grid(params, points)
-    estimate, band = _friction_estimate_and_band(params, velocity)
+    estimate, gain = params.estimate_and_band(velocity)
+    band = gain - params.mass * params.reaching_rate     # Delta_f: the gain without its reaching margin
     friction = estimate + band_position * band          # every force inside |f - f_hat| <= Delta_f
     batch = e.size
     t = np.array([0.0, _PERIOD])
@@ -79,7 +74,7 @@ LAWS = {
 }
 
 
-def reaching_condition_check(params: SlidingModeParams | None = None, points: int = 9) -> pd.DataFrame:
+def reaching_condition_check(params: SlidingModeParams, points: int = 9) -> pd.DataFrame:
     """The reaching condition on a grid, for the corrected law and for the paper's slips.
 
     Returns one row per law variant of :data:`LAWS` (index: its key) with the
@@ -90,7 +85,8 @@ def reaching_condition_check(params: SlidingModeParams | None = None, points: in
     for (``data/derivation_check.json``). The heavier plant has twice the mass
     of ``params``, so the paper's missing mass changes the result.
     """
-    params = params or load_params()
+    if not isinstance(params, SlidingModeParams):
+        raise TypeError(f"params must be SlidingModeParams, got {type(params).__name__}")
     eta = float(params.reaching_rate)
     rows = {}
     for key, (_, mass_factor, paper_gain, paper_sign) in LAWS.items():
@@ -118,12 +114,12 @@ def reaching_table(check: pd.DataFrame) -> pd.DataFrame:
     })
 
 
-def paper_boundary_layer_mm() -> float:
-    """The boundary-layer thickness of the paper's last section, in mm (``data/paper_results.json``)."""
-    return float(paper_results()["figure9"]["boundary_layer_thickness_mm"])
+def paper_boundary_layer_mm(paper) -> float:
+    """The boundary-layer thickness of the paper's last section, in mm (``config.paper``)."""
+    return float(paper["figure9"]["boundary_layer_thickness_mm"])
 
 
-def switching_law_curves(params: SlidingModeParams | None = None, boundary_layer: float = 1.0e-3,
+def switching_law_curves(params: SlidingModeParams, boundary_layer: float = 1.0e-3,
                          points: int = 801) -> dict:
     """The switching term of the controller against ``s``, with and without a boundary layer.
 
@@ -131,7 +127,6 @@ def switching_law_curves(params: SlidingModeParams | None = None, boundary_layer
     reference acceleration, so ``u = -K*switch(s)`` with ``s = lambda*e``.
     Returns ``s`` [m/s] and ``u`` [N] for ``sign(s)`` and for ``sat(s/Phi)``.
     """
-    params = params or load_params()
     s_range = 3.0 * boundary_layer
     e = np.linspace(-s_range, s_range, points) / float(params.bandwidth)
     t = np.array([0.0, _PERIOD])
@@ -146,3 +141,26 @@ def switching_law_curves(params: SlidingModeParams | None = None, boundary_layer
         out[key] = controller(0, e, np.zeros(points), reference)
         out["s"] = controller.sliding_variable.copy()
     return out
+
+
+def law_check(params: SlidingModeParams, curves: dict) -> bool:
+    """The scorecard's check of the paper's Figure 1: the corrected law meets the reaching condition on
+    the whole grid, and the interpolated law equals the switching law outside the layer and is linear
+    in ``s`` inside it."""
+    check = reaching_condition_check(params)
+    s, phi = curves["s"], curves["boundary_layer"]
+    outside = np.abs(s) > phi
+    inside = ~outside
+    gain = curves["gain"]
+    equal_outside = np.allclose(curves["boundary_layer_law"][outside], curves["switching"][outside], rtol=0, atol=1e-12)
+    linear_inside = np.allclose(curves["boundary_layer_law"][inside], -gain * s[inside] / phi, rtol=1e-12, atol=1e-12)
+    return bool(check.loc["corrected", "holds"] == 1.0 and check.loc["corrected_heavy", "holds"] == 1.0
+                and equal_outside and linear_inside)
+
+
+@pipeline.step("derivation", produces=["scorecard_derivation.csv"])
+def produce_scorecard(config) -> None:
+    """Chapter 1's evidence for the scorecard: the check of the paper's Figure 1."""
+    params = chapter_params(config)
+    ok = law_check(params, switching_law_curves(params))
+    config.results.write_csv("scorecard_derivation.csv", scorecard.quantity_table([("fig1.law_check", float(ok))]))
