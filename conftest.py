@@ -8,6 +8,14 @@ from __future__ import annotations
 
 from frictionlib.devtools import tree_changes, tree_snapshot
 
+try:  # hypothesis keeps an example database in .hypothesis/ by default: not in our tree
+    from hypothesis import settings as _hypothesis_settings
+
+    _hypothesis_settings.register_profile("frictionlib", database=None)
+    _hypothesis_settings.load_profile("frictionlib")
+except ImportError:  # pragma: no cover
+    pass
+
 _SNAPSHOT: dict = {}
 
 
