@@ -6,7 +6,14 @@ session fails, naming the files, if any of them changed or disappeared.
 """
 from __future__ import annotations
 
+import os
+import tempfile
+
 from frictionlib.devtools import tree_changes, tree_snapshot
+
+# hypothesis keeps its files (example database, constants cache) in .hypothesis/ of the working
+# directory unless told otherwise: keep them out of the tree
+os.environ.setdefault("HYPOTHESIS_STORAGE_DIRECTORY", os.path.join(tempfile.gettempdir(), "frictionlib-hypothesis"))
 
 try:  # hypothesis keeps an example database in .hypothesis/ by default: not in our tree
     from hypothesis import settings as _hypothesis_settings
