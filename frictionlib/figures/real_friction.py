@@ -67,12 +67,12 @@ def tribometer_window(time, position, friction, regimes, start: float, stop: flo
     ax_x.set_ylabel("position (µm)")
     ax_f.set_ylabel("friction (N)")
     ax_f.set_xlabel("time (s)")
-    ax_f.legend(loc="lower right", ncols=3, fontsize=9)
+    fig.legend(loc="outside lower center", ncols=3, fontsize=9)
     show(fig)
 
 
 def transitions_and_dwells(transitions, dwells) -> None:
-    """Left: the friction after each reversal against the travel since its onset, over the sliding level,
+    """Left: the friction after each reversal against the travel since its onset, over the stroke's plateau,
     for the tribometer and for the asperity plant driven along the same path (median and the 10-90 % band
     over the reversals). Right: the friction during the dwells, its change since the dwell began."""
     fig, (left, right) = style.figure(1, 2, aspect=0.45)
@@ -85,12 +85,12 @@ def transitions_and_dwells(transitions, dwells) -> None:
         right.plot(d["time_s"], 100 * d["median"], color=colour, label=record)
     left.axhline(1.0, color="0.4", lw=0.8, ls=":")
     left.set_xlabel("travel since the reversal (µm)")
-    left.set_ylabel("friction / $F_s$")
+    left.set_ylabel("friction / sliding level")
     left.set_title("after a reversal")
     left.legend(loc="lower right", fontsize=9)
     right.axhline(0.0, color="0.4", lw=0.8, ls=":")
     right.set_xlabel("time in the dwell (s)")
-    right.set_ylabel("change of friction (% of $F_s$)")
+    right.set_ylabel("change (% of the sliding level)")
     right.set_title("during a dwell")
     show(fig)
 

@@ -128,13 +128,13 @@ def phenomena_table(numbers: pd.DataFrame, settings: RecordSettings) -> pd.DataF
 
 
 def transition_curves(ident: RecordIdentification, record: MotionRecord, points: int = 120) -> pd.DataFrame:
-    """The force after each reversal against the travel since the onset, ``F*direction/|F_s|``: per record its
-    median and its 10 % and 90 % quantiles over the strokes on a common travel grid (to the shortest stroke)."""
+    """The force after each reversal against the travel since the onset, ``F*direction`` over the stroke's
+    plateau: per record its median and its 10 % and 90 % quantiles over the strokes that reach sliding, on a
+    common travel grid (to the shortest of them)."""
     seg = ident.segmentation
     s = seg.strokes
     x, F = record.position, seg.friction
-    level = abs(ident.smc.static_friction.value)
-    use = [k for k in range(s.n) if s.after_reversal[k]]
+    use = [k for k in range(s.n) if s.after_reversal[k] and s.reaches_sliding[k]]
     reach = min(np.max(np.abs(x[int(s.onset[k]):int(s.stop[k])] - x[int(s.onset[k])])) for k in use)
     grid = np.linspace(0.0, reach, points)
     curves = []
@@ -142,27 +142,27 @@ def transition_curves(ident: RecordIdentification, record: MotionRecord, points:
         a, b = int(s.onset[k]), int(s.stop[k])
         travel = np.maximum.accumulate(np.abs(x[a:b] - x[a]))
         keep = np.concatenate([[True], np.diff(travel) > 0])
-        curves.append(np.interp(grid, travel[keep], F[a:b][keep] * s.direction[k] / level))
+        curves.append(np.interp(grid, travel[keep], F[a:b][keep] * s.direction[k] / s.plateau[k]))
     q = np.quantile(np.array(curves), [0.1, 0.5, 0.9], axis=0)
     return pd.DataFrame({"record": record.name, "travel_m": grid, "q10": q[0], "median": q[1],
                          "q90": q[2]}).astype({"record": object})
 
 
 def dwell_curves(ident: RecordIdentification, record: MotionRecord, points: int = 100) -> pd.DataFrame:
-    """The friction during each dwell after a stroke, ``(F - F_start)*direction/|F_s|`` against the time since
-    the dwell began (``direction`` the stroke's): per record its median and 10 % and 90 % quantiles over the
-    dwells on a common grid (to the shortest dwell)."""
+    """The friction during each dwell after a stroke, ``(F - F_start)*direction`` over that stroke's plateau,
+    against the time since the dwell began: per record its median and 10 % and 90 % quantiles over the dwells
+    on a common grid (to the shortest dwell)."""
     seg = ident.segmentation
-    level = abs(ident.smc.static_friction.value)
+    s = seg.strokes
     starts, stops = seg.dwells["start"].to_numpy(), seg.dwells["stop"].to_numpy()
     after = starts > 0                                    # the lead-in is no dwell after a stroke
     starts, stops = starts[after], stops[after]
     length = int(np.min(stops - starts))
     grid = np.linspace(0.0, (length - 1) * record.period, points)
     curves = []
-    for a, b in zip(starts, stops):
-        direction = seg.direction[a]
-        f = (seg.friction[a:a + length] - seg.friction[a]) * direction / level
+    for a in starts:
+        k = int(np.searchsorted(s.stop, a, side="right")) - 1          # the stroke the dwell follows
+        f = (seg.friction[a:a + length] - seg.friction[a]) * s.direction[k] / s.plateau[k]
         curves.append(np.interp(grid, np.arange(length) * record.period, f))
     q = np.quantile(np.array(curves), [0.1, 0.5, 0.9], axis=0)
     return pd.DataFrame({"record": record.name, "time_s": grid, "q10": q[0], "median": q[1],

@@ -77,20 +77,22 @@ def elements_display(elements: pd.DataFrame) -> pd.DataFrame:
 
 
 #: the GMS parameters shown, with their symbol and unit
-GMS_ROWS = (("k_1", "$k_1$", "N/m"), ("k_2", "$k_2$", "N/m"), ("alpha_1", "$\\alpha_1$", "-"),
-            ("alpha_2", "$\\alpha_2$", "-"), ("stiffness", "$k_1 + k_2$", "N/m"), ("Fc", "$F_c = F_s$", "N"),
-            ("offset", "offset", "N"), ("C", "$C$", "N/s"), ("sigma2", "$\\sigma_2$", "N s/m"))
+GMS_ROWS = (("k_1", "$k_1$", "kN/m", 1e-3), ("k_2", "$k_2$", "kN/m", 1e-3), ("alpha_1", "$\\alpha_1$", "-", 1.0),
+            ("alpha_2", "$\\alpha_2$", "-", 1.0), ("stiffness", "$k_1 + k_2$", "kN/m", 1e-3),
+            ("Fc", "$F_c = F_s$", "N", 1.0), ("offset", "offset", "N", 1.0), ("C", "$C$", "N/s", 1.0),
+            ("sigma2", "$\\sigma_2$", "N s/m", 1.0))
 
 
 def gms_display(params: pd.DataFrame) -> pd.DataFrame:
     """The two-element GMS of each half: the first half's value with its interval, the second half's value."""
     p = params[params["model"] == "GMS"].set_index(["fitted on", "parameter"])
     rows = []
-    for name, symbol, unit in GMS_ROWS:
+    for name, symbol, unit, scale in GMS_ROWS:
         a, b = p.loc[("first half", name)], p.loc[("second half", name)]
         rows.append({"parameter": symbol, "unit": unit,
-                     "first half [95 % interval]": with_interval(a["value"], a["low"], a["high"]),
-                     "second half": f"{b['value']:.3g}"})
+                     "first half [95 % interval]": with_interval(a["value"] * scale, a["low"] * scale,
+                                                                 a["high"] * scale),
+                     "second half": f"{b['value'] * scale:.3g}"})
     return _text(pd.DataFrame(rows))
 
 
@@ -126,9 +128,10 @@ def drive_band_display(smc: pd.DataFrame, drives, kinds: dict) -> pd.DataFrame:
     return _text(pd.DataFrame(rows))
 
 
-def start_stop_display(attempts: pd.DataFrame) -> pd.DataFrame:
-    """Each start-stop run: drive, speed, outcome, transition in samples, the identification's reason."""
+def start_stop_display(attempts: pd.DataFrame, kinds: dict) -> pd.DataFrame:
+    """Each start-stop run: drive (``kinds``: name -> what it is), speed, outcome, transition in samples, the
+    identification's reason."""
     return _text(pd.DataFrame({
-        "drive": attempts["drive"], "speed (rpm)": attempts["speed_rpm"], "outcome": attempts["outcome"],
+        "drive": attempts["drive"].map(kinds), "speed (rpm)": attempts["speed_rpm"], "outcome": attempts["outcome"],
         "transition (samples)": attempts["transition_samples"],
         "reason": attempts["reason"].fillna("")}))
