@@ -142,12 +142,84 @@ def real_loop(config, settings: RealPlantSettings):
                         threads=loop_settings.threads)
 
 
+def tuned_sets(store) -> dict:
+    """The controller parameter sets tuned on the real plant (``controllers_real.json``), ``{key: ParameterSet}``."""
+    from ...controllers import load_parameter_sets
+    return load_parameter_sets(store.require(TUNED_FILE))
+
+
+def tuned_display(real: dict, book: dict) -> pd.DataFrame:
+    """The tuned P, P+FF and SMC on the real plant beside the book plant's: the values that differ."""
+    rows = [("P", "$K_p$", "N/m", "proportional_gain", 1.0), ("P_feedforward", "$K_p$", "N/m", "proportional_gain", 1.0),
+            ("SMC", "$\\lambda$", "1/s", "bandwidth", 1.0), ("SMC", "$\\eta$", "m/s²", "reaching_rate", 1.0),
+            ("SMC", "$F_s$", "N", "static_friction", 1.0), ("SMC", "$f_p$", "N", "sliding_uncertainty", 1.0),
+            ("SMC", "$f_s$", "N", "presliding_uncertainty", 1.0), ("SMC", "$v_1$", "mm/s", "presliding_velocity", 1e3)]
+    labels = {"P": "P", "P_feedforward": "P+FF", "SMC": "SMC"}
+    out = [{"scheme": labels[key], "parameter": symbol, "unit": unit,
+            "real friction": float(np.max(getattr(real[key], field))) * scale,
+            "book's plant": float(np.max(getattr(book[key], field))) * scale}
+           for key, symbol, unit, field, scale in rows]
+    return pd.DataFrame(out).astype({"scheme": object, "parameter": object, "unit": object})
+
+
 def tune(loop, design: RecordSMCDesign, protocol) -> dict:
     """Chapter 3's searches on the real plant: ``{key: TuningResult}`` and ``"SMC": SMCTuning``."""
     from ..tracking.tuning import CandidateRuns, tune_all
 
     runs = CandidateRuns(loop, loop.design_seeds[:protocol.n_tuning_seeds])
     return tune_all(runs, design, protocol), runs.seeds
+
+
+def model_mismatch(loop, record) -> dict:
+    """How far the feedforward's GMS is from the plant's along the tribometer's measured path (both from a
+    virgin state): the RMS and the largest difference of the two forces [N], and the two Coulomb levels."""
+    plant = loop.plant.friction.drive(record.position, record.period)
+    estimate = loop.friction_estimate.drive(record.position, record.period)
+    diff = estimate - plant
+    return {"rms": float(np.sqrt(np.mean(diff ** 2))), "max": float(np.max(np.abs(diff))),
+            "plant_Fc": float(np.max(loop.plant.friction.params.Fc)),
+            "feedforward_Fc": float(np.max(loop.friction_estimate.params.Fc))}
+
+
+def feedforward_check(loop, tuned: dict, seeds) -> pd.DataFrame:
+    """The tuned P+FF with its own (mismatched) GMS and with the plant's GMS as the feedforward's model, on the
+    same references: one row per model and seed, RMS and maximum error [m]. How much of the P+FF's error the
+    model mismatch explains."""
+    import dataclasses
+
+    reference = loop.reference(tuple(seeds))
+    rows = []
+    for model, the_loop in (("feedforward's GMS", loop),
+                            ("the plant's GMS", dataclasses.replace(loop, friction_estimate=loop.plant.friction))):
+        result, diverged = the_loop.run(the_loop.controller(tuned["P_feedforward"]), reference)
+        rms, mx = the_loop.errors(result, diverged)
+        rows += [{"model": model, "seed": s, "rms": r, "max": m} for s, r, m in zip(seeds, rms, mx)]
+    return pd.DataFrame(rows).astype({"model": object})
+
+
+@dataclass(frozen=True, eq=False)
+class ErrorTraces:
+    """One reference run with every scheme on the real plant: time ``t`` (n,), the reference position (n,) and
+    ``errors`` scheme label -> tracking error (n,) [m]."""
+
+    t: np.ndarray
+    reference: np.ndarray
+    errors: dict
+
+
+def error_traces(loop, tuned: dict, seed: int, schemes=("P", "P_feedforward", "SMC", "SMC_boundary_layer")
+                 ) -> ErrorTraces:
+    """The tracking error of each scheme on one reference seed (the run behind the chapter's figure)."""
+    from ..tracking.loop import LABELS
+
+    reference = loop.reference([int(seed)])
+    errors = {}
+    for key in schemes:
+        result, diverged = loop.run(loop.controller(tuned[key]), reference)
+        if diverged[0]:
+            raise RuntimeError(f"{key} diverged on seed {seed} on the real plant")
+        errors[LABELS[key]] = result.error[0]
+    return ErrorTraces(t=reference.t, reference=reference.position[0], errors=errors)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -253,7 +325,7 @@ def scorecard_rows(table2: pd.DataFrame, table3: pd.DataFrame, layer: pd.DataFra
 
 LOOP_PRODUCTS = (TUNED_FILE, "real_smc_design.json", "real_table2_runs.csv", "real_table2.csv",
                  "real_table3_runs.csv", "real_table3.csv", "real_boundary_layer.csv", "real_smc_band.csv",
-                 "scorecard_real.csv")
+                 "real_feedforward_check.csv", "scorecard_real.csv")
 
 
 @pipeline.step("real_friction", needs=["real_friction_identification"], produces=list(LOOP_PRODUCTS))
@@ -300,4 +372,5 @@ def produce_real_comparison(config) -> None:
     config.results.write_csv("real_table3.csv", table3)
     config.results.write_csv("real_boundary_layer.csv", layer)
     config.results.write_csv("real_smc_band.csv", band)
+    config.results.write_csv("real_feedforward_check.csv", feedforward_check(loop, tuned, seeds))
     config.results.write_csv("scorecard_real.csv", scorecard.quantity_table(scorecard_rows(table2, table3, layer)))

@@ -135,3 +135,56 @@ def start_stop_display(attempts: pd.DataFrame, kinds: dict) -> pd.DataFrame:
         "drive": attempts["drive"].map(kinds), "speed (rpm)": attempts["speed_rpm"], "outcome": attempts["outcome"],
         "transition (samples)": attempts["transition_samples"],
         "reason": attempts["reason"].fillna("")}))
+
+
+#: the claims of the scorecard the chapter restates on the real plant (ids of data/scorecard.json)
+COMPARISON_CLAIMS = ("t2_p_rms", "t2_p_max", "t2_ff_rms", "t2_ff_max", "t2_smc_rms", "t2_smc_max", "t2_p_worst",
+                     "t2_ff_equal", "t3_ff", "t3_smc", "smc_robust", "bl_rms", "bl_max", "bl_costs", "bl_costs_max")
+
+
+def _number(x, sig: int = 3) -> str:
+    return f"{x:.{sig}g}" if np.isfinite(x) else ""
+
+
+def verdict_display(card: pd.DataFrame, claims=COMPARISON_CLAIMS) -> pd.DataFrame:
+    """The scorecard's rows of ``claims``: the paper's number, the book's with its verdict, the real plant's with
+    its verdict (from :func:`frictionlib.scorecard.build`; numbers in each claim's unit)."""
+    t = card.set_index("id").loc[list(claims)].reset_index(drop=True)
+    unit = lambda u: f" {u}" if u else ""  # noqa: E731
+    return _text(pd.DataFrame({
+        "the paper's": [f"{a}: {c}" for a, c in zip(t["artefact"], t["claim"])],
+        "paper": [_number(p) + unit(u) if np.isfinite(p) else "" for p, u in zip(t["paper"], t["unit"])],
+        "book's plant": [_number(v) for v in t["ours"].astype(float)],
+        "verdict": t["verdict"].fillna(""),
+        "real friction": [_number(v) for v in t["real"].astype(float)],
+        "verdict ": t["real_verdict"].fillna("")}))
+
+
+def table2_display(table2: pd.DataFrame) -> pd.DataFrame:
+    """The real plant's Table 2 in µm, every scheme, means and ratios to the SMC with their intervals."""
+    from ..tracking.loop import LABELS
+
+    return _text(pd.DataFrame({
+        "scheme": [LABELS[k] for k in table2["scheme"]],
+        "RMS (µm)": [with_interval(v * UM, lo * UM, hi * UM) for v, lo, hi in
+                     zip(table2["rms"], table2["rms_low"], table2["rms_high"])],
+        "max (µm)": [with_interval(v * UM, lo * UM, hi * UM) for v, lo, hi in
+                     zip(table2["max"], table2["max_low"], table2["max_high"])],
+        "RMS / SMC": [with_interval(v, lo, hi) for v, lo, hi in
+                      zip(table2["ratio_rms"], table2["ratio_rms_low"], table2["ratio_rms_high"])],
+        "paper RMS (µm)": table2["paper_rms"] * UM,
+        "paper RMS / SMC": table2["paper_ratio_rms"]}))
+
+
+def table3_display(table3: pd.DataFrame, paper: dict) -> pd.DataFrame:
+    """The real plant's Table 3 (RMS) in µm: noise-free, disturbed, their ratio, and the paper's ratio."""
+    rows = []
+    t = table3.set_index(["scheme", "measure"])
+    for key, label in (("P_feedforward", "P+FF"), ("SMC", "SMC")):
+        r = t.loc[(key, "rms")]
+        rows.append({"scheme": label, "noise-free RMS (µm)": r["noise_free"] * UM,
+                     "disturbed RMS (µm)": with_interval(r["disturbed"] * UM, r["disturbed_low"] * UM,
+                                                         r["disturbed_high"] * UM),
+                     "disturbed / noise-free": with_interval(r["ratio"], r["ratio_low"], r["ratio_high"]),
+                     "paper": paper["table3"][label]["rms_error_mm"] / paper["table2"][label]["rms_error_mm"]})
+    return _text(pd.DataFrame(rows))
