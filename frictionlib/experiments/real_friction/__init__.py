@@ -35,7 +35,8 @@ over the strokes after a reversal that reach sliding):
   from the stroke's onset, over the stroke's plateau, minus 1 (``d`` the
   record's presliding distance): a contact that grows stronger at rest
   overshoots its sliding level when it breaks away;
-- *dwell drift*: the change of the friction over each dwell over ``|F_s|``;
+- *dwell drift*: the change of the friction over each dwell over ``|F_s|`` (half a smoothing window
+  clear of its ends, which the smoother mixes with the motion);
 - *partial strokes*: strokes shorter than 90 % of the median stroke (minor
   loops, which non-local memory needs);
 - *speed ratio*: fastest over slowest sliding segment (a Stribeck curve needs

@@ -40,7 +40,7 @@ def produce_real_identification(config) -> None:
     plant = identify_record(plant_record, dataclasses.replace(settings["tribometer"], fit_models=False))
     numbers = phenomena_numbers(tribo.whole, record, plant, plant_record)
     store.write_csv("real_phenomena_numbers.csv", numbers)
-    store.write_csv("real_phenomena.csv", phenomena_table(numbers, settings["tribometer"]))
+    store.write_csv("real_phenomena.csv", phenomena_table(numbers, settings["tribometer"], data.peak_threshold))
     store.write_csv("real_transitions.csv", pd.concat([transition_curves(tribo.whole, record),
                                                        transition_curves(plant, plant_record)], ignore_index=True))
     store.write_csv("real_dwells.csv", pd.concat([dwell_curves(tribo.whole, record),

@@ -9,7 +9,7 @@ from ... import stats
 from ...friction.asperity import AsperityModel, AsperityParams
 from ...identification import MotionRecord, RecordSettings
 from ...identification.record_smc import RecordIdentification
-from ...validation import instance, positive_int
+from ...validation import instance, nonnegative, positive_int
 
 #: a break-away peak window, in presliding distances from the onset
 PEAK_WINDOW = 1.5
@@ -43,7 +43,8 @@ def _phenomena_numbers(ident: RecordIdentification, record: MotionRecord) -> dic
         a, b = int(s.onset[k]), int(s.stop[k])
         near = np.abs(x[a:b] - x[a]) <= PEAK_WINDOW * d
         peaks.append(np.max(F[a:b][near] * s.direction[k]) / s.plateau[k] - 1.0)
-    drift = [abs(F[b - 1] - F[a]) / level for a, b in zip(seg.dwells["start"], seg.dwells["stop"])]
+    half = seg.window // 2                       # the smoother reaches this far into the motion on each side
+    drift = [abs(F[b - 1 - half] - F[a + half]) / level for a, b in zip(seg.dwells["start"], seg.dwells["stop"])]
     travel = np.array([abs(x[int(s.stop[k]) - 1] - x[int(s.onset[k])]) for k in range(s.n)])
     speeds = np.abs(seg.sliding["speed"].to_numpy())
     return {"d": smc.presliding_distance, "peak": np.array(peaks), "drift": np.array(drift), "partial": int(np.sum(travel < PARTIAL_STROKE * np.median(travel))),
@@ -87,16 +88,19 @@ EVIDENCE = {"presliding distance": "presliding distance $d$", "peak": "break-awa
             "partial": "strokes shorter than the others", None: "motion imposed, no applied force"}
 
 
-def phenomena_table(numbers: pd.DataFrame, settings: RecordSettings) -> pd.DataFrame:
+def phenomena_table(numbers: pd.DataFrame, settings: RecordSettings, peak_threshold: float) -> pd.DataFrame:
     """Which of chapter 2's phenomena each record shows (evidence from :func:`phenomena_numbers`).
 
-    Rules: ``positive``: shown if the quantity is > 0; ``interval``: shown if its 95 % interval lies above 0;
+    Rules: ``positive``: shown if the quantity is > 0; ``interval``: shown if its 95 % interval lies above
+    ``peak_threshold`` (a fraction of the plateau: the smoother alone makes a peak of a fraction of a per cent
+    at the knee of a record without one);
     ``held``: shown if the upper end of the interval of the drift is below ``settings.transition_tolerance``
     (the force stays within the tolerance that defines the sliding level); ``speeds``: testable only if the
     sliding speeds span ``settings.stribeck_min_speed_ratio``; ``partial``: testable only with partial
     strokes; ``imposed``: not testable on a record of imposed motion.
     """
     instance("settings", settings, RecordSettings)
+    peak_threshold = nonnegative("peak_threshold", peak_threshold)
 
     def get(record, quantity):
         return numbers[(numbers["record"] == record) & (numbers["quantity"] == quantity)].iloc[0]
@@ -108,7 +112,7 @@ def phenomena_table(numbers: pd.DataFrame, settings: RecordSettings) -> pd.DataF
         if rule == "positive":
             return "shown" if row["value"] > 0 else "not shown"
         if rule == "interval":
-            return "shown" if row["low"] > 0 else "not shown"
+            return "shown" if row["low"] > peak_threshold else "not shown"
         if rule == "held":
             return "shown" if row["high"] < settings.transition_tolerance else "not shown"
         if rule == "speeds":
@@ -150,18 +154,20 @@ def transition_curves(ident: RecordIdentification, record: MotionRecord, points:
 
 def dwell_curves(ident: RecordIdentification, record: MotionRecord, points: int = 100) -> pd.DataFrame:
     """The friction during each dwell after a stroke, ``(F - F_start)*direction`` over that stroke's plateau,
-    against the time since the dwell began: per record its median and 10 % and 90 % quantiles over the dwells
-    on a common grid (to the shortest dwell)."""
+    against the time since the dwell began (half a smoothing window in: the smoothed force there still holds
+    the motion): per record its median and 10 % and 90 % quantiles over the dwells on a common grid (to the
+    shortest dwell)."""
     seg = ident.segmentation
     s = seg.strokes
     starts, stops = seg.dwells["start"].to_numpy(), seg.dwells["stop"].to_numpy()
     after = starts > 0                                    # the lead-in is no dwell after a stroke
-    starts, stops = starts[after], stops[after]
+    half = seg.window // 2                       # the smoother reaches this far into the motion on each side
+    starts, stops = starts[after] + half, stops[after] - half
     length = int(np.min(stops - starts))
     grid = np.linspace(0.0, (length - 1) * record.period, points)
     curves = []
     for a in starts:
-        k = int(np.searchsorted(s.stop, a, side="right")) - 1          # the stroke the dwell follows
+        k = int(np.searchsorted(s.stop, a - half, side="right")) - 1   # the stroke the dwell follows
         f = (seg.friction[a:a + length] - seg.friction[a]) * s.direction[k] / s.plateau[k]
         curves.append(np.interp(grid, np.arange(length) * record.period, f))
     q = np.quantile(np.array(curves), [0.1, 0.5, 0.9], axis=0)

@@ -27,6 +27,7 @@ class RealDataSettings(ParameterSet):
     gravity: float = 9.81
     annotated_rows: str = "drop"
     curve_points: int = 60
+    peak_threshold: float = 0.01
 
     def __post_init__(self):
         instance("tribometer_file", self.tribometer_file, str)
@@ -45,6 +46,7 @@ class RealDataSettings(ParameterSet):
         object.__setattr__(self, "payload_mass", positive("payload_mass", self.payload_mass))
         object.__setattr__(self, "gravity", positive("gravity", self.gravity))
         one_of("annotated_rows", self.annotated_rows, ("drop", "restore", "raise"))
+        object.__setattr__(self, "peak_threshold", fraction("peak_threshold", self.peak_threshold))
         if positive_int("curve_points", self.curve_points) < 2:
             raise ValueError(f"curve_points must be >= 2, got {self.curve_points}")
 
