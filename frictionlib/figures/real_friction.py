@@ -125,5 +125,6 @@ def error_traces(t, errors: dict, reference) -> None:
         ax_e.plot(t, e * UM, color=colour, lw=1.0, label=name)
     ax_e.set_ylabel("error $x - x_d$ (µm)")
     ax_e.set_xlabel("time (s)")
-    ax_e.legend(loc="upper right", ncols=len(errors), fontsize=9)
+    fig.legend(*ax_e.get_legend_handles_labels(), loc="outside lower center", ncols=len(errors),
+               fontsize=9)
     show(fig)

@@ -90,7 +90,7 @@ def gms_display(params: pd.DataFrame) -> pd.DataFrame:
     for name, symbol, unit, scale in GMS_ROWS:
         a, b = p.loc[("first half", name)], p.loc[("second half", name)]
         rows.append({"parameter": symbol, "unit": unit,
-                     "first half [95 % interval]": with_interval(a["value"] * scale, a["low"] * scale,
+                     "first half [interval]": with_interval(a["value"] * scale, a["low"] * scale,
                                                                  a["high"] * scale),
                      "second half": f"{b['value'] * scale:.3g}"})
     return _text(pd.DataFrame(rows))
@@ -98,7 +98,7 @@ def gms_display(params: pd.DataFrame) -> pd.DataFrame:
 
 #: the tribometer's SMC variables: (variable, symbol, unit label, scale)
 SMC_ROWS = (("F_s", "$F_s$", "N", 1.0), ("f_p", "$f_p$", "N", 1.0), ("f_s", "$f_s$", "N", 1.0),
-            ("d", "$d$", "µm", UM), ("kappa", "$\\kappa = 2\\pi\\sqrt{2d}$", "m^0.5", 1.0))
+            ("d", "$d$", "µm", UM), ("kappa", "$\\kappa$", "m^0.5", 1.0))
 UNIT_LABELS = {"m^0.5": "m$^{1/2}$"}
 
 
