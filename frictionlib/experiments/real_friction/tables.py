@@ -77,8 +77,8 @@ def elements_display(elements: pd.DataFrame) -> pd.DataFrame:
 
 
 #: the GMS parameters shown, with their symbol and unit
-GMS_ROWS = (("k_1", "$k_1$", "kN/m", 1e-3), ("k_2", "$k_2$", "kN/m", 1e-3), ("alpha_1", "$\\alpha_1$", "-", 1.0),
-            ("alpha_2", "$\\alpha_2$", "-", 1.0), ("stiffness", "$k_1 + k_2$", "kN/m", 1e-3),
+GMS_ROWS = (("k_1", "$k_1$", "kN/m", 1e-3), ("k_2", "$k_2$", "kN/m", 1e-3), ("alpha_1", "$\\alpha_1$", "–", 1.0),
+            ("alpha_2", "$\\alpha_2$", "–", 1.0), ("stiffness", "$k_1 + k_2$", "kN/m", 1e-3),
             ("Fc", "$F_c = F_s$", "N", 1.0), ("offset", "offset", "N", 1.0), ("C", "$C$", "N/s", 1.0),
             ("sigma2", "$\\sigma_2$", "N s/m", 1.0))
 
