@@ -293,7 +293,7 @@ def _compare_csv(a: Path, b: Path, p: Product) -> list[str]:
                 out.append(f"column {col!r} differs in {int((~same).sum())} row(s), first row {i}: "
                            f"stored {u[i]!r}, regenerated {v[i]!r} (rtol {p.rtol:g})")
         else:
-            diff = u.astype(str).to_numpy() != v.astype(str).to_numpy()
+            diff = u.fillna("").astype(str).to_numpy() != v.fillna("").astype(str).to_numpy()
             if diff.any():
                 i = int(np.flatnonzero(diff)[0])
                 out.append(f"column {col!r} differs in {int(diff.sum())} row(s), first row {i}: "

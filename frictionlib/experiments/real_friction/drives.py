@@ -124,6 +124,11 @@ def drive_smc_rows(drives) -> list[dict]:
     return rows
 
 
+#: what an identified start-stop run leaves open (its transition lasts less than a sample at 25 Hz)
+UNRESOLVED = ("the transition after the reversal is not resolved: its presliding force, distance and band are not "
+              "identified")
+
+
 def start_stop_attempts(config, data: RealDataSettings, settings: RecordSettings) -> pd.DataFrame:
     """Each start-stop run of each drive through :func:`~frictionlib.identification.identify_record` (mass
     estimated): identified (with ``F_s``, ``f_p`` and how many samples the transition after the reversal
@@ -144,7 +149,7 @@ def start_stop_attempts(config, data: RealDataSettings, settings: RecordSettings
             else:
                 seg, smc = ident.segmentation, ident.smc
                 speed = float(np.median(np.abs(seg.sliding["speed"])))
-                row.update(outcome="identified", reason="", F_s=smc.static_friction.value,
+                row.update(outcome="identified", reason=UNRESOLVED, F_s=smc.static_friction.value,
                            f_p=smc.sliding_uncertainty.value, reversals=seg.n_reversals,
                            transition_samples=smc.presliding_distance.value / (speed * record.period))
             rows.append(row)

@@ -134,7 +134,7 @@ def start_stop_display(attempts: pd.DataFrame, kinds: dict) -> pd.DataFrame:
     return _text(pd.DataFrame({
         "drive": attempts["drive"].map(kinds), "speed (rpm)": attempts["speed_rpm"], "outcome": attempts["outcome"],
         "transition (samples)": attempts["transition_samples"],
-        "reason": attempts["reason"].fillna("")}))
+        "reason": attempts["reason"]}))
 
 
 #: the claims of the scorecard the chapter restates on the real plant (ids of data/scorecard.json)
