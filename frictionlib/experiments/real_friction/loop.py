@@ -34,6 +34,12 @@ The three tables use the book's definitions:
   maximum error.
 
 Every interval is the Student-t 95 % interval of :mod:`frictionlib.stats`.
+
+This module runs on chapter 3's package ``frictionlib.experiments.tracking``
+(``loop.TrackingLoop``, ``tuning.tune_all``, ``table2.run_schemes``/``summary``),
+imported where it is used: until that package is on the branch, the module is
+not imported by :mod:`frictionlib.experiments.real_friction` and its step is not
+registered; its pure parts (the summaries, the SMC design) are tested without it.
 """
 from __future__ import annotations
 
