@@ -121,3 +121,24 @@ class ResultStore:
             raise KeyError(f"{self.path('controllers_tuned.json')} has no parameter set {key!r}; "
                            f"it holds {sorted(sets)}")
         return sets[key]
+
+    def v1_calibration(self) -> float:
+        """The closed-loop calibration of the band (chapter 4's step ``v1_closed_loop``): the factor
+        ``v1 / designed v1`` with the least mean RMS tracking error on the paper's reference,
+        ``v1_calibration.json`` key ``"factor"`` (a positive number)."""
+        name = "v1_calibration.json"
+        factor = self.read_json(name, "factor")
+        if isinstance(factor, bool) or not isinstance(factor, (int, float)) or not factor > 0:
+            raise ValueError(f"{self.path(name)}: 'factor' must be a number > 0, got {factor!r}")
+        return float(factor)
+
+    def identified_smc(self):
+        """The SMC whose friction variables were identified from measurements (chapter 7):
+        :class:`~frictionlib.controllers.SlidingModeParams` from ``smc_identified.json`` entry ``"SMC"``."""
+        from .controllers import SlidingModeParams
+        name = "smc_identified.json"
+        entry = self.read_json(name, "SMC")
+        if not isinstance(entry, dict) or entry.get("type") != "SlidingMode":
+            raise ValueError(f"{self.path(name)}: entry 'SMC' must be a SlidingMode parameter set")
+        entry = {k: v for k, v in entry.items() if k != "type"}
+        return SlidingModeParams.from_dict(entry, source=f"{name}['SMC']")

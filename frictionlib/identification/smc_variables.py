@@ -44,9 +44,8 @@ polynomial fit at the record ends). The same smoother is applied to ``u``, so
 the estimate is the friction seen through one linear filter; the velocity is
 ``S1[x]``. For white position noise of standard deviation ``sigma`` the
 acceleration noise of the quadratic smoother over ``N`` samples is
-``sigma/T^2 * sqrt(720/(N (N^2-1) (N^2-4)))`` (7 mN for 0.1 um, 1 ms, N = 11
-and m = 1 kg); a longer window lowers the noise and smears fast friction
-changes after reversals.
+``sigma/T^2 * sqrt(720/(N (N^2-1) (N^2-4)))`` (:func:`acceleration_noise_std`);
+a longer window lowers the noise and smears fast friction changes after reversals.
 
 Definitions (what is estimated)
 -------------------------------
@@ -262,6 +261,16 @@ class FrictionEstimate:
     force: np.ndarray
     friction: np.ndarray
     window: int
+
+
+def acceleration_noise_std(position_noise_std: float, period: float, window_samples: int) -> float:
+    """Std [m/s^2] of the quadratic smoother's second derivative of white position noise (module docstring)."""
+    sigma = nonnegative("position_noise_std", position_noise_std)
+    T = positive("period", period)
+    N = positive_int("window_samples", window_samples)
+    if N < 5 or N % 2 == 0:
+        raise ValueError(f"window_samples must be odd and >= 5 for a quadratic smoother, got {N}")
+    return float(sigma / T ** 2 * np.sqrt(720.0 / (N * (N ** 2 - 1) * (N ** 2 - 4))))
 
 
 def estimate_friction(runs: MeasuredRuns, mass: float, smoothing_window: float = 0.011,
