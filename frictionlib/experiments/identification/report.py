@@ -106,7 +106,7 @@ def smc_table(res) -> pd.DataFrame:
 
 
 def numbers(res, noise, period: float) -> dict:
-    """Every number chapter 7's prose quotes, by glue name (SI or the unit the prose states)."""
+    """Every number chapter 7's prose quotes: glue name -> (value in the unit the prose states, significant figures)."""
     exp, an = res.settings.experiments, res.settings.analysis
     v = lambda name, col="identified": res.value(name, col)  # noqa: E731
     window = an.window_samples(period)
@@ -138,7 +138,8 @@ def numbers(res, noise, period: float) -> dict:
         "speed_constancy_pct": 100 * SPEED_CONSTANCY,
         # sliding
         "slow_speed": speeds.min() * MM, "slow_level": level[speeds == speeds.min()].mean(),
-        "fast_level": level[speeds >= 10e-3].mean(), "junction_spread": spread.mean(),
+        "fast_speed": speeds.max() * MM, "fast_level": level[speeds == speeds.max()].mean(),
+        "junction_spread": spread.mean(), "confidence_pct": 100 * an.confidence,
         "range_lo": sr["speed_min_m_per_s"].iloc[0] * MM, "range_hi": sr["speed_min_m_per_s"].iloc[-1] * MM,
         "fp_range_lo": sr["f_p_N"].iloc[0], "fp_range_hi": sr["f_p_N"].iloc[-1],
         "Fs_range_lo": sr["F_s_N"].iloc[0], "Fs_range_hi": sr["F_s_N"].iloc[-1],
@@ -191,4 +192,13 @@ def numbers(res, noise, period: float) -> dict:
         "model_rms_um": smc.loc[st.MODEL, "rms_error_m"] * UM,
         "consistent_rms_um": smc.loc[st.CONSISTENT, "rms_error_m"] * UM,
     }
-    return {k: float(x) for k, x in out.items()}
+    return {k: (float(x), significant_figures(k)) for k, x in out.items()}
+
+
+#: quotes read as factors (two significant figures, like every percentage)
+_TWO_FIGURES = {"fs_boot_factor_lo", "fs_boot_factor_hi", "kappa_boot_factor_lo", "kappa_boot_factor_hi"}
+
+
+def significant_figures(name: str) -> int:
+    """How many significant figures the prose quotes a number with: 2 for percentages and factors, else 3."""
+    return 2 if name.endswith("_pct") or name in _TWO_FIGURES else 3
