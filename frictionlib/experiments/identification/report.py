@@ -13,8 +13,8 @@ from ...units import MM, UM
 from . import study as st
 
 #: display label and scale of each variable of the comparison table
-LABELS = {"F_s": ("$F_s$ (N)", 1.0), "f_p": ("$f_p$, steady sliding (N)", 1.0),
-          "f_p consistent": ("$f_p$, consistent with $v_1$ (N)", 1.0), "f_s": ("$f_s$ (N)", 1.0),
+LABELS = {"F_s": ("$F_s$ (N)", 1.0), "f_p": ("$f_p$, steady (N)", 1.0),
+          "f_p consistent": ("$f_p$, consistent (N)", 1.0), "f_s": ("$f_s$ (N)", 1.0),
           "kappa": (r"$\kappa$ (mm$^{1/2}$)", MM / np.sqrt(MM)), "v1": ("$v_1$ (mm/s)", MM)}
 
 
@@ -29,16 +29,18 @@ def protocol_table(res) -> pd.DataFrame:
 
 
 def variables_table(res) -> pd.DataFrame:
-    """Identified (value, 95 % interval, bootstrap std), the repeats, noise-free and model-derived, per variable."""
+    """Identified (value and 95 % interval), the repeats (mean ± std), noise-free and model-derived, per variable
+    (three significant figures; the bootstrap standard deviations are in :func:`uncertainty_table`)."""
     rows = []
     for _, r in res.comparison.iterrows():
         label, scale = LABELS[r["variable"]]
+        repeats = "" if not np.isfinite(r["repeats_mean"]) else \
+            f"{r['repeats_mean'] * scale:.3g} ± {r['repeats_std'] * scale:.2g}"
         rows.append({"variable": label, "identified": r["identified"] * scale,
-                     "95 % interval": _range(r["ci_low"] * scale, r["ci_high"] * scale),
-                     "bootstrap std": r["bootstrap_std"] * scale, "repeats: mean": r["repeats_mean"] * scale,
-                     "repeats: std": r["repeats_std"] * scale, "noise-free": r["noise_free"] * scale,
+                     "95 % interval": _range(r["ci_low"] * scale, r["ci_high"] * scale, 3),
+                     "repeats": repeats, "noise-free": r["noise_free"] * scale,
                      "model-derived": r["model_derived"] * scale})
-    return pd.DataFrame(rows).astype({"variable": object, "95 % interval": object})
+    return pd.DataFrame(rows).astype({"variable": object, "95 % interval": object, "repeats": object})
 
 
 def uncertainty_table(res) -> pd.DataFrame:
@@ -62,7 +64,7 @@ def speed_range_table(res) -> pd.DataFrame:
 
 def break_away_table(res) -> pd.DataFrame:
     t = res.break_away
-    return pd.DataFrame({"ramp": t["ramp"], "direction": np.where(t["direction"] > 0, "+", "−").astype(object),
+    return pd.DataFrame({"ramp": t["ramp"], "direction": np.where(t["direction"] > 0, "positive", "negative").astype(object),
                          "peak (N)": t["peak_N"], "noise-free peak (N)": t["noise_free_peak_N"],
                          "at (µm)": t["peak_displacement_m"] * UM, "applied at break-away (N)": t["applied_force_N"],
                          "capacity of its surface (N)": t["surface_capacity_N"]})
@@ -75,6 +77,11 @@ def premise_table(res) -> pd.DataFrame:
     return pd.DataFrame({"f (Hz)": g.size().index.to_numpy(), "largest $|f|$ below $v_1$ (N)": g["presliding_max_N"].max().to_numpy(),
                          r"largest $|f - F_s\,\mathrm{sign}\,v|$ above $v_1$ (N)": g["sliding_max_error_N"].max().to_numpy(),
                          "above $v_1$ outside steady $f_p$ (%)": 100 * g["sliding_outside_fraction"].mean().to_numpy()})
+
+
+#: display names of the closed-loop variants
+VARIANT_LABELS = {st.MODEL: "model-derived (chapter 3)", st.STEADY: "identified, steady $f_p$",
+                  st.CONSISTENT: "identified, consistent $f_p$"}
 
 
 def _cell(mean: float, low: float, high: float, scale: float = 1.0) -> str:
@@ -94,13 +101,15 @@ def smc_table(res) -> pd.DataFrame:
     rows = []
     for _, r in t.iterrows():
         p = first.loc[r["variant"]]
-        rows.append({"variables": r["variant"], "$f_p$ (N)": p["f_p_N"], "$v_1$ (mm/s)": p["v1_m_per_s"] * MM,
+        base = r["variant"] == st.MODEL
+        rows.append({"variables": VARIANT_LABELS[r["variant"]], "$f_p$ (N)": p["f_p_N"],
+                     "$v_1$ (mm/s)": p["v1_m_per_s"] * MM,
                      "RMS error (µm)": _cell(r["rms_error_m"], r["rms_error_m_low"], r["rms_error_m_high"], UM),
-                     "RMS / model-derived": _ratio(r["rms_error_m_ratio"], r["rms_error_m_ratio_low"],
-                                                   r["rms_error_m_ratio_high"]),
+                     "RMS / model-derived": "–" if base else _ratio(
+                         r["rms_error_m_ratio"], r["rms_error_m_ratio_low"], r["rms_error_m_ratio_high"]),
                      "max error (µm)": _cell(r["max_error_m"], r["max_error_m_low"], r["max_error_m_high"], UM),
-                     "max / model-derived": _ratio(r["max_error_m_ratio"], r["max_error_m_ratio_low"],
-                                                   r["max_error_m_ratio_high"])})
+                     "max / model-derived": "–" if base else _ratio(
+                         r["max_error_m_ratio"], r["max_error_m_ratio_low"], r["max_error_m_ratio_high"])})
     return pd.DataFrame(rows).astype({k: object for k in ("variables", "RMS error (µm)", "RMS / model-derived",
                                                           "max error (µm)", "max / model-derived")})
 
@@ -199,6 +208,13 @@ def numbers(res, noise, period: float) -> dict:
 _TWO_FIGURES = {"fs_boot_factor_lo", "fs_boot_factor_hi", "kappa_boot_factor_lo", "kappa_boot_factor_hi"}
 
 
+#: quotes compared in the third decimal (four significant figures)
+_FOUR_FIGURES = {"Fs", "Fs_model"}
+
+
 def significant_figures(name: str) -> int:
-    """How many significant figures the prose quotes a number with: 2 for percentages and factors, else 3."""
+    """How many significant figures the prose quotes a number with: 2 for percentages and factors, 4 where
+    the comparison is in the third decimal, else 3."""
+    if name in _FOUR_FIGURES:
+        return 4
     return 2 if name.endswith("_pct") or name in _TWO_FIGURES else 3
