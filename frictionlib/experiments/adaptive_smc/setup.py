@@ -276,26 +276,26 @@ def whole_record_v1(setup: ControllerSetup, settings: AdaptiveSMCSettings, refer
 def window_study(config, settings: AdaptiveSMCSettings, setup: ControllerSetup) -> pd.DataFrame:
     """Adapted band relative to the whole-record design, per family and window length (references only).
 
-    For every window of ``window_study`` and every family: the median over
-    runs and evaluation samples of ``v1_adaptive / v1_whole_record`` and its
-    10 % and 90 % quantiles (how far the causal estimate wanders), next to the
-    whole-record band and the fixed band on the same scale.
+    One row per (family, window of ``window_study``): the 10 %, 50 % and 90 %
+    quantiles over the family's runs and evaluation samples of ``v1_adaptive /
+    v1_whole_record`` (how far the causal estimate wanders; samples from the
+    longest window on, so every window is compared on the same stretch), the
+    family's mean whole-record band [m/s] and the fixed band over it.
     """
     ref, runs = family_references(config, settings, "clean")
     whole = whole_record_v1(setup, settings, ref)
     start = int(round(max(settings.window_study) / ref.period))
     families = runs["family"].to_numpy()
-    out = {fam: {"family": fam, "whole-record $v_1$ (mm/s)": np.mean(whole[families == fam]) * MM,
-                 "fixed / whole-record": np.mean(setup.fixed_v1 / whole[families == fam])}
-           for fam in dict.fromkeys(families)}
+    rows = []
     for window in settings.window_study:
         rec = adaptive_presliding_velocity(dataclasses.replace(setup.adaptive, window=window), ref)
         ratio = rec.presliding_velocity[:, start:] / whole[:, None]
-        for fam in out:
-            r = ratio[families == fam]
-            q10, q50, q90 = np.quantile(r, [0.1, 0.5, 0.9])
-            out[fam][f"$W$ = {window:g} s"] = f"{q50:.2f} ({q10:.2f}–{q90:.2f})"
-    return pd.DataFrame(list(out.values())).astype({"family": object})
+        for fam in dict.fromkeys(families):
+            q10, q50, q90 = np.quantile(ratio[families == fam], [0.1, 0.5, 0.9])
+            rows.append({"family": fam, "window_s": window, "q10": q10, "median": q50, "q90": q90,
+                         "whole_record_v1_m_per_s": float(np.mean(whole[families == fam])),
+                         "fixed_over_whole": float(np.mean(setup.fixed_v1 / whole[families == fam]))})
+    return pd.DataFrame(rows)
 
 
 def band_schedules(config, settings: AdaptiveSMCSettings, setup: ControllerSetup) -> tuple:
