@@ -4,6 +4,7 @@ Also the point-to-point reference (frictionlib.references.point_to_point) and th
 """
 import dataclasses
 import json
+import shutil
 
 import numpy as np
 import pytest
@@ -14,7 +15,9 @@ from frictionlib.adaptive import (AdaptiveSlidingMode, AdaptiveSlidingModeParams
 from frictionlib.controllers import SlidingMode, SlidingModeParams
 from frictionlib.experiments import adaptive_smc as chapter
 from frictionlib.friction import CoulombViscous, CoulombViscousParams
-from frictionlib.params import data_path
+from frictionlib.config import BookConfig
+from frictionlib.params import PACKAGE_DATA
+from frictionlib.results import MissingResultError
 from frictionlib.references import (FilteredRandomParams, Reference, filtered_random, point_to_point,
                                     sinusoid)
 from frictionlib.simulate import Plant, simulate
@@ -43,7 +46,7 @@ def random_ref():
 
 def step_reference(amplitudes, frequencies, step_time=6.0, duration=12.0):
     step = chapter.StepChange(amplitudes, frequencies, step_time, duration, tolerance=0.05)
-    return chapter.step_change_reference(step)
+    return chapter.step_change_reference(step, T)
 
 
 # ----------------------------------------------------------------------------- point-to-point reference
@@ -283,12 +286,32 @@ def test_parameters_round_trip(tmp_path):
     assert q.to_dict() == p.to_dict()
 
 
-# ----------------------------------------------------------------------------- the chapter's settings and statistics
+# ----------------------------------------------------------------------------- chapter 8's settings, inputs and step
+
+PRODUCTS = ("controllers_tuned.json", "v1_law.json", "gms_identified.json", "v1_calibration.json",
+            "smc_identified.json")
+
+
+def _inputs(tmp_path, edit=None, products=PRODUCTS):
+    """A copy of the input files in tmp_path (``edit(name, dict)`` may change them), a results folder with
+    copies of the named stored products, and the configuration that reads them."""
+    folder, results = tmp_path / "inputs", tmp_path / "results"
+    folder.mkdir()
+    results.mkdir()
+    for path in PACKAGE_DATA.glob("*.json"):
+        d = json.loads(path.read_text())
+        if edit is not None:
+            d = edit(path.stem, d) or d
+        (folder / path.name).write_text(json.dumps(d))
+    for name in products:
+        shutil.copy(BookConfig.load().results.path(name), results / name)
+    return BookConfig.load(folder, results)
+
 
 def test_chapter_settings_define_a_held_out_set():
-    s = chapter.load_settings()
-    paper = FilteredRandomParams.load("reference_random.json")
-    assert not set(s.reference_seeds) & set(paper.seeds)
+    config = BookConfig.load()
+    s = chapter.load_settings(config)
+    assert not set(s.reference_seeds) & set(config.reference.seeds)
     assert s.evaluation_start >= s.window
     kinds = {f.kind for f in s.families}
     assert kinds == {"filtered_random", "sinusoid", "point_to_point"}
@@ -297,18 +320,111 @@ def test_chapter_settings_define_a_held_out_set():
     cutoffs = [p["cutoff_frequency"] for p in random]
     assert max(amplitudes) / min(amplitudes) >= 10 - 1e-9          # amplitudes span a decade
     assert min(cutoffs) <= 0.5 and max(cutoffs) >= 5.0
-    design = data_path("v1_design.json")
-    if design.exists():                                             # the v1 chapter's estimator
-        assert s.method == json.loads(design.read_text())["design_method"]
+    assert s.method == config.section("v1_design")["design_method"]   # the v1 chapter's estimator
+    assert set(s.controllers("clean")) == set(chapter.CONTROLLERS)
+    assert "whole-record SMC" not in s.controllers("disturbed")
     with pytest.raises(ValueError, match="evaluation_start"):
         dataclasses.replace(s, evaluation_start=s.window / 2)
     with pytest.raises(ValueError, match="parameters"):
         chapter.ReferenceFamily("bad", "sinusoid", {"amplitude": 1e-3})
+    with pytest.raises(ValueError, match="disturbed_controllers"):
+        dataclasses.replace(s, disturbed_controllers=("adaptive SMC",))
+    with pytest.raises(ValueError, match="disturbed_controllers"):
+        dataclasses.replace(s, disturbed_controllers=("fixed SMC", "PID"))
+    with pytest.raises(ValueError, match="disturbance_seeds"):
+        dataclasses.replace(s, disturbance_seeds=s.disturbance_seeds[:3])
 
 
-def test_paired_ratio_and_interval():
-    ratio, lo, hi = chapter._paired_ratio([1.0, 2.0, 4.0], [2.0, 4.0, 8.0])
+@pytest.mark.parametrize("fallback", ["fallback_law_kappa", "fallback_calibration_factor"])
+def test_no_fallback_constants_are_accepted(tmp_path, fallback):
+    def edit(name, d):
+        if name == "adaptive_smc":
+            d[fallback] = 2.0
+    with pytest.raises(ValueError, match=fallback):
+        chapter.load_settings(_inputs(tmp_path, edit, products=()))
+
+
+@pytest.mark.parametrize("missing", PRODUCTS)
+def test_a_missing_input_product_names_its_file_and_make_results(tmp_path, missing):
+    config = _inputs(tmp_path, products=[p for p in PRODUCTS if p != missing])
+    settings = chapter.load_settings(config)
+    with pytest.raises(MissingResultError, match=missing.replace(".", "[.]") + ".*make results"):
+        chapter.controller_inputs(config, settings)
+
+
+def test_controller_setup_applies_each_rule_once():
+    config = BookConfig.load()
+    settings = chapter.load_settings(config)
+    inputs = chapter.controller_inputs(config, settings)
+    setup = chapter.controller_setup(config, settings, inputs)
+    ref = filtered_random(config.reference)
+    designed = ub.design_v1(inputs.law, ref.position, ref.period, ref.velocity, ref.acceleration, settings.method)
+    assert setup.fixed_v1 == pytest.approx(designed.mean(), rel=1e-12)
+    fields = [f.name for f in dataclasses.fields(SlidingModeParams)]
+    differ = lambda a, b: {f for f in fields if np.any(getattr(a, f) != getattr(b, f))}  # noqa: E731
+    assert differ(setup.fixed, inputs.smc) == {"presliding_velocity"}
+    assert differ(setup.consistent, setup.fixed) == {"sliding_uncertainty"}
+    assert setup.consistent.sliding_uncertainty == config.results.identified_smc().sliding_uncertainty
+    assert setup.calibrated.presliding_velocity == pytest.approx(inputs.calibration * setup.fixed_v1)
+    assert setup.calibrated_adaptive.minimum_presliding_velocity == pytest.approx(inputs.calibration * setup.fixed_v1)
+    assert setup.calibrated_adaptive.law.kappa == pytest.approx(inputs.calibration * inputs.law.kappa)
+    assert setup.consistent_adaptive.sliding_mode == setup.consistent and setup.adaptive.sliding_mode == setup.fixed
+    s = setup.fixed
+    assert setup.switching_velocity_step == pytest.approx(
+        (s.presliding_uncertainty + s.mass * s.reaching_rate) * config.setup.control_period / s.mass)
+    with pytest.raises(TypeError, match="inputs"):
+        chapter.controller_setup(config, settings, "inputs")
+    with pytest.raises(ValueError, match="calibration"):
+        dataclasses.replace(inputs, calibration=0.0)
+
+
+def _small(name, d):
+    """A reduced chapter 8: two families, short records, two controllers when disturbed."""
+    if name == "adaptive_smc":
+        d.update(window=1.0, duration=3.0, evaluation_start=1.0, runs_per_family=2, reference_seeds=[201, 202],
+                 disturbance_seeds=[80101, 80102, 80103, 80104], measurement_seeds=[80201, 80202, 80203, 80204],
+                 disturbed_controllers=["fixed SMC", "adaptive SMC"], window_study=[1.0, 2.0],
+                 families=[d["families"][0], d["families"][5]])
+        d["step_change"].update(step_time=2.5, duration=5.0)
+    return d
+
+
+def test_the_step_runs_every_controller_and_pairs_the_runs(tmp_path):
+    config = _inputs(tmp_path, _small)
+    chapter.produce_adaptive_smc(config)
+    held = chapter.load_results(config)
+    runs = held.runs
+    clean, disturbed = runs[runs["condition"] == "clean"], runs[runs["condition"] == "disturbed"]
+    assert len(clean) == len(chapter.CONTROLLERS) * (2 + 1) and len(disturbed) == 2 * (2 + 2)
+    # the ratios are the geometric means of the paired per-run ratios
+    a = clean[clean["controller"] == "adaptive SMC"].sort_values(["family", "run"])
+    b = clean[clean["controller"] == "fixed SMC"].sort_values(["family", "run"])
+    expected = np.exp(np.mean(np.log(a["rms_error_m"].to_numpy() / b["rms_error_m"].to_numpy())))
+    assert held.ratio("adaptive SMC")[0] == pytest.approx(expected, rel=1e-9)
+    # a deterministic family runs once when clean: a ratio without an interval
+    sine = held.ratio("adaptive SMC", family="sinusoid 0.2 Hz, 1 mm")
+    assert np.isfinite(sine[0]) and np.isnan(sine[1])
+    # the family table is the mean of the runs
+    fam = held.families.set_index(["condition", "family", "controller"])
+    mean = clean.groupby(["family", "controller"])["rms_error_m"].mean()
+    for (family, controller), value in mean.items():
+        assert fam.loc[("clean", family, controller), "rms_error_m"] == pytest.approx(value, rel=1e-9)
+    # the fixed SMCs use one band; P+FF has none
+    settings = chapter.load_settings(config)
+    setup = chapter.controller_setup(config, settings, chapter.controller_inputs(config, settings))
+    np.testing.assert_allclose(clean.loc[clean["controller"] == "fixed SMC", "v1_mean_m_per_s"], setup.fixed_v1)
+    assert clean.loc[clean["controller"] == "P+FF", "v1_mean_m_per_s"].isna().all()
+    card = config.results.read_csv("scorecard_adaptive.csv").set_index("quantity")
+    assert "adaptive.ratio_rms" in card.index
+    assert card.loc["adaptive.ratio_rms", "value"] == pytest.approx(held.ratio("adaptive SMC")[0], rel=1e-9)
+    assert (card["low"] <= card["value"]).all() and (card["value"] <= card["high"]).all()
+
+
+def test_geometric_ratio_and_interval():
+    ratio, lo, hi = chapter.geometric_ratio([1.0, 2.0, 4.0], [2.0, 4.0, 8.0])
     assert ratio == pytest.approx(0.5) and lo == pytest.approx(0.5) and hi == pytest.approx(0.5)
-    mean, half = chapter._mean_ci([1.0, 2.0, 3.0, 4.0])
-    assert mean == pytest.approx(2.5)
-    assert half == pytest.approx(3.182446305284263 * np.std([1, 2, 3, 4], ddof=1) / 2)
+    r, lo, hi = chapter.geometric_ratio([1.0, 4.0], [1.0, 1.0])
+    assert r == pytest.approx(2.0)
+    half = 12.706204736174707 * np.std(np.log([1.0, 4.0]), ddof=1) / np.sqrt(2)   # t(0.975, 1 dof)
+    assert np.log(hi / r) == pytest.approx(half) and np.log(r / lo) == pytest.approx(half)
+    assert np.isnan(chapter.geometric_ratio([3.0], [1.5])[1])

@@ -10,15 +10,19 @@ each reversal (solved from the kinematics with brentq).
 """
 import dataclasses
 import json
+import shutil
 
 import numpy as np
 import pytest
 from scipy.optimize import brentq
 
+from frictionlib.config import BookConfig
 from frictionlib.controllers import SlidingModeParams
 from frictionlib.experiments import identification as idn
-from frictionlib.identification.smc_variables import (IdentificationSettings, MeasuredRuns, estimate_friction,
-                                                      identify_smc_variables)
+from frictionlib.params import PACKAGE_DATA
+from frictionlib.results import MissingResultError
+from frictionlib.identification.smc_variables import (IdentificationSettings, MeasuredRuns, acceleration_noise_std,
+                                                      estimate_friction, identify_smc_variables)
 from frictionlib.uncertainty_band import V1Law, design_v1, equivalent_sinusoid
 
 T = 1e-3                                   # sampling period [s]
@@ -214,6 +218,7 @@ def test_friction_estimate_removes_inertia_and_has_the_stated_noise():
     est = estimate_friction(MeasuredRuns(x + noise, np.tile(u, (20, 1)), T), MASS, smoothing_window=0.011)
     N = est.window
     stated = 1e-7 / T ** 2 * np.sqrt(720.0 / (N * (N ** 2 - 1) * (N ** 2 - 4)))
+    assert acceleration_noise_std(1e-7, T, N) == pytest.approx(stated, rel=1e-12)
     inner = slice(N, -N)
     assert np.std(est.friction[:, inner]) == pytest.approx(stated * MASS, rel=0.1)
     assert abs(np.mean(est.friction[:, inner])) < 3 * stated / np.sqrt(est.friction[:, inner].size / N)
@@ -335,48 +340,189 @@ def test_experiment_content_is_checked():
         res.sliding_estimates(4e-3, 2e-3)
 
 
-# --------------------------------------------------------------------------------------------- the chapter's files
+# --------------------------------------------------------------------------------------------- chapter 7's experiments
 
-def test_stored_settings_and_identified_file_load():
-    exp, analysis = idn.load_settings()
-    assert analysis.v1_tolerance == idn.v1_design.load_params().tolerance   # chapter 4's definition of v1
-    assert exp.repeats >= 2
-    with pytest.raises(ValueError, match="whole multiple"):
-        dataclasses.replace(exp, sample_period=1.5e-4)
+def _inputs(tmp_path, edit=None, products=("controllers_tuned.json", "v1_law.json")):
+    """A copy of the book's input files in tmp_path (``edit(name, dict)`` may change them) and a results folder
+    holding copies of the named stored products; the configuration that reads them."""
+    folder, results = tmp_path / "inputs", tmp_path / "results"
+    folder.mkdir()
+    results.mkdir()
+    for path in PACKAGE_DATA.glob("*.json"):
+        d = json.loads(path.read_text())
+        if edit is not None:
+            d = edit(path.stem, d) or d
+        (folder / path.name).write_text(json.dumps(d))
+    for name in products:
+        shutil.copy(BookConfig.load().results.path(name), results / name)
+    return BookConfig.load(folder, results)
+
+
+def _small(settings, **over):
+    """A reduced protocol (seconds instead of a minute) on the book's plant."""
+    exp = dataclasses.replace(settings.experiments, **{
+        "sliding_speeds": (1e-3, 4e-3, 32e-3), "ramps_per_direction": 1, "sinusoid_amplitudes": (0.5e-3, 1e-3),
+        "sinusoid_frequencies": (2.0, 4.0), "sinusoid_periods": 2, "repeats": 2, "speed_min_scan": (2e-3,),
+        "closed_loop_seeds": (1, 2), "figure_amplitude": 1e-3, "figure_frequency": 2.0, **over})
+    return dataclasses.replace(settings, experiments=exp,
+                               analysis=dataclasses.replace(settings.analysis, n_bootstrap=40))
+
+
+def test_settings_take_the_v1_tolerance_and_mass_from_their_own_files(tmp_path):
+    def edit(name, d):
+        if name == "v1_design":
+            d["tolerance"] = 0.3
+        if name == "setup":
+            d["plant_mass"] = 2.0
+    settings = idn.load_settings(_inputs(tmp_path, edit, products=()))
+    assert settings.analysis.v1_tolerance == 0.3 and settings.analysis.mass == 2.0
+    stored = idn.load_settings(BookConfig.load())
+    assert stored.analysis.v1_tolerance == BookConfig.load().section("v1_design")["tolerance"]
+    assert stored.design_method == BookConfig.load().section("v1_design")["design_method"]
+    assert stored.period == BookConfig.load().setup.control_period
+
+
+@pytest.mark.parametrize("name", ["v1_tolerance", "mass"])
+def test_a_copied_constant_in_the_analysis_settings_is_refused(tmp_path, name):
+    def edit(stem, d):
+        if stem == "identification":
+            d["analysis"][name] = 0.4
+    with pytest.raises(ValueError, match=name):
+        idn.load_settings(_inputs(tmp_path, edit, products=()))
+
+
+def test_experiment_settings_are_checked():
+    exp = idn.load_settings(BookConfig.load()).experiments
     with pytest.raises(ValueError, match="figure_amplitude"):
         dataclasses.replace(exp, figure_amplitude=3e-3)
-    with open(idn.data_path(idn.IDENTIFIED_FILE)) as fh:
-        stored = json.load(fh)
-    assert "write_identified" in stored["description"]
-    entry = dict(stored["SMC"])
-    assert entry.pop("type") == "SlidingMode"
-    params = SlidingModeParams.from_dict(entry)
-    law = V1Law.from_dict(stored["v1_law"])
-    assert params.presliding_velocity == pytest.approx(max(stored["v1_per_seed"]["v1"]))
-    assert law.kappa == stored["estimates"]["kappa"]["value"]
-    for e in stored["estimates"].values():
+    with pytest.raises(ValueError, match="repeats"):
+        dataclasses.replace(exp, repeats=1)
+    with pytest.raises(ValueError, match="closed_loop_seeds"):
+        dataclasses.replace(exp, closed_loop_seeds=(3,))
+    with pytest.raises((ValueError, TypeError), match="closed_loop_seeds"):
+        dataclasses.replace(exp, closed_loop_seeds=(1, -2))
+
+
+def test_missing_products_name_the_file_and_the_command(tmp_path):
+    config = _inputs(tmp_path, products=())
+    with pytest.raises(MissingResultError, match=r"identification[.]csv is missing.*step .identification.*make results"):
+        idn.load_results(config)
+    with pytest.raises(MissingResultError, match="controllers_tuned.json.*make results"):
+        idn.produce_identification(config)
+
+
+def test_stored_identified_smc_is_the_consistent_set():
+    config = BookConfig.load()
+    res = idn.load_results(config)
+    smc = config.results.identified_smc()
+    est = res.stored["estimates"]
+    assert smc.sliding_uncertainty == est["sliding_uncertainty"]["value"]
+    assert res.value("f_p consistent") == pytest.approx(smc.sliding_uncertainty, rel=1e-9)   # CSV: 10 figures
+    assert smc.sliding_uncertainty >= est["sliding_uncertainty_steady"]["value"]
+    assert res.value("f_p") == pytest.approx(est["sliding_uncertainty_steady"]["value"], rel=1e-9)
+    assert smc.presliding_velocity == pytest.approx(max(res.stored["v1_per_seed"]["v1"]))
+    assert V1Law.from_dict(res.stored["v1_law"]).kappa == est["kappa"]["value"]
+    for e in est.values():
         assert e["ci_low"] <= e["value"] <= e["ci_high"] and e["std"] > 0
+    # the scorecard quotes the same numbers
+    card = config.results.read_csv("scorecard_identification.csv").set_index("quantity")
+    assert card.loc["ident.f_p", "value"] == pytest.approx(smc.sliding_uncertainty, rel=1e-9)
+    assert card.loc["ident.F_s", "value"] == pytest.approx(smc.static_friction, rel=1e-9)
+    assert (card["low"] <= card["value"]).all() and (card["value"] <= card["high"]).all()
 
 
-def test_small_protocol_on_the_plant():
-    # one repeat of a reduced protocol: the noisy identification agrees with the noise-free one
-    exp = dataclasses.replace(idn.load_settings()[0], sliding_speeds=(2e-3, 8e-3, 32e-3), sliding_min_duration=0.5,
-                              ramps_per_direction=1, sinusoid_amplitudes=(0.5e-3, 1e-3),
-                              sinusoid_frequencies=(2.0, 4.0), sinusoid_periods=2, repeats=1,
-                              figure_amplitude=1e-3, figure_frequency=2.0)
-    records = idn.run_protocol(exp)
-    sines = records["sinusoids"][0]
-    # the recorded drive force is m*xddot + friction of the plant
-    xdd = -(2 * np.pi * sines.commanded["frequency"][:, None]) ** 2 * sines.position
-    np.testing.assert_allclose(sines.force - xdd, sines.friction, atol=1e-12)
-    settings = dataclasses.replace(idn.load_settings()[1], n_bootstrap=50)
-    noisy = idn.identify_records(records, 0, settings, noisy=True)
-    clean = idn.identify_records(records, 0, settings, noisy=False)
+@pytest.fixture(scope="module")
+def small_study():
+    config = BookConfig.load()
+    settings = _small(idn.load_settings(config))
+    return config, settings, idn.identification_study(config, settings)
+
+
+def test_small_protocol_on_the_plant(small_study):
+    # the noisy identification agrees with the noise-free one, and the records are what they claim
+    config, settings, study = small_study
+    sines = study.records["sinusoids"][0]
+    frequency = np.tile(sines.commanded["frequency"], settings.experiments.repeats)
+    xdd = -(2 * np.pi * frequency[:, None]) ** 2 * sines.position
+    np.testing.assert_allclose(sines.force - config.setup.plant_mass * xdd, sines.friction, atol=1e-12)
+    noisy, clean = study.result, study.noise_free
     np.testing.assert_allclose(noisy.break_away.peak, clean.break_away.peak, rtol=0.02)
     # the break-away peak of the estimate matches the plant's own friction before break-away
-    true_peak = [np.max(np.abs(g.friction[:, :400]), axis=1) for g in records["break_away"]][0]
+    true_peak = np.max(np.abs(study.records["break_away"][0].friction[:2, :400]), axis=1)
     np.testing.assert_allclose(clean.break_away.peak, true_peak, rtol=0.02)
     assert noisy.law.kappa == pytest.approx(clean.law.kappa, rel=0.05)
     F_n, f_n = noisy.sliding_estimates()
     F_c, f_c = clean.sliding_estimates()
     assert F_n.value == pytest.approx(F_c.value, abs=0.02) and f_n.value == pytest.approx(f_c.value, abs=0.02)
+    # every run has its own surface and its own noise
+    seeds = np.concatenate([g.surface_seeds for k in ("sliding", "break_away", "sinusoids") for g in study.records[k]])
+    assert np.unique(seeds).size == seeds.size
+
+
+def test_premise_check_and_the_consistent_band(small_study):
+    config, settings, study = small_study
+    template = config.results.tuned(settings.experiments.smc_key)
+    steady = idn.identified_smc(study, template)
+    check = idn.premise_check(study, steady)
+    runs = check.runs
+    c = check.consistent.value
+    # the consistent band covers the steady band and every sinusoid above its designed v1 ...
+    assert c >= check.steady.value and c == pytest.approx(max(check.steady.value, runs["sliding_max_error_N"].max()))
+    assert check.consistent.ci_low <= c <= check.consistent.ci_high
+    again = idn.premise_check(study, idn.identified_smc(study, template, c))
+    assert (again.runs["sliding_outside_fraction"] == 0).all()
+    # ... and, since v1 lets the friction be the tolerance away from the sliding curve, it exceeds the steady
+    # band by about that tolerance (physics: the friction has not finished crossing after a reversal)
+    assert c > settings.analysis.v1_tolerance and c > 2 * check.steady.value
+    # the profile has an edge at |v| = v1, so no bin mixes the two regimes
+    edges = np.concatenate([check.profile["ratio_low"], check.profile["ratio_high"]])
+    assert np.any(np.isclose(edges, 1.0, rtol=0, atol=1e-12))
+    assert check.profile["samples"].sum() == sum(
+        int(np.sum(np.arange(v.size) > np.flatnonzero(np.sign(v[1:]) != np.sign(v[:-1]))[0]))
+        for v in study.result.sinusoids.velocity)
+    with pytest.raises(TypeError, match="smc"):
+        idn.premise_check(study, "SMC")
+
+
+def test_closed_loop_comparison_contract(small_study):
+    config, settings, study = small_study
+    template = config.results.tuned(settings.experiments.smc_key)
+    runs = idn.smc_comparison(config, settings, {"a": template, "b": template,
+                                                 "c": dataclasses.replace(template, sliding_uncertainty=0.6)})
+    assert len(runs) == 3 * len(settings.experiments.closed_loop_seeds)
+    a, b = (runs[runs["variant"] == v].reset_index(drop=True) for v in ("a", "b"))
+    # the same controller on the same references in one batch: identical runs
+    np.testing.assert_array_equal(a["rms_error_m"], b["rms_error_m"])
+    assert (runs.loc[runs["variant"] == "c", "f_p_N"] == 0.6).all()
+    table = idn.paired_ratios(runs.assign(variant=runs["variant"].map({"a": idn.MODEL, "b": idn.STEADY,
+                                                                       "c": idn.CONSISTENT})))
+    row = table.set_index("variant").loc[idn.STEADY]
+    assert row["rms_error_m_ratio"] == 1.0 and row["rms_error_m_ratio_low"] == row["rms_error_m_ratio_high"] == 1.0
+    with pytest.raises(ValueError, match="variants"):
+        idn.smc_comparison(config, settings, {})
+    with pytest.raises(TypeError, match="variants"):
+        idn.smc_comparison(config, settings, {"x": "SMC"})
+
+
+def test_the_step_writes_consistent_products(tmp_path):
+    config = _inputs(tmp_path, edit=lambda name, d: _shrink_identification(d) if name == "identification" else d)
+    idn.produce_identification(config)
+    res = idn.load_results(config)
+    smc = config.results.identified_smc()
+    assert res.value("f_p consistent") == pytest.approx(smc.sliding_uncertainty, rel=1e-9)
+    assert smc.sliding_uncertainty >= res.value("f_p")
+    assert res.value("F_s") == pytest.approx(smc.static_friction, rel=1e-9)
+    assert res.value("f_s") == pytest.approx(smc.presliding_uncertainty, rel=1e-9)
+    assert len(res.smc_runs) == 3 * 2 and set(res.smc_runs["variant"]) == set(idn.VARIANTS)
+    card = config.results.read_csv("scorecard_identification.csv").set_index("quantity")
+    assert set(card.index) >= {"ident.F_s", "ident.f_p", "ident.f_s", "ident.f_p_steady", "ident.rms_ratio"}
+    numbers = idn.report.numbers(res, config.noise, config.setup.control_period)
+    assert all(np.isfinite(v) for v, _ in numbers.values())
+
+
+def _shrink_identification(d):
+    d["experiments"].update(sliding_speeds=[1e-3, 4e-3, 32e-3], ramps_per_direction=1,
+                            sinusoid_amplitudes=[0.5e-3, 1e-3], sinusoid_frequencies=[2.0, 4.0], sinusoid_periods=2,
+                            repeats=2, speed_min_scan=[2e-3], closed_loop_seeds=[1, 2], figure_frequency=2.0)
+    d["analysis"]["n_bootstrap"] = 40
+    return d
