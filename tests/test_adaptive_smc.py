@@ -3,8 +3,6 @@
 Also the point-to-point reference (frictionlib.references.point_to_point) and the chapter's settings file.
 """
 import dataclasses
-import json
-import shutil
 
 import numpy as np
 import pytest
@@ -16,11 +14,12 @@ from frictionlib.controllers import SlidingMode, SlidingModeParams
 from frictionlib.experiments import adaptive_smc as chapter
 from frictionlib.friction import CoulombViscous, CoulombViscousParams
 from frictionlib.config import BookConfig
-from frictionlib.params import PACKAGE_DATA
 from frictionlib.results import MissingResultError
 from frictionlib.references import (FilteredRandomParams, Reference, filtered_random, point_to_point,
                                     sinusoid)
 from frictionlib.simulate import Plant, simulate
+
+from configs import copied_config
 
 T = 1e-3
 LAW = ub.V1Law(kappa=0.04)
@@ -293,19 +292,7 @@ PRODUCTS = ("controllers_tuned.json", "v1_law.json", "gms_identified.json", "v1_
 
 
 def _inputs(tmp_path, edit=None, products=PRODUCTS):
-    """A copy of the input files in tmp_path (``edit(name, dict)`` may change them), a results folder with
-    copies of the named stored products, and the configuration that reads them."""
-    folder, results = tmp_path / "inputs", tmp_path / "results"
-    folder.mkdir()
-    results.mkdir()
-    for path in PACKAGE_DATA.glob("*.json"):
-        d = json.loads(path.read_text())
-        if edit is not None:
-            d = edit(path.stem, d) or d
-        (folder / path.name).write_text(json.dumps(d))
-    for name in products:
-        shutil.copy(BookConfig.load().results.path(name), results / name)
-    return BookConfig.load(folder, results)
+    return copied_config(tmp_path, edit, products)
 
 
 def test_chapter_settings_define_a_held_out_set():

@@ -9,8 +9,6 @@ peaks, and the speed at which the friction comes within the tolerance of the sli
 each reversal (solved from the kinematics with brentq).
 """
 import dataclasses
-import json
-import shutil
 
 import numpy as np
 import pytest
@@ -19,11 +17,12 @@ from scipy.optimize import brentq
 from frictionlib.config import BookConfig
 from frictionlib.controllers import SlidingModeParams
 from frictionlib.experiments import identification as idn
-from frictionlib.params import PACKAGE_DATA
 from frictionlib.results import MissingResultError
 from frictionlib.identification.smc_variables import (IdentificationSettings, MeasuredRuns, acceleration_noise_std,
                                                       estimate_friction, identify_smc_variables)
 from frictionlib.uncertainty_band import V1Law, design_v1, equivalent_sinusoid
+
+from configs import copied_config
 
 T = 1e-3                                   # sampling period [s]
 MASS = 1.0
@@ -343,19 +342,7 @@ def test_experiment_content_is_checked():
 # --------------------------------------------------------------------------------------------- chapter 7's experiments
 
 def _inputs(tmp_path, edit=None, products=("controllers_tuned.json", "v1_law.json")):
-    """A copy of the book's input files in tmp_path (``edit(name, dict)`` may change them) and a results folder
-    holding copies of the named stored products; the configuration that reads them."""
-    folder, results = tmp_path / "inputs", tmp_path / "results"
-    folder.mkdir()
-    results.mkdir()
-    for path in PACKAGE_DATA.glob("*.json"):
-        d = json.loads(path.read_text())
-        if edit is not None:
-            d = edit(path.stem, d) or d
-        (folder / path.name).write_text(json.dumps(d))
-    for name in products:
-        shutil.copy(BookConfig.load().results.path(name), results / name)
-    return BookConfig.load(folder, results)
+    return copied_config(tmp_path, edit, products)
 
 
 def _small(settings, **over):
@@ -405,7 +392,8 @@ def test_experiment_settings_are_checked():
 
 def test_missing_products_name_the_file_and_the_command(tmp_path):
     config = _inputs(tmp_path, products=())
-    with pytest.raises(MissingResultError, match=r"identification[.]csv is missing.*step .identification.*make results"):
+    missing = r"identification[.]csv is missing.*step .identification.*make results"
+    with pytest.raises(MissingResultError, match=missing):
         idn.load_results(config)
     with pytest.raises(MissingResultError, match="controllers_tuned.json.*make results"):
         idn.produce_identification(config)
@@ -455,7 +443,8 @@ def test_small_protocol_on_the_plant(small_study):
     F_c, f_c = clean.sliding_estimates()
     assert F_n.value == pytest.approx(F_c.value, abs=0.02) and f_n.value == pytest.approx(f_c.value, abs=0.02)
     # every run has its own surface and its own noise
-    seeds = np.concatenate([g.surface_seeds for k in ("sliding", "break_away", "sinusoids") for g in study.records[k]])
+    kinds = ("sliding", "break_away", "sinusoids")
+    seeds = np.concatenate([g.surface_seeds for k in kinds for g in study.records[k]])
     assert np.unique(seeds).size == seeds.size
 
 

@@ -19,7 +19,8 @@ def sliding_and_break_away(res) -> None:
     fig, (ax1, ax2) = style.figure(1, 2, aspect=0.48)
     runs = res.sliding_runs
     noisy, clean = runs[runs["condition"] == "identified"], runs[runs["condition"] == "noise-free"]
-    for sign, colour, marker, label, shift in ((1.0, POSITIVE, "o", "$v > 0$", 0.94), (-1.0, NEGATIVE, "s", "$v < 0$", 1.06)):
+    directions = ((1.0, POSITIVE, "o", "$v > 0$", 0.94), (-1.0, NEGATIVE, "s", "$v < 0$", 1.06))
+    for sign, colour, marker, label, shift in directions:
         sel = noisy[np.sign(noisy["speed_m_per_s"]) == sign].sort_values("speed_m_per_s", key=np.abs)
         speed = np.abs(sel["speed_m_per_s"].to_numpy()) * MM * shift
         mean = np.abs(sel["mean_N"].to_numpy())
@@ -44,7 +45,8 @@ def sliding_and_break_away(res) -> None:
     ax1.set_title("constant-velocity runs")
     ax1.legend(loc="lower left")
     ramps = res.ramps
-    for condition, style_kw in (("identified", dict(color="C0", lw=1.0)), ("noise-free", dict(color="k", lw=0.8, ls="--"))):
+    looks = (("identified", dict(color="C0", lw=1.0)), ("noise-free", dict(color="k", lw=0.8, ls="--")))
+    for condition, style_kw in looks:
         sub = ramps[ramps["condition"] == condition]
         count = sub["ramp"].nunique()
         for i, (_, g) in enumerate(sub.groupby("ramp")):
@@ -67,7 +69,8 @@ def v1_law(res) -> None:
     loop, curve, tol = res.loop, res.sliding_curve, res.tolerance
     exp = res.settings.experiments
     pts = res.v1_points
-    here = pts[np.isclose(pts["amplitude_m"], exp.figure_amplitude) & np.isclose(pts["frequency_Hz"], exp.figure_frequency)]
+    here = pts[np.isclose(pts["amplitude_m"], exp.figure_amplitude)
+               & np.isclose(pts["frequency_Hz"], exp.figure_frequency)]
     v1 = float(here["v1_m_per_s"].iloc[0])
     ax1.axvspan(-v1 * MM, v1 * MM, color="0.85", lw=0, label="measured $[-v_1, v_1]$")
     grid, level = curve["velocity_m_per_s"] * MM, curve["friction_N"]

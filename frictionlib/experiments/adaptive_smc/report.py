@@ -11,7 +11,7 @@ import pandas as pd
 
 from ...units import MM, UM, UM_LABEL
 from .held_out import BASELINE
-from .settings import ADAPTATION_PAIRS, CONTROLLERS
+from .settings import CONTROLLERS
 
 #: the columns of the per-family error table (clean)
 RMS_COLUMNS = ("fixed SMC", "adaptive SMC", "fixed SMC, consistent", "adaptive SMC, consistent", "P+FF")
@@ -130,7 +130,8 @@ def numbers(held, settings, setup, tracking, window: pd.DataFrame, noise, refere
         "design_rms_mm": kinds[design].parameters["rms_amplitude"] * MM,
         "small_rms_mm": kinds[small].parameters["rms_amplitude"] * MM,
         "large_rms_mm": kinds[large].parameters["rms_amplitude"] * MM,
-        "slow_cutoff": kinds[slow].parameters["cutoff_frequency"], "fast_cutoff": kinds[fast].parameters["cutoff_frequency"],
+        "slow_cutoff": kinds[slow].parameters["cutoff_frequency"],
+        "fast_cutoff": kinds[fast].parameters["cutoff_frequency"],
         "n_families": len(fam), "n_clean_runs": int((held.runs["condition"] == "clean").sum() / len(CONTROLLERS)),
     })
     w = window.set_index(["family", "window_s"])
@@ -168,7 +169,8 @@ def numbers(held, settings, setup, tracking, window: pd.DataFrame, noise, refere
         out[f"cal_{key}_tv"] = ratio("adaptive SMC, calibrated", family, "fixed SMC, calibrated", measure="tv")[0]
     cal = [ratio("fixed SMC, calibrated", f)[0] for f in fam]
     cons = [ratio("fixed SMC, consistent", f)[0] for f in fam]
-    out.update({"cal_families_better": int(np.sum(np.array(cal) < 1)), "cons_families_better": int(np.sum(np.array(cons) < 1)),
+    out.update({"cal_families_better": int(np.sum(np.array(cal) < 1)),
+                "cons_families_better": int(np.sum(np.array(cons) < 1)),
                 "cons_tv_factor": ratio("fixed SMC, consistent", measure="tv")[0],
                 "sine_adaptive_um": val(sine, "adaptive SMC", "rms_error_m") * UM,
                 "sine_whole_um": val(sine, "whole-record SMC", "rms_error_m") * UM,

@@ -211,7 +211,9 @@ class AdaptiveSMCSettings(ParameterSet):
     def controllers(self, condition: str) -> tuple:
         """The controllers run in ``condition``."""
         one_of("condition", condition, CONDITIONS)
-        return CONTROLLERS if condition == "clean" else tuple(c for c in CONTROLLERS if c in self.disturbed_controllers)
+        if condition == "clean":
+            return CONTROLLERS
+        return tuple(c for c in CONTROLLERS if c in self.disturbed_controllers)
 
 
 def load_settings(config) -> AdaptiveSMCSettings:

@@ -29,7 +29,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
 import pandas as pd
 
 from ... import pipeline, stats
@@ -37,7 +36,8 @@ from ...scorecard import quantity_table
 from . import study as st
 from .protocol import load_settings
 
-SWITCHING = "the closed loop is a switching law: a last-bit difference can flip one sign decision and move a run's maximum error"
+SWITCHING = ("the closed loop is a switching law: a last-bit difference can flip one sign decision and move a "
+             "run's maximum error")
 CSV_PRODUCTS = ("identification.csv", "identification_uncertainty.csv", "identification_speed_range.csv",
                 "identification_break_away.csv", "identification_premise.csv", "identification_premise_profile.csv",
                 "identification_protocol.csv", "identification_sliding_runs.csv", "identification_ramps.csv",

@@ -108,7 +108,8 @@ class IdentificationExperiments(ParameterSet):
         if self.sinusoid_periods < 2:
             raise ValueError(f"sinusoid_periods must be >= 2 (complete branches), got {self.sinusoid_periods}")
         if self.repeats < 2:
-            raise ValueError(f"repeats must be >= 2 (the spread over repeats checks the bootstrap), got {self.repeats}")
+            raise ValueError(f"repeats must be >= 2 (the spread over repeats checks the bootstrap), "
+                             f"got {self.repeats}")
         for name in ("surface_seed_offset", "position_noise_seed_start", "force_noise_seed_start"):
             object.__setattr__(self, name, seed(name, getattr(self, name)))
         object.__setattr__(self, "closed_loop_seeds", seeds("closed_loop_seeds", self.closed_loop_seeds))

@@ -64,7 +64,8 @@ def speed_range_table(res) -> pd.DataFrame:
 
 def break_away_table(res) -> pd.DataFrame:
     t = res.break_away
-    return pd.DataFrame({"ramp": t["ramp"], "direction": np.where(t["direction"] > 0, "positive", "negative").astype(object),
+    direction = np.where(t["direction"] > 0, "positive", "negative").astype(object)
+    return pd.DataFrame({"ramp": t["ramp"], "direction": direction,
                          "peak (N)": t["peak_N"], "noise-free peak (N)": t["noise_free_peak_N"],
                          "at (µm)": t["peak_displacement_m"] * UM, "applied at break-away (N)": t["applied_force_N"],
                          "capacity of its surface (N)": t["surface_capacity_N"]})
@@ -74,9 +75,11 @@ def premise_table(res) -> pd.DataFrame:
     """Per sinusoid frequency, over the amplitudes: the largest |f| below v1, the largest estimate error above
     v1, and the mean share of the samples above v1 outside the steady band."""
     g = res.premise.groupby("frequency_Hz")
-    return pd.DataFrame({"f (Hz)": g.size().index.to_numpy(), "largest $|f|$ below $v_1$ (N)": g["presliding_max_N"].max().to_numpy(),
-                         r"largest $|f - F_s\,\mathrm{sign}\,v|$ above $v_1$ (N)": g["sliding_max_error_N"].max().to_numpy(),
-                         "above $v_1$ outside steady $f_p$ (%)": 100 * g["sliding_outside_fraction"].mean().to_numpy()})
+    return pd.DataFrame({
+        "f (Hz)": g.size().index.to_numpy(),
+        "largest $|f|$ below $v_1$ (N)": g["presliding_max_N"].max().to_numpy(),
+        r"largest $|f - F_s\,\mathrm{sign}\,v|$ above $v_1$ (N)": g["sliding_max_error_N"].max().to_numpy(),
+        "above $v_1$ outside steady $f_p$ (%)": 100 * g["sliding_outside_fraction"].mean().to_numpy()})
 
 
 #: display names of the closed-loop variants
@@ -115,7 +118,8 @@ def smc_table(res) -> pd.DataFrame:
 
 
 def numbers(res, noise, period: float) -> dict:
-    """Every number chapter 7's prose quotes: glue name -> (value in the unit the prose states, significant figures)."""
+    """Every number chapter 7's prose quotes: glue name -> (value in the unit the prose states,
+    significant figures)."""
     exp, an = res.settings.experiments, res.settings.analysis
     v = lambda name, col="identified": res.value(name, col)  # noqa: E731
     window = an.window_samples(period)
@@ -143,7 +147,8 @@ def numbers(res, noise, period: float) -> dict:
         "ramps_per_direction": exp.ramps_per_direction, "sine_periods": exp.sinusoid_periods,
         "repeats": exp.repeats, "band_low_pct": 100 * an.band_quantile, "band_high_pct": 100 * (1 - an.band_quantile),
         "band_share_pct": 100 * (1 - 2 * an.band_quantile), "breakaway_um": an.breakaway_displacement * UM,
-        "tolerance": res.tolerance, "n_bootstrap": an.n_bootstrap, "n_sines": len(pts), "n_speeds": len(exp.sliding_speeds),
+        "tolerance": res.tolerance, "n_bootstrap": an.n_bootstrap, "n_sines": len(pts),
+        "n_speeds": len(exp.sliding_speeds),
         "speed_constancy_pct": 100 * SPEED_CONSTANCY,
         # sliding
         "slow_speed": speeds.min() * MM, "slow_level": level[speeds == speeds.min()].mean(),
@@ -153,7 +158,8 @@ def numbers(res, noise, period: float) -> dict:
         "fp_range_lo": sr["f_p_N"].iloc[0], "fp_range_hi": sr["f_p_N"].iloc[-1],
         "Fs_range_lo": sr["F_s_N"].iloc[0], "Fs_range_hi": sr["F_s_N"].iloc[-1],
         # break-away
-        "peak_at_min_um": ba["peak_displacement_m"].min() * UM, "peak_at_max_um": ba["peak_displacement_m"].max() * UM,
+        "peak_at_min_um": ba["peak_displacement_m"].min() * UM,
+        "peak_at_max_um": ba["peak_displacement_m"].max() * UM,
         "own_capacity": v("f_s", "model_derived"), "peak_min": ba["peak_N"].min(), "peak_max": ba["peak_N"].max(),
         "clean_over_capacity_min_mn": 1e3 * (ba["noise_free_peak_N"] - ba["surface_capacity_N"]).min(),
         "clean_over_capacity_max_mn": 1e3 * (ba["noise_free_peak_N"] - ba["surface_capacity_N"]).max(),
