@@ -240,4 +240,6 @@ def glue(name: str, value, sig: int = SIG_FIGS) -> None:
     from myst_nb import glue as myst_glue
 
     myst_glue(name, shown, display=False)
-    print(f"glue {name} = {shown!r}")
+    # flushed before the next output: a kernel's stdout timer must not split the line from its newline
+    # and send the rest after a later display (the stored notebook would then differ run to run)
+    print(f"glue {name} = {shown!r}", flush=True)

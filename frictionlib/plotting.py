@@ -64,7 +64,7 @@ def show(fig=None) -> None:
     fig = fig or plt.gcf()
     if style.is_styled(fig):
         style.check(fig)
-    print("\n".join(figure_fingerprint(fig)))
+    print("\n".join(figure_fingerprint(fig)), flush=True)   # all of it before the figure (see display.glue)
     # Display explicitly and close, so the figure appears exactly once whatever
     # backend the kernel runs (nbval counts the outputs of each cell).
     try:
