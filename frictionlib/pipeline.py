@@ -51,6 +51,8 @@ from typing import Callable, Sequence
 STEP_MODULES = (
     "frictionlib.experiments.derivation",
     "frictionlib.experiments.gms_identification",
+    "frictionlib.experiments.identification",
+    "frictionlib.experiments.adaptive_smc",
     "frictionlib.experiments.real_friction",
 )
 
