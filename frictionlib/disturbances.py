@@ -1,6 +1,6 @@
 """Input disturbances and measurement imperfections, all from stored seeds.
 
-Three pieces used by the noise-robustness experiments (issue 6):
+Three pieces used by the noise-robustness experiments (chapter 5) and the chapters after it:
 
 - :func:`gaussian_input_disturbance`: a Gaussian force [N] added to the
   control input, one row per run. White at the control rate (one independent
@@ -26,29 +26,15 @@ import scipy.signal
 
 from .params import ParameterSet
 from .validation import as_finite_array, nonnegative, per_run, positive, positive_int
+from .validation import seeds as validate_seeds
 
 #: order of the Butterworth low-pass used for band-limited disturbances
 DEFAULT_FILTER_ORDER = 4
 
 
 def seed_list(name: str, seeds) -> list[int]:
-    """A non-empty sequence of distinct non-negative integer seeds."""
-    if isinstance(seeds, (int, np.integer)) or np.ndim(seeds) != 1:
-        raise ValueError(f"{name} must be a 1-D sequence of integer seeds, got {seeds!r}")
-    out = []
-    for s in seeds:
-        try:
-            ok = not isinstance(s, (bool, np.bool_)) and float(s).is_integer() and s >= 0
-        except (TypeError, ValueError):
-            ok = False
-        if not ok:
-            raise ValueError(f"{name} must hold non-negative integers, got {s!r}")
-        out.append(int(s))
-    if not out:
-        raise ValueError(f"{name} must not be empty")
-    if len(set(out)) != len(out):
-        raise ValueError(f"{name} must be distinct, got {out}")
-    return out
+    """A non-empty sequence of distinct non-negative integer seeds (:func:`frictionlib.validation.seeds`) as a list."""
+    return list(validate_seeds(name, seeds))
 
 
 def butterworth_lowpass(bandwidth: float, period: float, order: int = DEFAULT_FILTER_ORDER) -> np.ndarray:
@@ -236,7 +222,7 @@ class NoiseParams(ParameterSet):
         object.__setattr__(self, "disturbance_filter_order",
                            positive_int("disturbance_filter_order", self.disturbance_filter_order))
         for name in ("disturbance_seeds", "measurement_seeds"):
-            object.__setattr__(self, name, tuple(seed_list(name, getattr(self, name))))
+            object.__setattr__(self, name, validate_seeds(name, getattr(self, name)))
         if set(self.disturbance_seeds) & set(self.measurement_seeds):
             raise ValueError("disturbance_seeds and measurement_seeds must not share seeds")
         levels = np.atleast_1d(as_finite_array("disturbance_level_multipliers", self.disturbance_level_multipliers))

@@ -99,7 +99,7 @@ def test_disturbance_reproducible_from_seeds_and_independent_of_batch():
 def test_disturbance_bad_parameters_raise(kwargs, name):
     args = dict(std=0.1, n=100, period=T, seeds=[1, 2, 3])
     args.update(kwargs)
-    with pytest.raises(ValueError, match=name):
+    with pytest.raises((ValueError, TypeError), match=name):
         dist.gaussian_input_disturbance(**args)
 
 

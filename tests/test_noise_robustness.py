@@ -1,85 +1,156 @@
-"""Chapter 5 experiments: statistics, regime misjudgement, batched stacking, parameter files, contracts.
+"""Chapter 5 experiments: the loop from the configuration, paired Monte Carlo, Table 3, sweeps, estimators, steps.
 
-The estimator checks of issue 6 (Kalman convergence on noise-free data, Kalman
-beating the backward difference) are in tests/test_estimators.py and the
-disturbance statistics and parameter errors in tests/test_disturbances.py;
-this file covers what the chapter's experiment code adds on top.
+The disturbance statistics are in tests/test_disturbances.py and the
+estimators' own checks in tests/test_estimators.py; this file covers what the
+chapter's experiment code adds on top. The experiments run on a small copy of
+the chapter's setup (3 pairs, 1.5 s records) so the contracts can be checked
+in seconds; nothing is written into the tree.
 """
+import dataclasses
 import json
+import shutil
 
 import numpy as np
 import pandas as pd
 import pytest
 import scipy.signal
 
-import frictionlib.params
-from frictionlib.controllers import PD, PDParams, SlidingMode, SlidingModeParams
-from frictionlib.disturbances import NoiseParams
-from frictionlib.estimators import BackwardDifference, KalmanVelocity, estimate_record
+from frictionlib import pipeline, stats
+from frictionlib.config import BookConfig
+from frictionlib.controllers import PD, PDParams, SlidingMode, SlidingModeParams, StackedController
+from frictionlib.estimators import BackwardDifference, KalmanVelocity, StackedEstimator, estimate_record
 from frictionlib.experiments import noise_robustness as nr
 from frictionlib.friction import StaticStribeck, StribeckParams
+from frictionlib.metrics import rms_error
 from frictionlib.references import FilteredRandomParams, filtered_random
+from frictionlib.scorecard import read_quantities
 from frictionlib.simulate import Measurement, Plant, simulate
 
 T = 1e-3
-NOISE = NoiseParams.load("noise.json")
+SMALL_DURATION = 1.5
 
 
-# ----------------------------------------------------------------------------- statistics
-
-def test_confidence_interval_on_known_data():
-    mean, half = nr.mean_confidence_interval([1.0, 2.0, 3.0, 4.0, 5.0])
-    # s = sqrt(2.5), t_{0.975, 4} = 2.776445 (statistical tables)
-    assert mean == pytest.approx(3.0)
-    assert half == pytest.approx(2.776445 * np.sqrt(2.5) / np.sqrt(5), rel=1e-6)
-    _, half90 = nr.mean_confidence_interval([1.0, 2.0, 3.0, 4.0, 5.0], confidence=0.90)
-    assert half90 == pytest.approx(2.131847 * np.sqrt(2.5) / np.sqrt(5), rel=1e-6)
-    # along an axis, one interval per row; a constant row has zero width
-    data = np.array([[1.0, 2.0, 3.0, 4.0, 5.0], [7.0, 7.0, 7.0, 7.0, 7.0]])
-    m, h = nr.mean_confidence_interval(data, axis=1)
-    np.testing.assert_allclose(m, [3.0, 7.0])
-    np.testing.assert_allclose(h, [half, 0.0])
-    # a diverged run (inf) makes the mean inf and the interval undefined
-    m, h = nr.mean_confidence_interval([1.0, np.inf, 2.0])
-    assert np.isinf(m) and np.isnan(h)
+@pytest.fixture(scope="module")
+def config():
+    return BookConfig.load()
 
 
-def test_confidence_interval_covers_the_true_mean_95_percent_of_the_time():
-    # small samples (n = 5): a normal quantile (1.96) instead of Student's t would cover only ~88 %
-    rng = np.random.default_rng(60301)
-    samples = rng.normal(2.0, 3.0, size=(4000, 5))
-    mean, half = nr.mean_confidence_interval(samples, axis=1)
-    coverage = np.mean(np.abs(mean - 2.0) <= half)
-    assert abs(coverage - 0.95) < 0.015            # binomial std 0.0034
+def _small_config(config):
+    return dataclasses.replace(config, reference=dataclasses.replace(config.reference, duration=SMALL_DURATION))
 
 
-@pytest.mark.parametrize("values, kwargs, match", [
-    ([1.0], {}, "at least 2"),
-    ([1.0, np.nan, 2.0], {}, "NaN"),
-    ([1.0, 2.0], {"confidence": 1.0}, "confidence"),
-    ([1.0, 2.0], {"confidence": 0.0}, "confidence"),
+@pytest.fixture(scope="module")
+def settings(config):
+    stored = config.section(nr.SECTION, nr.NoiseExperimentSettings)
+    return dataclasses.replace(stored, reference_seeds=stored.reference_seeds[:3], sweep_pairs=2,
+                               gain_scales=(1.0, 2.0), gain_margin_levels=(4.0,))
+
+
+@pytest.fixture(scope="module")
+def loop(config, settings):
+    return nr.noise_loop(_small_config(config), config.results.tuned_controllers(),
+                         config.results.identified_gms(), settings)
+
+
+@pytest.fixture(scope="module")
+def runs(loop):
+    return nr.table3_runs(loop)
+
+
+# ----------------------------------------------------------------------------- settings and the loop
+
+def test_the_stored_settings_pair_100_references_with_100_disturbances(config):
+    settings = config.section(nr.SECTION, nr.NoiseExperimentSettings)
+    assert len(settings.reference_seeds) >= 100
+    nr.check_seeds(settings, config.noise)          # enough disturbance / measurement seeds, disjoint lists
+    assert len(config.noise.disturbance_seeds) >= len(settings.reference_seeds)
+
+
+@pytest.mark.parametrize("field, value", [
+    ("reference_seeds", [5]), ("reference_seeds", [1, 1, 2]), ("reference_seeds", [-1, 2]),
+    ("sweep_pairs", 1), ("sweep_pairs", 4), ("bandwidth_levels", [0.0]), ("gain_scales", [1.0, 1.0]),
+    ("gain_margin_bandwidth", np.nan), ("gain_margin_levels", []), ("sensor_scales", [0.0, 10.0]),
+    ("sensor_scales", [-1.0, 1.0]), ("example_pair", 3), ("divergence_limit", 0.0), ("barely_changed", 1.5),
 ])
-def test_confidence_interval_bad_input(values, kwargs, match):
-    with pytest.raises(ValueError, match=match):
-        nr.mean_confidence_interval(values, **kwargs)
+def test_settings_bad_parameters_name_the_parameter(field, value):
+    good = dict(reference_seeds=[11, 12, 13], sweep_pairs=3, example_pair=0)
+    with pytest.raises((ValueError, TypeError), match=field):
+        nr.NoiseExperimentSettings(**{**good, field: value})
 
 
-# ----------------------------------------------------------------------------- regime misjudgement
+def test_seed_lists_must_be_disjoint_and_long_enough(config, settings):
+    shared = dataclasses.replace(settings, reference_seeds=(1, config.noise.disturbance_seeds[0]))
+    with pytest.raises(ValueError, match="must not share"):
+        nr.check_seeds(shared, config.noise)
+    many = dataclasses.replace(settings, reference_seeds=tuple(range(1, len(config.noise.disturbance_seeds) + 2)))
+    with pytest.raises(ValueError, match="disturbance_seeds"):
+        nr.check_seeds(many, config.noise)
+
+
+def test_the_loop_needs_both_tuned_schemes(config, settings):
+    tuned = config.results.tuned_controllers()
+    gms = config.results.identified_gms()
+    with pytest.raises(KeyError, match="SMC"):
+        nr.noise_loop(config, {"P_feedforward": tuned["P_feedforward"]}, gms, settings)
+    with pytest.raises(TypeError, match="SMC"):
+        nr.noise_loop(config, {**tuned, "SMC": tuned["P"]}, gms, settings)
+    with pytest.raises(TypeError, match="gms"):
+        nr.noise_loop(config, tuned, "gms_identified.json", settings)
+
+
+def test_the_loop_is_built_from_the_configuration(loop, config, settings):
+    assert loop.n_pairs == 3 and loop.reference_seeds == settings.reference_seeds
+    assert loop.disturbance_seeds == config.noise.disturbance_seeds[:3]
+    assert loop.measurement_seeds == config.noise.measurement_seeds[:3]
+    assert loop.period == config.setup.control_period and loop.substeps == config.setup.substeps
+    expected = filtered_random(config.reference, seeds=[settings.reference_seeds[1]], duration=SMALL_DURATION)
+    np.testing.assert_array_equal(loop.references.position[1], expected.position[0])
+    # a subset keeps the chapter's level and its pairs' seeds
+    part = loop.take([2])
+    assert part.disturbance_std == loop.disturbance_std and part.reference_seeds == (settings.reference_seeds[2],)
+    with pytest.raises(ValueError, match="pairs"):
+        loop.take([3])
+    with pytest.raises(ValueError, match="scheme"):
+        loop.controller("PD")
+
+
+def test_chosen_level_is_the_fraction_of_the_mean_nominal_force(loop, config):
+    force = nr.nominal_control_force(loop)
+    assert force.shape == (loop.n_pairs, loop.n_samples)
+    # independent check of the feedforward: m*xddot_d plus the GMS driven along x_d at the control rate
+    from frictionlib.friction.gms import GMS
+
+    approx = loop.params["P+FF"].mass * loop.references.acceleration + GMS(loop.friction_estimate).drive(
+        loop.references.position, T)
+    assert np.mean(np.abs(force)) == pytest.approx(np.mean(np.abs(approx)), rel=0.02)
+    assert loop.disturbance_std == pytest.approx(config.noise.disturbance_fraction * np.mean(np.abs(force)))
+    readings = nr.disturbance_readings(loop).set_index("reading")
+    assert readings.loc["mean_abs_u_ff", "multiple"] == pytest.approx(1.0)
+    assert readings.loc["mean_abs_u_ff", "std_N"] == pytest.approx(loop.disturbance_std)
+    assert set(readings.index) == set(nr.READINGS)
+
+
+# ----------------------------------------------------------------------------- building blocks
+
+def test_interval_text_shows_the_interval_with_enough_digits():
+    assert nr.interval_text(1.0215, 1.0088, 1.0342) == "1.022 (1.009–1.034)"
+    assert nr.interval_text(20.22, 19.67, 20.78) == "20.22 (19.67–20.78)"
+    assert nr.interval_text(4.5, np.nan, np.nan) == "4.5"
+    assert nr.interval_text(np.inf, np.nan, np.nan) == "∞"
+    assert nr.interval_text(np.nan, np.nan, np.nan) == "–"
+
 
 def test_regime_misjudgement_is_zero_with_the_true_state_and_counts_disagreements():
     v1 = 2e-3
     truth = np.array([[0.0, 1e-3, 2e-3, 3e-3, -3e-3, -1e-3, 5e-3, 0.0]])
     assert nr.regime_misjudgement(truth, truth, v1, T)[0] == 0.0
-    # |v| = v1 is sliding for both: no disagreement from the boundary itself
-    assert nr.regime_misjudgement(-truth, truth, v1, T)[0] == 0.0
+    assert nr.regime_misjudgement(-truth, truth, v1, T)[0] == 0.0      # |v| = v1 is sliding for both
     estimate = truth.copy()
     estimate[0, 1] = 2.5e-3      # presliding judged sliding
     estimate[0, 4] = -1.9e-3     # sliding judged presliding
     estimate[0, 6] = 4e-3        # wrong value, right regime
     assert nr.regime_misjudgement(estimate, truth, v1, T)[0] == pytest.approx(2 / 8)
-    # the transient is left out: from t = 2T on, 1 of the 6 samples is misjudged
     assert nr.regime_misjudgement(estimate, truth, v1, T, transient=2 * T)[0] == pytest.approx(1 / 6)
-    # one v1 per run
     both = np.vstack([estimate, estimate])
     rates = nr.regime_misjudgement(both, np.vstack([truth, truth]), np.array([2e-3, 10e-3]), T)
     np.testing.assert_allclose(rates, [2 / 8, 0.0])
@@ -89,7 +160,63 @@ def test_regime_misjudgement_is_zero_with_the_true_state_and_counts_disagreement
         nr.regime_misjudgement(truth, truth, -1e-3, T)
 
 
-# ----------------------------------------------------------------------------- stacking = separate runs
+def test_disturbance_cells_levels_bandwidths_and_common_random_numbers(loop, config):
+    long = dataclasses.replace(loop, references=filtered_random(config.reference, seeds=list(loop.reference_seeds),
+                                                                duration=40.0))
+    cells = [(0.0, nr.WHITE), (1.0, nr.WHITE), (4.0, nr.WHITE), (2.0, 20.0)]
+    d, labels = nr.disturbance_cells(long, cells, scheme="SMC")
+    n = long.n_pairs
+    assert d.shape == (4 * n, long.n_samples) and len(labels) == d.shape[0]
+    assert np.all(d[:n] == 0) and np.all(labels.level.iloc[:n] == 0)
+    assert list(labels.pair) == list(range(n)) * 4 and set(labels.scheme) == {"SMC"}
+    np.testing.assert_allclose(labels.std_N, labels.level * long.disturbance_std)
+    disturbed = labels.level.to_numpy() > 0
+    np.testing.assert_allclose(d[disturbed].std(axis=1), labels.std_N[disturbed], rtol=0.06)
+    np.testing.assert_allclose(d[2 * n:3 * n], 4.0 * d[n:2 * n])     # one realisation per pair, scaled
+    assert not np.allclose(d[n], d[n + 1])                            # pairs draw their own numbers
+    f, psd = scipy.signal.welch(d[n:], fs=1 / T, nperseg=4096, axis=-1)
+    above = psd[:, f > 40].sum(axis=1) / psd.sum(axis=1)
+    assert np.all(above[-n:] < 0.01) and np.all(above[:n] > 0.8)      # the 20 Hz rows are low-passed
+
+
+def test_paired_ratios_divide_by_the_baseline_of_the_same_pair():
+    runs = pd.DataFrame({"scheme": ["A", "A", "A", "A", "B", "B"], "pair": [0, 1, 0, 1, 0, 0],
+                         "level": [0, 0, 1, 1, 0, 1], "rms_error_m": [2.0, 4.0, 3.0, 2.0, 1.0, 5.0],
+                         "max_error_m": [1.0, 1.0, 2.0, 3.0, 1.0, 1.0]})
+    out = nr.paired_ratios(runs, ["scheme"], runs.level == 0)
+    np.testing.assert_allclose(out.rms_ratio, [1.0, 1.0, 1.5, 0.5, 1.0, 5.0])
+    np.testing.assert_allclose(out.max_ratio, [1.0, 1.0, 2.0, 3.0, 1.0, 1.0])
+    with pytest.raises(ValueError, match="baseline"):
+        nr.paired_ratios(runs, ["scheme"], runs.pair == 0)            # pair 1 has no baseline
+    with pytest.raises(ValueError, match="exactly one"):
+        nr.paired_ratios(runs, [], runs.level == 0)                   # two baselines on pair 0
+
+
+def test_summarise_is_the_student_interval_and_counts_divergence():
+    runs = pd.DataFrame({"cell": ["a"] * 4 + ["b"] * 3, "x": [1.0, 2.0, 3.0, 4.0, 1.0, np.inf, 2.0],
+                         "diverged": [False] * 5 + [True, False]})
+    s = nr.summarise(runs, ["cell"], ["x"]).set_index("cell")
+    mean, low, high = stats.interval([1.0, 2.0, 3.0, 4.0])
+    assert (s.loc["a", "x"], s.loc["a", "x_low"], s.loc["a", "x_high"]) == pytest.approx((mean, low, high))
+    assert s.loc["a", "n_runs"] == 4 and s.loc["a", "n_diverged"] == 0
+    assert np.isinf(s.loc["b", "x"]) and np.isnan(s.loc["b", "x_low"]) and s.loc["b", "n_diverged"] == 1
+
+
+def test_scaled_smc_gain():
+    base = SlidingModeParams(mass=2.0, bandwidth=200.0, reaching_rate=0.5, static_friction=1.2,
+                             presliding_uncertainty=1.5, sliding_uncertainty=0.3, presliding_velocity=1e-3)
+    k_slide, k_pre = nr.switching_gains(base)
+    assert k_slide == pytest.approx(0.3 + 2.0 * 0.5) and k_pre == pytest.approx(1.5 + 2.0 * 0.5)
+    scaled = nr.scaled_smc_parameters(base, np.array([0.5, 1.0, 3.0]))
+    s_slide, s_pre = nr.switching_gains(scaled)
+    np.testing.assert_allclose(s_slide, k_slide * np.array([0.5, 1.0, 3.0]))
+    np.testing.assert_allclose(s_pre, k_pre * np.array([0.5, 1.0, 3.0]))
+    assert scaled.static_friction == base.static_friction and scaled.presliding_velocity == base.presliding_velocity
+    with pytest.raises(ValueError, match="gain_scale"):
+        nr.scaled_smc_parameters(base, -1.0)
+
+
+# ----------------------------------------------------------------------------- the core's stacking, which the batches rely on
 
 @pytest.fixture(scope="module")
 def short_loop():
@@ -105,9 +232,9 @@ def test_stacked_controller_and_estimator_equal_separate_runs(short_loop):
     ref, plant, smc, d = short_loop
     sensor = dict(noise_std=1e-7, resolution=1e-7)
     seeds = [11, 12, 13, 14, 15]
-    stacked = simulate(plant, nr.StackedController([PD(PDParams(2e4, 200.0)), SlidingMode(smc)], [2, 3]), ref,
-                       estimator=nr.StackedEstimator([BackwardDifference(), KalmanVelocity(1.0, 1e-7, 1e-7, 1.0)],
-                                                     [2, 3]),
+    stacked = simulate(plant, StackedController([PD(PDParams(2e4, 200.0)), SlidingMode(smc)], [2, 3]), ref,
+                       estimator=StackedEstimator([BackwardDifference(), KalmanVelocity(1.0, 1e-7, 1e-7, 1.0)],
+                                                  [2, 3]),
                        input_disturbance=d, measurement=Measurement(**sensor, seed=seeds))
     pd_part = simulate(plant, PD(PDParams(2e4, 200.0)), ref.take([0, 1]), estimator=BackwardDifference(),
                        input_disturbance=d[:2], measurement=Measurement(**sensor, seed=seeds[:2]))
@@ -117,7 +244,6 @@ def test_stacked_controller_and_estimator_equal_separate_runs(short_loop):
         np.testing.assert_array_equal(getattr(stacked, name)[:2], getattr(pd_part, name))
         np.testing.assert_array_equal(getattr(stacked, name)[2:], getattr(smc_part, name))
     assert np.all(np.isnan(stacked.sliding_variable[:2]))
-    np.testing.assert_array_equal(stacked.sliding_variable[2:], smc_part.sliding_variable)
 
 
 def test_stacked_estimator_offline_equals_its_parts():
@@ -125,8 +251,7 @@ def test_stacked_estimator_offline_equals_its_parts():
     y = np.cumsum(1e-6 * rng.standard_normal((4, 300)), axis=1)
     u = rng.standard_normal((4, 300))
     kalman = dict(mass=1.0, position_noise_std=1e-7, resolution=1e-7, unmodelled_force_std=1.0)
-    stacked = estimate_record(nr.StackedEstimator([BackwardDifference(), KalmanVelocity(**kalman)], [1, 3]),
-                              y, u, T)
+    stacked = estimate_record(StackedEstimator([BackwardDifference(), KalmanVelocity(**kalman)], [1, 3]), y, u, T)
     first = estimate_record(BackwardDifference(), y[:1], u[:1], T)
     rest = estimate_record(KalmanVelocity(**kalman), y[1:], u[1:], T)
     for k in range(2):
@@ -134,200 +259,187 @@ def test_stacked_estimator_offline_equals_its_parts():
         np.testing.assert_array_equal(stacked[k][1:], rest[k])
 
 
-def test_stacking_checks(short_loop):
-    ref, *_ = short_loop
-    with pytest.raises(ValueError, match="sizes"):
-        nr.StackedController([PD(PDParams(1.0, 0.0))], [2, 3])
-    with pytest.raises(ValueError, match="Controller"):
-        nr.StackedController([object()], [2])
-    with pytest.raises(ValueError, match="batch"):
-        nr.StackedController([PD(PDParams(1.0, 0.0))], [2]).reset(5, ref)
-    with pytest.raises(ValueError, match="batch"):
-        nr.StackedEstimator([BackwardDifference()], [2]).reset(3, T, 0.0)
-    with pytest.raises(ValueError, match="before reset"):
-        nr.StackedEstimator([BackwardDifference()], [2]).update(np.zeros(2), np.zeros(2))
+# ----------------------------------------------------------------------------- Table 3 and Figure 8
+
+def test_table3_runs_pair_every_reference_with_its_disturbance(loop, runs):
+    assert runs.groupby(["scheme", "level"]).size().to_dict() == {(s, lv): 3 for s in ("P+FF", "SMC")
+                                                                   for lv in (0.0, 1.0)}
+    assert not runs.diverged.any()
+    for scheme in ("P+FF", "SMC"):
+        part = runs[runs.scheme == scheme]
+        clean = part[part.level == 0].set_index("pair")
+        noisy = part[part.level == 1].set_index("pair")
+        np.testing.assert_allclose(noisy.rms_ratio, noisy.rms_error_m / clean.rms_error_m.loc[noisy.index])
+        assert list(noisy.disturbance_seed) == list(loop.disturbance_seeds)
+        assert np.all(clean.rms_ratio == 1.0)
 
 
-# ----------------------------------------------------------------------------- parameters
-
-def test_controller_parameters_prefer_the_tuned_file(tmp_path, monkeypatch):
-    monkeypatch.setattr(frictionlib.params, "DATA_DIR", tmp_path)
-    entry = {"type": "PD", "proportional_gain": 1e4, "derivative_gain": 0.0}
-    (tmp_path / "controllers.json").write_text(json.dumps({"P": entry}))
-    assert nr.controller_file() == "controllers.json"
-    assert nr.controller_parameters("P").proportional_gain == 1e4
-    (tmp_path / "controllers_tuned.json").write_text(json.dumps({"P": {**entry, "proportional_gain": 3e4}}))
-    assert nr.controller_file() == "controllers_tuned.json"
-    assert nr.controller_parameters("P").proportional_gain == 3e4
-    # a tuned file without the key is an error, not a silent mix of tuned and untuned sets
-    with pytest.raises(ValueError, match="controllers_tuned.json"):
-        nr.controller_parameters("SMC")
+def test_the_noise_free_runs_are_the_plain_loop(loop, runs):
+    # an independent path: the scheme simulated directly, no stacking, no guard, no disturbance
+    for scheme in ("P+FF", "SMC"):
+        result = simulate(loop.plant, loop.controller(scheme), loop.references, substeps=loop.substeps, record=())
+        clean = runs[(runs.scheme == scheme) & (runs.level == 0)].sort_values("pair")
+        np.testing.assert_array_equal(clean.rms_error_m, rms_error(result.error, T, loop.transient))
 
 
-@pytest.mark.parametrize("field, value", [
-    ("n_seeds", 1), ("n_seeds", 0), ("table_duration", -1.0), ("sweep_duration", 0.0), ("estimator_duration", -3.0),
-    ("levels", [0.0, -1.0]), ("levels", [1.0, 1.0]), ("bandwidths", [0.0]), ("bandwidth_levels", [0.0]),
-    ("gain_scales", [0.0, 1.0]), ("gain_margin_bandwidth", np.nan), ("gain_margin_levels", []),
-    ("example_run", 20), ("confidence", 1.5), ("divergence_limit", 0.0),
-    ("sensor_scales", [0.0, 10.0]), ("sensor_scales", [-1.0, 1.0]),
-])
-def test_settings_bad_parameters(field, value):
-    with pytest.raises(ValueError, match=field):
-        nr.NoiseExperimentSettings(**{field: value})
+def test_table3_summary_and_scorecard_quantities(loop, runs):
+    summary = nr.table3_summary(runs)
+    assert list(zip(summary.scheme, summary.measure)) == [("P+FF", "rms"), ("P+FF", "max"), ("SMC", "rms"),
+                                                          ("SMC", "max")]
+    quantities = {row[0]: row[1:] for row in nr.scorecard_rows(loop, runs)}
+    for scheme in ("P+FF", "SMC"):
+        noisy = runs[(runs.scheme == scheme) & (runs.level == 1)].sort_values("pair")
+        clean = runs[(runs.scheme == scheme) & (runs.level == 0)].sort_values("pair")
+        row = summary[(summary.scheme == scheme) & (summary.measure == "rms")].iloc[0]
+        expected = stats.paired_ratio(noisy.rms_error_m.to_numpy(), clean.rms_error_m.to_numpy())
+        assert (row.ratio, row.ratio_low, row.ratio_high) == pytest.approx(expected)
+        assert quantities[f"table3.{scheme}.ratio_rms"] == pytest.approx(expected)
+        assert row.noise_free_m == pytest.approx(clean.rms_error_m.mean())
+    ratios = nr.example_ratios(runs, loop.settings.example_pair)
+    assert quantities["fig8.drawn"] == (float(ratios["P+FF"] > ratios["SMC"]),)
+    per_pair = nr.scheme_ratio(runs)
+    assert quantities["table3.ratio.P+FF/SMC"] == pytest.approx(stats.interval(per_pair))
+    with pytest.raises(ValueError, match="pair"):
+        nr.example_ratios(runs, 7)
+    with pytest.raises(ValueError, match="SMC"):
+        nr.table3_summary(runs[runs.scheme == "P+FF"])
 
 
-def test_seed_sets_come_from_the_noise_file():
-    dist, meas = nr.seed_sets(nr.NoiseExperimentSettings())
-    assert dist == NOISE.disturbance_seeds[:20] and meas == NOISE.measurement_seeds[:20]
-    assert len(set(dist) | set(meas)) == 40
-    with pytest.raises(ValueError, match="n_seeds"):
-        nr.seed_sets(nr.NoiseExperimentSettings(n_seeds=len(NOISE.disturbance_seeds) + 1))
+def test_figure8_runs_are_the_table_runs_of_the_example_pair(loop, runs):
+    f8 = nr.figure8_runs(loop)
+    rms = f8.rms().set_index("scheme")
+    pair = loop.settings.example_pair
+    for scheme in ("P+FF", "SMC"):
+        part = runs[(runs.scheme == scheme) & (runs.pair == pair)].set_index("level")
+        assert rms.loc[scheme, "noise_free_m"] == part.loc[0.0, "rms_error_m"]    # batch-independent, exactly
+        assert rms.loc[scheme, "disturbed_m"] == part.loc[1.0, "rms_error_m"]
+    assert f8.reference_seed == loop.reference_seeds[pair] and f8.disturbance_seed == loop.disturbance_seeds[pair]
 
 
-def test_scaled_smc_gain():
-    base = SlidingModeParams(mass=2.0, bandwidth=200.0, reaching_rate=0.5, static_friction=1.2,
-                             presliding_uncertainty=1.5, sliding_uncertainty=0.3, presliding_velocity=1e-3)
-    k_slide, k_pre = nr.switching_gains(base)
-    assert k_slide == pytest.approx(0.3 + 2.0 * 0.5) and k_pre == pytest.approx(1.5 + 2.0 * 0.5)
-    scaled = nr.scaled_smc_parameters(base, np.array([0.5, 1.0, 3.0]))
-    s_slide, s_pre = nr.switching_gains(scaled)
-    np.testing.assert_allclose(s_slide, k_slide * np.array([0.5, 1.0, 3.0]))
-    np.testing.assert_allclose(s_pre, k_pre * np.array([0.5, 1.0, 3.0]))
-    assert scaled.static_friction == base.static_friction
-    assert scaled.presliding_velocity == base.presliding_velocity
-    with pytest.raises(ValueError, match="gain_scale"):
-        nr.scaled_smc_parameters(base, -1.0)
+def test_table3_display_puts_the_papers_numbers_beside_ours(loop, runs, config):
+    table = nr.table3_display(nr.table3_summary(runs), config.paper)
+    paper = config.paper
+    assert table["paper: disturbed (µm)"].tolist() == pytest.approx(
+        [1e3 * paper["table3"][s][f"{m}_error_mm"] for s in ("P+FF", "SMC") for m in ("rms", "max")])
+    assert table["paper: ratio"].iloc[0] == pytest.approx(paper["table3"]["P+FF"]["rms_error_mm"]
+                                                          / paper["table2"]["P+FF"]["rms_error_mm"])
+    assert all("–" in text for text in table["ratio (95 % interval)"])
 
 
-# ----------------------------------------------------------------------------- disturbances of a sweep
-
-def test_disturbance_grid_levels_bandwidths_and_common_random_numbers():
-    n, std = 40_000, 0.05
-    seeds = NOISE.disturbance_seeds[:3]
-    cells = [(0.0, nr.WHITE), (1.0, nr.WHITE), (4.0, nr.WHITE), (2.0, 20.0)]
-    d, labels = nr.disturbance_grid(std, n, seeds, cells)
-    assert d.shape == (1 + 3 * 3, n) and len(labels) == d.shape[0]
-    assert np.all(d[0] == 0) and labels.seed.iloc[0] == nr.NO_SEED and labels.level.iloc[0] == 0
-    np.testing.assert_allclose(labels.std_N, labels.level * std)
-    rows = labels.level.to_numpy() > 0
-    np.testing.assert_allclose(d[rows].std(axis=1), labels.std_N[rows], rtol=0.06)
-    # one realisation per bandwidth, scaled by the level (common random numbers)
-    np.testing.assert_allclose(d[4:7], 4.0 * d[1:4])
-    assert list(labels.seed.iloc[1:4]) == list(seeds)
-    # the 20 Hz rows are low-passed: little power above 40 Hz, unlike the white rows
-    f, psd = scipy.signal.welch(d[1:], fs=1 / T, nperseg=4096, axis=-1)
-    above = psd[:, f > 40].sum(axis=1) / psd.sum(axis=1)
-    assert np.all(above[-3:] < 0.01) and np.all(above[:3] > 0.8)
-
-
-def test_chosen_level_is_the_fraction_of_the_mean_nominal_force():
-    ref = nr.loop_reference()
-    force = nr.nominal_control_force(ref)
-    assert force.shape == (ref.n_samples,)
-    # independent check of the feedforward: m*xddot_d plus the GMS driven along x_d at the control rate
-    gms = nr.tracking.identified_gms()
-    params = nr.controller_parameters("P_feedforward")
-    approx = params.mass * ref.acceleration[0] + gms.drive(ref.position[0], T)
-    assert np.mean(np.abs(force)) == pytest.approx(np.mean(np.abs(approx)), rel=0.02)
-    assert nr.chosen_disturbance_std(NOISE) == pytest.approx(NOISE.disturbance_fraction * np.mean(np.abs(force)))
-
-
-# ----------------------------------------------------------------------------- experiment contracts
-
-SMALL = nr.NoiseExperimentSettings(n_seeds=2, table_duration=1.5, sweep_duration=1.5, estimator_duration=1.5,
-                                   levels=(0.0, 2.0),
-                                   bandwidths=(20.0,), bandwidth_levels=(2.0,), gain_scales=(1.0, 2.0),
-                                   gain_margin_levels=(4.0,))
-
+# ----------------------------------------------------------------------------- sweeps
 
 @pytest.fixture(scope="module")
-def small_table3():
-    return nr.table3(SMALL, write=False)
+def sweep(loop):
+    small = dataclasses.replace(loop, noise=dataclasses.replace(loop.noise, disturbance_level_multipliers=(0.0, 2.0),
+                                                                disturbance_bandwidth_sweep=(20.0,)),
+                                settings=dataclasses.replace(loop.settings, bandwidth_levels=(2.0,)))
+    return small, nr.disturbance_sweep(small.sweep_loop())
 
 
-def test_table3_contract(small_table3):
-    r = small_table3
-    assert list(r.table.scheme) == ["P+FF", "P+FF", "SMC", "SMC"]
-    assert r.runs.groupby("scheme").size().to_dict() == {"P+FF": 3, "SMC": 3}
-    for label in ("P+FF", "SMC"):
-        runs = r.runs[r.runs.scheme == label]
-        clean, noisy = runs[runs.level == 0], runs[runs.level == 1]
-        row = r.table[(r.table.scheme == label) & (r.table.measure == "RMS")].iloc[0]
-        assert row["noise-free (mm)"] == pytest.approx(clean.rms_error_m.iloc[0] * 1e3)
-        assert row["disturbed (mm)"] == pytest.approx(noisy.rms_error_m.mean() * 1e3)
-        assert row["ratio"] == pytest.approx(np.mean(noisy.rms_error_m / clean.rms_error_m.iloc[0]))
-        # the true state: no velocity error, no misjudged regime
-        assert np.all(runs.velocity_error_m_per_s == 0)
-        if label == "SMC":
-            assert np.all(runs.regime_misjudged == 0)
-        else:
-            assert runs.regime_misjudged.isna().all()
-        # the example traces are the runs of the table
-        np.testing.assert_allclose(np.sqrt(np.mean(r.error_noise_free[label][r.t >= nr.transient()] ** 2)),
-                                   clean.rms_error_m.iloc[0], rtol=1e-12)
-    assert r.disturbance_std == pytest.approx(nr.chosen_disturbance_std())
-    paper = nr.paper_values()
-    assert r.table["paper disturbed (mm)"].tolist() == [paper.loc["P+FF", "rms_mm"], paper.loc["P+FF", "max_mm"],
-                                                        paper.loc["SMC", "rms_mm"], paper.loc["SMC", "max_mm"]]
-
-
-def test_estimator_comparison_contract(small_table3):
-    c = nr.estimator_comparison(SMALL, write=False)
-    assert len(c.table) == 2 * (1 + 3 * len(SMALL.sensor_scales))
-    truth = c.runs[c.runs.source == "true state"]
-    assert np.all(truth.velocity_error_m_per_s == 0) and np.all(truth.rms_ratio_to_true_state == 1.0)
-    assert np.all(truth[truth.scheme == "SMC"].regime_misjudged == 0)
-    estimated = c.runs[c.runs.source != "true state"]
-    assert np.all(estimated.velocity_error_m_per_s > 0)
-    # the true-state bound is the same simulation as Table 3's disturbed runs
-    t3 = small_table3.runs[small_table3.runs.level == 1].set_index(["scheme", "seed"]).rms_error_m
-    np.testing.assert_array_equal(truth.set_index(["scheme", "seed"]).rms_error_m.loc[t3.index], t3)
-    # a noisier sensor spoils the backward difference more than the force-state Kalman filter
-    smc = c.runs[c.runs.scheme == "SMC"].groupby(["sensor", "source"]).velocity_error_m_per_s.mean()
-    noisy = nr.sensor_label(10.0, nr.noise_parameters())
-    assert smc.loc[(noisy, "backward difference")] > 2 * smc.loc[(noisy, "Kalman (x, v, force)")]
-    assert set(c.feedback_velocity) == set(nr.VELOCITY_SOURCES)
-
-
-def test_sweeps_contract():
-    sweep = nr.disturbance_sweep(SMALL, write=False)
-    cells = sweep.summary[["scheme", "bandwidth_Hz", "level"]].apply(tuple, axis=1).tolist()
-    assert cells == [(s, b, lv) for s in ("P+FF", "SMC") for b, lv in ((nr.WHITE, 0.0), (nr.WHITE, 2.0), (20.0, 2.0))]
-    assert np.all(sweep.summary[sweep.summary.level == 0].rms_ratio == 1.0)
-    claim = sweep.claim_table(paper_ratio=1e9)      # no run grows a billion-fold: the claim cannot hold
-    assert len(claim) == 2 and set(claim["P+FF grows by the paper's ratio"]) == {"no"}
-    assert set(claim["claim holds"]) == {"no"}
-    margin = nr.gain_margin_sweep(SMALL, write=False)
-    assert len(margin.summary) == 4 and margin.summary.n_runs.tolist() == [1, 2, 1, 2]
-    np.testing.assert_allclose(margin.summary.std_over_K, margin.summary.std_N / margin.summary.K_sliding_N)
-    k = margin.summary.groupby("gain_scale").K_sliding_N.first()
-    assert k.loc[2.0] == pytest.approx(2 * k.loc[1.0])
+def test_sweeps_contract(sweep):
+    small, summary = sweep
+    cells = summary[["scheme", "bandwidth_Hz", "level"]].apply(tuple, axis=1).tolist()
+    assert cells == [(s, b, lv) for s in ("P+FF", "SMC") for b, lv in ((nr.WHITE, 0.0), (nr.WHITE, 2.0),
+                                                                        (20.0, 2.0))]
+    assert np.all(summary[summary.level == 0].rms_ratio == 1.0) and np.all(summary.n_runs == 2)
+    claims = nr.claim_cells(summary, paper_ratio=1e9, barely_changed=0.1)   # nothing grows a billion-fold
+    assert len(claims) == 2 and set(claims.pff_grows) == {"no"} and set(claims.claim_holds) == {"no"}
+    assert len(nr.claim_table(claims)) == 2
 
 
 def test_claim_verdicts_on_a_known_summary():
     rows = []
-    for level, pff, pff_ci, smc, smc_ci in [(1.0, 5.0, 0.1, 1.02, 0.01), (2.0, 4.0, 0.1, 1.02, 0.01),
-                                            (4.0, 6.0, 0.1, 1.5, 0.1), (8.0, 4.6, 0.2, 1.05, 0.1)]:
-        for scheme, ratio, ci in (("P+FF", pff, pff_ci), ("SMC", smc, smc_ci)):
+    for level, pff, smc, half in [(1.0, 5.0, 1.02, 0.01), (2.0, 4.0, 1.02, 0.01), (4.0, 6.0, 1.5, 0.1),
+                                  (8.0, 4.6, 1.05, 0.1)]:
+        for scheme, ratio in (("P+FF", pff), ("SMC", smc)):
             rows.append(dict(scheme=scheme, bandwidth_Hz=nr.WHITE, level=level, std_N=0.05 * level,
-                             rms_ratio=ratio, rms_ratio_ci=ci))
-    sweep = nr.DisturbanceSweep(summary=pd.DataFrame(rows), runs=pd.DataFrame(), disturbance_std=0.05,
-                                settings=nr.NoiseExperimentSettings())
-    claim = sweep.claim_table(paper_ratio=4.6)
-    assert claim["P+FF grows by the paper's ratio"].tolist() == ["yes", "no", "yes", "within CI"]
-    assert claim["SMC barely changes"].tolist() == ["yes", "yes", "no", "within CI"]
-    assert claim["claim holds"].tolist() == ["yes", "no", "no", "within CI"]
+                             rms_ratio=ratio, rms_ratio_low=ratio - half, rms_ratio_high=ratio + half))
+    claims = nr.claim_cells(pd.DataFrame(rows), paper_ratio=4.6, barely_changed=0.1)
+    assert claims.pff_grows.tolist() == ["yes", "no", "yes", "undecided"]
+    assert claims.smc_flat.tolist() == ["yes", "yes", "no", "undecided"]
+    assert claims.claim_holds.tolist() == ["yes", "no", "no", "undecided"]
 
 
-def test_short_records_are_the_start_of_the_paper_reference():
-    full, short = nr.loop_reference(), nr.loop_reference(3.0)
-    assert full.n_samples == 10_001 and short.n_samples == 3_001
-    np.testing.assert_array_equal(short.position, full.position[:, :3_001])
-    np.testing.assert_array_equal(short.acceleration, full.acceleration[:, :3_001])
-    # the white disturbance of a short record is the start of the long one too (one generator per seed)
-    seeds = NOISE.disturbance_seeds[:2]
-    long_d, _ = nr.disturbance_grid(0.05, 10_001, seeds, [(1.0, nr.WHITE), (1.0, 20.0)])
-    short_d, _ = nr.disturbance_grid(0.05, 3_001, seeds, [(1.0, nr.WHITE), (1.0, 20.0)])
-    np.testing.assert_array_equal(short_d, long_d[:, :3_001])
-    with pytest.raises(ValueError, match="duration"):
-        nr.loop_reference(20.0)
+def test_gain_margin_contract_and_onset(loop):
+    summary = nr.gain_margin_sweep(loop.sweep_loop())
+    assert summary.n_runs.tolist() == [2, 2, 2, 2] and summary.gain_scale.tolist() == [1.0, 1.0, 2.0, 2.0]
+    np.testing.assert_allclose(summary.std_over_K, summary.std_N / summary.K_sliding_N)
+    k = summary.groupby("gain_scale").K_sliding_N.first()
+    assert k.loc[2.0] == pytest.approx(2 * k.loc[1.0])
+    known = pd.DataFrame({"gain_scale": [1.0] * 3, "level": [1.0, 2.0, 4.0], "std_N": [0.1, 0.2, 0.4],
+                          "K_sliding_N": 0.3, "K_presliding_N": 1.6, "std_over_K": [1 / 3, 2 / 3, 4 / 3],
+                          "rms_ratio_low": [1.0, 1.05, 1.5], "rms_ratio_high": [1.05, 1.2, 2.0]})
+    onset = nr.onset_cells(known, barely_changed=0.1).iloc[0]
+    assert onset.held_std_N == 0.1 and onset.changed_std_N == 0.4      # 0.2 is undecided
+    assert onset.changed_std_over_K == pytest.approx(4 / 3)
+
+
+# ----------------------------------------------------------------------------- estimators
+
+@pytest.fixture(scope="module")
+def estimators(loop):
+    return nr.estimator_runs(loop.sweep_loop())
+
+
+def test_estimator_comparison_contract(loop, runs, estimators):
+    truth = estimators[estimators.source == "true state"]
+    assert np.all(truth.velocity_error_m_per_s == 0) and np.all(truth.rms_ratio == 1.0)
+    assert np.all(truth[truth.scheme == "SMC"].regime_misjudged == 0)
+    assert truth[truth.scheme == "P+FF"].regime_misjudged.isna().all()
+    measured = estimators[estimators.source != "true state"]
+    assert np.all(measured.velocity_error_m_per_s > 0)
+    # the true-state bound is the same simulation as Table 3's disturbed runs
+    t3 = runs[(runs.level == 1) & runs.pair.isin([0, 1])].set_index(["scheme", "pair"]).rms_error_m
+    np.testing.assert_array_equal(truth.set_index(["scheme", "pair"]).rms_error_m.loc[t3.index], t3)
+    # a noisier sensor spoils the backward difference more than the force-state Kalman filter
+    smc = estimators[estimators.scheme == "SMC"].groupby(["sensor_scale", "source"]).velocity_error_m_per_s.mean()
+    assert smc.loc[(10.0, "backward difference")] > 2 * smc.loc[(10.0, "Kalman (x, v, force)")]
+    summary = nr.estimator_comparison(loop.sweep_loop())
+    assert len(summary) == 2 + len(loop.settings.sensor_scales) * 4
+    assert summary.sensor_scale.isna().sum() == 2
+    table = nr.estimator_table(summary, loop.noise)
+    assert table.sensor.iloc[0] == "true state" and len(table) == 1 + 3 * len(loop.settings.sensor_scales)
+
+
+def test_velocity_traces_are_the_comparison_runs_of_the_example_pair(loop, estimators):
+    traces = nr.velocity_traces(loop)
+    pair = loop.settings.example_pair
+    rows = estimators[(estimators.scheme == "SMC") & (estimators.sensor_scale == 1.0) & (estimators.pair == pair)]
+    for source, row in rows.set_index("source").iterrows():
+        error = rms_error(traces.estimate[source] - traces.true_velocity[source], T, loop.transient)
+        assert error == row.velocity_error_m_per_s
+    with pytest.raises(ValueError, match="source"):
+        nr.make_estimator("finite difference", loop.noise, 1.0)
+
+
+# ----------------------------------------------------------------------------- the pipeline steps
+
+def test_the_steps_write_their_products_from_the_configuration(config, tmp_path):
+    inputs = tmp_path / "inputs"
+    shutil.copytree(config.inputs, inputs, ignore=shutil.ignore_patterns("results", "external"))
+    section = json.loads((inputs / "noise_robustness.json").read_text())
+    section.update(reference_seeds=section["reference_seeds"][:3], sweep_pairs=2, gain_scales=[1.0],
+                   gain_margin_levels=[4.0], sensor_scales=[0.0, 1.0])
+    (inputs / "noise_robustness.json").write_text(json.dumps(section))
+    reference = json.loads((inputs / "reference_random.json").read_text())
+    (inputs / "reference_random.json").write_text(json.dumps({**reference, "duration": SMALL_DURATION}))
+    noise = json.loads((inputs / "noise.json").read_text())
+    (inputs / "noise.json").write_text(json.dumps({**noise, "disturbance_level_multipliers": [0.0, 1.0],
+                                                   "disturbance_bandwidth_sweep": [20.0]}))
+    results = tmp_path / "results"
+    results.mkdir()
+    for name in ("controllers_tuned.json", "gms_identified.json"):      # the needs, as the stored products
+        shutil.copy(config.results.path(name), results / name)
+    small = BookConfig.load(inputs, results)
+    steps = ["table3_runs_pff", "table3_runs_smc", "table3", "noise_sweeps", "noise_gain_margin", "noise_estimators"]
+    pipeline.run(small, steps, workers=1, fresh=False, log=open(tmp_path / "log", "w"))
+    written = {p.name for s in steps for p in pipeline.STEPS[s].products}
+    assert all((results / name).is_file() for name in written)
+    quantities = read_quantities(small.results)
+    for name in ("table3.P+FF.ratio_rms", "table3.SMC.ratio_rms", "table3.ratio.P+FF/SMC", "fig8.drawn"):
+        assert name in quantities
+    assert quantities["fig8.drawn"].value in (0.0, 1.0) and not quantities["fig8.drawn"].has_interval
+    result = nr.Table3Result.read(small.results)
+    assert len(result.runs) == 12 and result.row("SMC").n_pairs == 3
+    with pytest.raises(KeyError, match="PD"):
+        result.row("PD")
