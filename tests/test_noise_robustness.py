@@ -134,6 +134,7 @@ def test_chosen_level_is_the_fraction_of_the_mean_nominal_force(loop, config):
 
 def test_interval_text_shows_the_interval_with_enough_digits():
     assert nr.interval_text(1.0215, 1.0088, 1.0342) == "1.022 (1.009–1.034)"
+    assert nr.interval_text(0.9958, 0.968, 1.023) == "0.996 (0.968–1.023)"
     assert nr.interval_text(20.22, 19.67, 20.78) == "20.22 (19.67–20.78)"
     assert nr.interval_text(4.5, np.nan, np.nan) == "4.5"
     assert nr.interval_text(np.inf, np.nan, np.nan) == "∞"

@@ -45,6 +45,8 @@ def figure8(runs) -> None:
         ax.set_title(f"{label}: RMS {rms.loc[label, 'noise_free_m'] * UM:.3g} µm noise-free, "
                      f"{rms.loc[label, 'disturbed_m'] * UM:.3g} µm disturbed")
         ax.set_ylabel("error (µm)")
+    top = np.max(np.abs(axes[0].get_ylim()))
+    axes[0].set_ylim(-top, 1.4 * top)          # room for the legend above the curves
     axes[0].legend(loc="upper right", ncol=2)
     for label in runs.error_noise_free:
         added = (runs.error_disturbed[label] - runs.error_noise_free[label])[keep]
@@ -52,6 +54,8 @@ def figure8(runs) -> None:
     axes[2].set_title("disturbed minus noise-free")
     axes[2].set_ylabel("error (µm)")
     axes[2].set_xlabel("time (s)")
+    top = np.max(np.abs(axes[2].get_ylim()))
+    axes[2].set_ylim(-top, 1.4 * top)
     axes[2].legend(loc="upper right", ncol=2)
     show(fig)
 

@@ -24,13 +24,14 @@ reruns only the example pair behind its figures.
 """
 from .common import (SCHEMES, SECTION, WHITE, NoiseExperimentSettings, NoiseLoop, RunBlock, check_seeds,
                      disturbance_cells, interval_text, noise_loop, nominal_control_force, paired_ratios,
-                     regime_misjudgement, run_blocks, scaled_smc_parameters, summarise, switching_gains)
-from .estimation import (VELOCITY_SOURCES, VelocityTraces, estimator_comparison, estimator_runs, estimator_table,
-                         make_estimator, sensor_label, velocity_traces)
-from .sweeps import (claim_cells, claim_table, disturbance_sweep, gain_margin_sweep, onset_cells, onset_table,
-                     sweep_cells)
+                     regime_misjudgement, run_blocks, scaled_smc_parameters, setup_table, summarise,
+                     switching_gains)
+from .estimation import (VELOCITY_SOURCES, VelocityTraces, estimator_comparison, estimator_facts, estimator_runs,
+                         estimator_table, make_estimator, sensor_label, velocity_traces)
+from .sweeps import (claim_cells, claim_table, disturbance_sweep, gain_margin_facts, gain_margin_sweep, onset_cells,
+                     onset_table, sweep_cells, sweep_facts)
 from .table3 import (MEASURES, READINGS, Figure8Runs, Table3Result, disturbance_readings, example_ratios,
-                     figure8_runs, paper_table3, readings_table, scheme_ratio, scorecard_rows, table3_display,
-                     table3_runs, table3_summary)
+                     figure8_facts, figure8_runs, paper_table3, readings_table, scheme_ratio, scheme_runs,
+                     scorecard_rows, setup_facts, table3_display, table3_facts, table3_runs, table3_summary)
 
 __all__ = [name for name in dir() if not name.startswith("_")]

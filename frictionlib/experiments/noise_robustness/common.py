@@ -520,11 +520,11 @@ def summarise(runs: pd.DataFrame, by, measures) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def interval_text(value: float, low: float, high: float, sig: int = 3) -> str:
+def interval_text(value: float, low: float, high: float, sig: int = 4) -> str:
     """``"1.022 (1.009–1.034)"``: a mean and its 95 % interval (``–`` if undefined, ``∞`` if diverged).
 
-    Decimals: at least ``sig`` significant figures of the mean, and enough that the
-    interval's half-width shows two significant figures.
+    Decimals: ``sig`` significant figures of the largest of the three numbers, more if the
+    interval's half-width needs them to show its first significant figure.
     """
     if np.isnan(value):
         return "–"
@@ -532,9 +532,10 @@ def interval_text(value: float, low: float, high: float, sig: int = 3) -> str:
         return "∞" if value > 0 else "-∞"
     if not (np.isfinite(low) and np.isfinite(high)):
         return f"{value:.{sig}g}"
-    decimals = sig - 1 - int(np.floor(np.log10(abs(value)))) if value != 0 else sig - 1
+    size = max(abs(value), abs(low), abs(high))
+    decimals = sig - 1 - int(np.floor(np.log10(size))) if size > 0 else sig - 1
     half = 0.5 * (high - low)
     if half > 0:
-        decimals = max(decimals, 1 - int(np.floor(np.log10(half))))
+        decimals = max(decimals, -int(np.floor(np.log10(half))))
     decimals = max(decimals, 0)
     return f"{value:.{decimals}f} ({low:.{decimals}f}–{high:.{decimals}f})"

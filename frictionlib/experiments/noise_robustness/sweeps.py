@@ -185,3 +185,83 @@ def produce_disturbance_sweep(config) -> None:
 def produce_gain_margin(config) -> None:
     """The SMC's switching gain against the disturbance (chapter 5); needs the tuned sets of chapter 3 too."""
     config.results.write_csv(GAIN_MARGIN_FILE, gain_margin_sweep(_sweep_loop(config)))
+
+
+# ---------------------------------------------------------------------------------------------
+# the numbers of the chapter's prose (glued, never typed)
+
+def _ratio_list(rows: pd.DataFrame, column: str) -> str:
+    """``"3.27 at 5 Hz, 1.66 at 20 Hz and 1.08 white"``: a ratio per bandwidth, slowest first."""
+    rows = rows.assign(order=np.where(np.isinf(rows.bandwidth_Hz), np.inf, rows.bandwidth_Hz)).sort_values("order")
+    parts = [f"{r[column]:.3g} {'white' if np.isinf(r.bandwidth_Hz) else f'at {r.bandwidth_Hz:g} Hz'}"
+             for _, r in rows.iterrows()]
+    return ", ".join(parts[:-1]) + " and " + parts[-1] if len(parts) > 1 else parts[0]
+
+
+def sweep_facts(summary: pd.DataFrame, loop: NoiseLoop, paper_ratio: float) -> dict:
+    """The numbers of the section on the level and bandwidth sweep.
+
+    Raises if the sweep's shape no longer fits the text (the SMC does not barely change at our
+    level, or never overtakes the P+FF): the prose must then be revisited, not silently wrong.
+    """
+    settings = loop.settings
+    cells = claim_cells(summary, paper_ratio, settings.barely_changed)
+    white = cells[np.isinf(cells.bandwidth_Hz)].sort_values("level").reset_index(drop=True)
+    flat = white.smc_flat == YES
+    if not flat.iloc[0]:
+        raise ValueError("the SMC does not barely change at the lowest swept level: revisit the chapter's text")
+    last = int(np.argmin(flat.to_numpy())) - 1 if not flat.all() else len(white) - 1
+    facts = {"barely_changed_pct": 100 * settings.barely_changed, "paper_ratio_used": paper_ratio,
+             "smc_flat_level": white.level[last], "smc_flat_sigma": white.std_N[last],
+             "claim_holds_count": int((cells.claim_holds == YES).sum()), "disturbed_cells": len(cells)}
+    if last + 1 < len(white):
+        nxt = white.iloc[last + 1]
+        facts.update(smc_next_level=nxt.level, smc_next_verdict=nxt.smc_flat, smc_next_ratio=interval_text(
+            nxt.smc_rms_ratio, nxt.smc_rms_ratio_low, nxt.smc_rms_ratio_high))
+    over = white[white.smc_rms_ratio > white.pff_rms_ratio]
+    if over.empty:
+        raise ValueError("the SMC's ratio never exceeds the P+FF's in the white sweep: revisit the chapter's text")
+    cross, top = over.iloc[0], white.iloc[-1]
+    facts.update(crossover_level=cross.level, smc_cross_ratio=cross.smc_rms_ratio, pff_cross_ratio=cross.pff_rms_ratio,
+                 top_level=top.level, top_sigma=top.std_N, top_sigma_over_force=top.std_N / loop.nominal_force_mean,
+                 smc_top_ratio=top.smc_rms_ratio,
+                 pff_top_ratio=interval_text(top.pff_rms_ratio, top.pff_rms_ratio_low, top.pff_rms_ratio_high))
+    facts["pff_top_verdict"] = {YES: "at or beyond the paper's factor", NO: "short of the paper's factor",
+                                UNDECIDED: "reaching the paper's factor within its interval"}[top.pff_grows]
+    band_level = max(settings.bandwidth_levels)
+    band = summary[(summary.level == band_level)]
+    facts["band_level"] = band_level
+    facts["smc_band_text"] = _ratio_list(band[band.scheme == "SMC"], "rms_ratio")
+    facts["pff_band_text"] = _ratio_list(band[band.scheme == "P+FF"], "rms_ratio")
+    pff = loop.params["P+FF"]
+    facts["p_loop_hz"] = float(np.sqrt(np.max(pff.proportional_gain) / np.max(loop.plant.mass)) / (2 * np.pi))
+    facts["filter_order"] = loop.noise.disturbance_filter_order
+    return facts
+
+
+def gain_margin_facts(summary: pd.DataFrame, loop: NoiseLoop) -> dict:
+    """The numbers of the section on the switching gain: the ratios at the ``std/K`` every gain was run at."""
+    import scipy.stats
+
+    s = summary[summary.level > 0].assign(point=lambda d: d.std_over_K.round(9))
+    scales = sorted(s.gain_scale.unique())
+    common = sorted(set.intersection(*(set(s[s.gain_scale == g].point) for g in scales)))
+    if len(common) < 2:
+        raise ValueError("the gain sweep needs two std/K points shared by every gain: revisit its levels")
+    low, high = common[0], common[-1]
+    ranges = {p: s[s.point == p].rms_ratio for p in (low, high)}
+    smc = loop.params["SMC"]
+    k_sliding, k_presliding = (float(np.max(k)) for k in switching_gains(smc))
+    onset = onset_cells(summary, loop.settings.barely_changed).set_index("gain_scale")
+    tuned = onset.loc[1.0] if 1.0 in onset.index else onset.iloc[0]
+    exceed = lambda point: 100 * 2 * scipy.stats.norm.sf(1.0 / point)  # noqa: E731  P(|d| > K), d ~ N(0, (point K)^2)
+    return {
+        "gain_scales_text": ", ".join(f"{g:g}" for g in scales[:-1]) + f" and {scales[-1]:g}",
+        "gm_bandwidth": loop.settings.gain_margin_bandwidth, "k_sliding": k_sliding, "k_presliding": k_presliding,
+        "eta": float(np.max(smc.reaching_rate)), "f_p": float(np.max(smc.sliding_uncertainty)),
+        "gm_low_point": low, "gm_low_min": float(ranges[low].min()), "gm_low_max": float(ranges[low].max()),
+        "gm_high_point": high, "gm_high_min": float(ranges[high].min()), "gm_high_max": float(ranges[high].max()),
+        "p_exceed_low": exceed(low), "p_exceed_high": exceed(high),
+        "gm_changed_sigma": float(tuned.changed_std_N),
+        "gm_changed_multiple": float(tuned.changed_std_N) / loop.disturbance_std,
+    }

@@ -318,3 +318,72 @@ def produce_table3(config) -> None:
     config.results.write_csv(SUMMARY_FILE, table3_summary(runs))
     config.results.write_csv(READINGS_FILE, disturbance_readings(loop))
     config.results.write_csv(SCORECARD_FILE, quantity_table(scorecard_rows(loop, runs)))
+
+
+# ---------------------------------------------------------------------------------------------
+# the numbers of the chapter's prose (glued, never typed)
+
+def _change_words(low: float, high: float) -> str:
+    if low <= 1.0 <= high:
+        return "an interval that includes 1: no change is resolved"
+    return "an interval above 1: a resolved increase" if low > 1.0 else "an interval below 1: a resolved decrease"
+
+
+def setup_facts(loop: NoiseLoop, readings: pd.DataFrame) -> dict:
+    """The setup numbers the prose cites: the level, the pairs, the record, the other readings of "5 %"."""
+    multiple = readings.set_index("reading").multiple
+    return {
+        "fraction_pct": 100 * loop.noise.disturbance_fraction, "sigma_N": loop.disturbance_std,
+        "nominal_force_N": loop.nominal_force_mean, "n_pairs": loop.n_pairs,
+        "sweep_pairs": min(loop.settings.sweep_pairs, loop.n_pairs),
+        "record_s": (loop.n_samples - 1) * loop.period, "transient_s": loop.transient,
+        "confidence_pct": 100 * stats.CONFIDENCE,
+        "readings_close": float(multiple[["rms_u_ff", "max_abs_u_ff", "smc_friction_estimate"]].max()),
+        "inertia_smaller": 1.0 / float(multiple["mean_abs_inertia"]),
+        "position_larger": float(multiple["position_through_p_gain"]),
+        "max_level": max(loop.noise.disturbance_level_multipliers),
+    }
+
+
+def table3_facts(result: Table3Result, paper) -> dict:
+    """The numbers and verdict words of the section on the paper's Table 3."""
+    theirs = paper_table3(paper).set_index(["scheme", "measure"])
+    facts = {}
+    for label, key in (("P+FF", "pff"), ("SMC", "smc")):
+        row = result.row(label)
+        facts[f"paper_{key}_ratio"] = float(theirs.loc[(label, "rms"), "ratio"])
+        facts[f"{key}_ratio"], facts[f"{key}_ratio_low"], facts[f"{key}_ratio_high"] = (
+            float(row.ratio), float(row.ratio_low), float(row.ratio_high))
+        facts[f"{key}_ratio_verdict"] = _change_words(row.ratio_low, row.ratio_high)
+        facts[f"{key}_noise_free_um"] = float(row.noise_free_m) * UM
+        facts[f"{key}_vs_paper"] = float(row.noise_free_m / theirs.loc[(label, "rms"), "noise_free_m"])
+    mean, low, high = stats.interval(scheme_ratio(result.runs))
+    paper_ratio = facts["paper_pff_ratio"] / facts["paper_smc_ratio"]
+    facts.update(ratio_pff_smc=mean, ratio_pff_smc_low=low, ratio_pff_smc_high=high, paper_ratio_pff_smc=paper_ratio)
+    facts["paper_factor_verdict"] = ("rules out the paper's factor" if high < paper_ratio
+                                     else "does not rule out the paper's factor")
+    n = int(result.row("SMC").n_pairs)
+    if low <= 1.0 <= high:
+        needed = int(np.ceil(n * (0.5 * (high - low) / abs(mean - 1.0)) ** 2)) if mean != 1.0 else np.inf
+        facts["ordering_verdict"] = ("too wide to say which scheme the disturbance affects more: at this spread "
+                                     f"about {needed} pairs would be needed to tell")
+    else:
+        facts["ordering_verdict"] = ("narrow enough to say that the disturbance affects the "
+                                     f"{'P+FF' if mean > 1 else 'SMC'} more")
+    return facts
+
+
+def figure8_facts(runs: Figure8Runs) -> dict:
+    """The numbers of the section on the paper's Figure 8, from the example pair's runs."""
+    rms = runs.rms().set_index("scheme")
+    T = float(runs.t[1] - runs.t[0])
+    facts = {"fig8_reference_seed": runs.reference_seed, "fig8_disturbance_seed": runs.disturbance_seed}
+    for label, key in (("P+FF", "pff"), ("SMC", "smc")):
+        added = runs.error_disturbed[label] - runs.error_noise_free[label]
+        facts[f"fig8_{key}_ratio"] = float(rms.loc[label, "ratio"])
+        facts[f"fig8_{key}_noise_free_um"] = float(rms.loc[label, "noise_free_m"]) * UM
+        facts[f"fig8_{key}_added_um"] = float(rms_error(added, T, runs.transient)) * UM
+    grows = facts["fig8_pff_ratio"] > facts["fig8_smc_ratio"]
+    facts["fig8_verdict"] = ("the P+FF's error grows by more than the SMC's, as in the paper's figure" if grows
+                             else "the P+FF's error does not grow by more than the SMC's, unlike in the paper's figure")
+    return facts
