@@ -133,9 +133,11 @@ def test_chosen_level_is_the_fraction_of_the_mean_nominal_force(loop, config):
 # ----------------------------------------------------------------------------- building blocks
 
 def test_interval_text_shows_the_interval_with_enough_digits():
-    assert nr.interval_text(1.0215, 1.0088, 1.0342) == "1.022 (1.009–1.034)"
-    assert nr.interval_text(0.9958, 0.968, 1.023) == "0.996 (0.968–1.023)"
-    assert nr.interval_text(20.22, 19.67, 20.78) == "20.22 (19.67–20.78)"
+    assert nr.interval_text(1.0134, 1.0061, 1.0206) == "1.013 (1.006–1.021)"
+    assert nr.interval_text(1.0215, 1.0088, 1.0342) == "1.02 (1.01–1.03)"     # the half-width's first figure
+    assert nr.interval_text(0.9958, 0.968, 1.023) == "1.00 (0.97–1.02)"
+    assert nr.interval_text(0.687, 0.652, 0.722) == "0.687 (0.652–0.722)"
+    assert nr.interval_text(16.58, 14.97, 18.19) == "16.6 (15.0–18.2)"
     assert nr.interval_text(4.5, np.nan, np.nan) == "4.5"
     assert nr.interval_text(np.inf, np.nan, np.nan) == "∞"
     assert nr.interval_text(np.nan, np.nan, np.nan) == "–"
@@ -318,13 +320,14 @@ def test_figure8_runs_are_the_table_runs_of_the_example_pair(loop, runs):
 
 
 def test_table3_display_puts_the_papers_numbers_beside_ours(loop, runs, config):
-    table = nr.table3_display(nr.table3_summary(runs), config.paper)
+    table = nr.table3_display(nr.table3_summary(runs), config.paper).set_index("tracking error")
     paper = config.paper
-    assert table["paper: disturbed (µm)"].tolist() == pytest.approx(
-        [1e3 * paper["table3"][s][f"{m}_error_mm"] for s in ("P+FF", "SMC") for m in ("rms", "max")])
-    assert table["paper: ratio"].iloc[0] == pytest.approx(paper["table3"]["P+FF"]["rms_error_mm"]
-                                                          / paper["table2"]["P+FF"]["rms_error_mm"])
-    assert all("–" in text for text in table["ratio (95 % interval)"])
+    for scheme in ("P+FF", "SMC"):
+        assert table.loc["RMS, disturbed (µm)", f"{scheme}: the paper's"] == \
+            f"{1e3 * paper['table3'][scheme]['rms_error_mm']:.4g}"
+        assert "–" in table.loc["maximum, ratio", f"{scheme}: ours"]
+    ratio = paper["table3"]["P+FF"]["rms_error_mm"] / paper["table2"]["P+FF"]["rms_error_mm"]
+    assert table.loc["RMS, ratio", "P+FF: the paper's"] == f"{ratio:.3g}"
 
 
 # ----------------------------------------------------------------------------- sweeps
@@ -400,6 +403,7 @@ def test_estimator_comparison_contract(loop, runs, estimators):
     assert summary.sensor_scale.isna().sum() == 2
     table = nr.estimator_table(summary, loop.noise)
     assert table.sensor.iloc[0] == "true state" and len(table) == 1 + 3 * len(loop.settings.sensor_scales)
+    assert list(table.sensor.iloc[1:4]) == ["exact position", "", ""]      # a sensor is named once
 
 
 def test_velocity_traces_are_the_comparison_runs_of_the_example_pair(loop, estimators):

@@ -287,7 +287,9 @@ def setup_table(loop: NoiseLoop) -> pd.DataFrame:
 
     pff, smc, noise = loop.params["P+FF"], loop.params["SMC"], loop.noise
     k_sliding, k_presliding = (float(np.max(k)) for k in switching_gains(smc))
-    g = lambda x: f"{float(np.max(x)):.4g}"  # noqa: E731
+    from ...display import format_float
+
+    g = lambda x: format_float(float(np.max(x)))  # noqa: E731  (24950, not 2.495e+04)
     record = (loop.n_samples - 1) * loop.period
     rows = [
         ("P+FF: gains $K_p$, $K_d$", f"{g(pff.proportional_gain)}, {g(pff.derivative_gain)}", "N/m, N s/m"),
@@ -520,8 +522,8 @@ def summarise(runs: pd.DataFrame, by, measures) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def interval_text(value: float, low: float, high: float, sig: int = 4) -> str:
-    """``"1.022 (1.009–1.034)"``: a mean and its 95 % interval (``–`` if undefined, ``∞`` if diverged).
+def interval_text(value: float, low: float, high: float, sig: int = 3) -> str:
+    """``"1.013 (1.006–1.021)"``: a mean and its 95 % interval (``–`` if undefined, ``∞`` if diverged).
 
     Decimals: ``sig`` significant figures of the largest of the three numbers, more if the
     interval's half-width needs them to show its first significant figure.

@@ -122,8 +122,9 @@ def estimator_table(summary: pd.DataFrame, noise, scheme: str = "SMC") -> pd.Dat
     """The comparison for one scheme as the reader reads it (velocity in mm/s, errors in µm)."""
     s = summary[summary.scheme == scheme]
     text = lambda r, m, f=1.0: interval_text(f * r[m], f * r[m + "_low"], f * r[m + "_high"])  # noqa: E731
+    sensors = [sensor_label(v, noise) for v in s.sensor_scale]
     return pd.DataFrame({
-        "sensor": [sensor_label(v, noise) for v in s.sensor_scale],
+        "sensor": [text if i == 0 or text != sensors[i - 1] else "" for i, text in enumerate(sensors)],
         "velocity": s.source.to_numpy(),
         "velocity error RMS (mm/s)": (1e3 * s.velocity_error_m_per_s).to_numpy(),
         "regime misjudged (%)": (100 * s.regime_misjudged).to_numpy(),

@@ -191,17 +191,24 @@ def paper_table3(paper) -> pd.DataFrame:
 
 
 def table3_display(summary: pd.DataFrame, paper) -> pd.DataFrame:
-    """Ours beside the paper's: means over the pairs in µm, the ratio with its 95 % interval."""
+    """Ours beside the paper's, one column each per scheme: means over the pairs in µm, the ratio with its interval."""
     theirs = paper_table3(paper).set_index(["scheme", "measure"])
+    ours = summary.set_index(["scheme", "measure"])
     rows = []
-    for row in summary.itertuples(index=False):
-        p = theirs.loc[(row.scheme, row.measure)]
-        rows.append({"scheme": row.scheme, "error": MEASURES[row.measure],
-                     "noise-free (µm)": row.noise_free_m * UM, "disturbed (µm)": row.disturbed_m * UM,
-                     "ratio (95 % interval)": interval_text(row.ratio, row.ratio_low, row.ratio_high),
-                     "paper: noise-free (µm)": p.noise_free_m * UM, "paper: disturbed (µm)": p.disturbed_m * UM,
-                     "paper: ratio": p.ratio})
-    return pd.DataFrame(rows).astype({"scheme": object, "error": object, "ratio (95 % interval)": object})
+    for measure, name in MEASURES.items():
+        for quantity, what in (("noise_free_m", "noise-free (µm)"), ("disturbed_m", "disturbed (µm)"),
+                               ("ratio", "ratio")):
+            row = {"tracking error": f"{name}, {what}"}
+            for label in SCHEMES.values():
+                mine, p = ours.loc[(label, measure)], theirs.loc[(label, measure)]
+                if quantity == "ratio":
+                    row[f"{label}: ours"] = interval_text(mine.ratio, mine.ratio_low, mine.ratio_high)
+                    row[f"{label}: the paper's"] = f"{p.ratio:.3g}"
+                else:
+                    row[f"{label}: ours"] = f"{mine[quantity] * UM:.4g}"
+                    row[f"{label}: the paper's"] = f"{p[quantity] * UM:.4g}"
+            rows.append(row)
+    return pd.DataFrame(rows).astype(object)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -354,12 +361,14 @@ def table3_facts(result: Table3Result, paper) -> dict:
         facts[f"paper_{key}_ratio"] = float(theirs.loc[(label, "rms"), "ratio"])
         facts[f"{key}_ratio"], facts[f"{key}_ratio_low"], facts[f"{key}_ratio_high"] = (
             float(row.ratio), float(row.ratio_low), float(row.ratio_high))
+        facts[f"{key}_ratio_text"] = interval_text(row.ratio, row.ratio_low, row.ratio_high)
         facts[f"{key}_ratio_verdict"] = _change_words(row.ratio_low, row.ratio_high)
         facts[f"{key}_noise_free_um"] = float(row.noise_free_m) * UM
         facts[f"{key}_vs_paper"] = float(row.noise_free_m / theirs.loc[(label, "rms"), "noise_free_m"])
     mean, low, high = stats.interval(scheme_ratio(result.runs))
     paper_ratio = facts["paper_pff_ratio"] / facts["paper_smc_ratio"]
-    facts.update(ratio_pff_smc=mean, ratio_pff_smc_low=low, ratio_pff_smc_high=high, paper_ratio_pff_smc=paper_ratio)
+    facts.update(ratio_pff_smc=mean, ratio_pff_smc_low=low, ratio_pff_smc_high=high, paper_ratio_pff_smc=paper_ratio,
+                 ratio_pff_smc_text=interval_text(mean, low, high))
     facts["paper_factor_verdict"] = ("rules out the paper's factor" if high < paper_ratio
                                      else "does not rule out the paper's factor")
     n = int(result.row("SMC").n_pairs)
