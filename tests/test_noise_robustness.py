@@ -448,3 +448,43 @@ def test_the_steps_write_their_products_from_the_configuration(config, tmp_path)
     assert len(result.runs) == 12 and result.row("SMC").n_pairs == 3
     with pytest.raises(KeyError, match="PD"):
         result.row("PD")
+
+
+# ----------------------------------------------------------------------------- the numbers of the prose
+
+def _known_sweep(smc_first=1.02):
+    rows = []
+    for scheme, ratios in (("P+FF", [1.0, 1.1, 1.2, 1.3, 1.05, 1.4]), ("SMC", [1.0, smc_first, 1.05, 1.5, 1.03, 2.0])):
+        for (bandwidth, level), ratio in zip([(nr.WHITE, 0.0), (nr.WHITE, 1.0), (nr.WHITE, 2.0), (nr.WHITE, 4.0),
+                                              (20.0, 1.0), (20.0, 4.0)], ratios):
+            half = 0.0 if level == 0 else 0.01
+            rows.append(dict(scheme=scheme, bandwidth_Hz=bandwidth, level=level, std_N=0.05 * level,
+                             rms_ratio=ratio, rms_ratio_low=ratio - half, rms_ratio_high=ratio + half))
+    return pd.DataFrame(rows)
+
+
+def test_sweep_facts_on_a_known_sweep(loop):
+    facts = nr.sweep_facts(_known_sweep(), loop, paper_ratio=4.6)
+    assert facts["smc_flat_level"] == 2.0 and facts["smc_next_level"] == 4.0 and facts["smc_next_verdict"] == "no"
+    assert facts["crossover_level"] == 4.0 and facts["top_level"] == 4.0
+    assert facts["claim_holds_count"] == 0 and facts["disturbed_cells"] == 5
+    assert facts["pff_top_verdict"] == "short of the paper's factor"
+    assert facts["smc_band_text"] == "2 at 20 Hz and 1.5 white"
+    assert facts["top_sigma_over_force"] == pytest.approx(0.2 / loop.nominal_force_mean)
+    with pytest.raises(ValueError, match="revisit"):
+        nr.sweep_facts(_known_sweep(smc_first=1.3), loop, paper_ratio=4.6)     # the text no longer fits
+
+
+def test_table3_facts_say_what_the_intervals_decide(runs, config):
+    result = nr.Table3Result(runs=runs, summary=nr.table3_summary(runs), readings=pd.DataFrame())
+    facts = nr.table3_facts(result, config.paper)
+    row = result.row("SMC")
+    assert facts["smc_ratio_text"] == nr.interval_text(row.ratio, row.ratio_low, row.ratio_high)
+    paper_clean = 1e-3 * config.paper["table2"]["P+FF"]["rms_error_mm"]
+    assert facts["pff_vs_paper"] == pytest.approx(result.row("P+FF").noise_free_m / paper_clean)
+    # a P+FF that the disturbance clearly hurts more: the ordering is decided
+    hurt = runs.copy()
+    noisy = (hurt.scheme == "P+FF") & (hurt.level == 1)
+    hurt.loc[noisy, "rms_ratio"] = 2.0 + 0.01 * hurt.loc[noisy, "pair"]
+    decided = nr.table3_facts(nr.Table3Result(hurt, result.summary, result.readings), config.paper)
+    assert decided["ordering_verdict"].startswith("narrow enough") and "P+FF" in decided["ordering_verdict"]

@@ -93,8 +93,9 @@ def claim_cells(summary: pd.DataFrame, paper_ratio: float, barely_changed: float
 
 def claim_table(cells: pd.DataFrame) -> pd.DataFrame:
     """:func:`claim_cells` as the reader reads it."""
+    # one more figure than the interval's width needs, so an interval that straddles a threshold shows it
     ratio = lambda name: [interval_text(r[f"{name}_rms_ratio"], r[f"{name}_rms_ratio_low"],  # noqa: E731
-                                        r[f"{name}_rms_ratio_high"]) for _, r in cells.iterrows()]
+                                        r[f"{name}_rms_ratio_high"], sig=4) for _, r in cells.iterrows()]
     return pd.DataFrame({
         "disturbance": [bandwidth_label(b) for b in cells.bandwidth_Hz],
         "level (× ours)": cells.level.to_numpy(),
@@ -217,7 +218,7 @@ def sweep_facts(summary: pd.DataFrame, loop: NoiseLoop, paper_ratio: float) -> d
     if last + 1 < len(white):
         nxt = white.iloc[last + 1]
         facts.update(smc_next_level=nxt.level, smc_next_verdict=nxt.smc_flat, smc_next_ratio=interval_text(
-            nxt.smc_rms_ratio, nxt.smc_rms_ratio_low, nxt.smc_rms_ratio_high))
+            nxt.smc_rms_ratio, nxt.smc_rms_ratio_low, nxt.smc_rms_ratio_high, sig=4))
     over = white[white.smc_rms_ratio > white.pff_rms_ratio]
     if over.empty:
         raise ValueError("the SMC's ratio never exceeds the P+FF's in the white sweep: revisit the chapter's text")
@@ -231,6 +232,8 @@ def sweep_facts(summary: pd.DataFrame, loop: NoiseLoop, paper_ratio: float) -> d
     band_level = max(settings.bandwidth_levels)
     band = summary[(summary.level == band_level)]
     facts["band_level"] = band_level
+    levels = [f"{lv:g}" for lv in sorted(settings.bandwidth_levels)]
+    facts["band_levels_text"] = ", ".join(levels[:-1]) + " and " + levels[-1] if len(levels) > 1 else levels[0]
     facts["smc_band_text"] = _ratio_list(band[band.scheme == "SMC"], "rms_ratio")
     facts["pff_band_text"] = _ratio_list(band[band.scheme == "P+FF"], "rms_ratio")
     pff = loop.params["P+FF"]
