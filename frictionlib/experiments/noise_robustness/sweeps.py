@@ -102,7 +102,7 @@ def claim_table(cells: pd.DataFrame) -> pd.DataFrame:
         "P+FF ratio": ratio("pff"), "SMC ratio": ratio("smc"),
         "P+FF grows by the paper's factor": cells.pff_grows.to_numpy(),
         "SMC barely changes": cells.smc_flat.to_numpy(),
-        "both (the paper's claim)": cells.claim_holds.to_numpy(),
+        "the claim holds": cells.claim_holds.to_numpy(),
     }).astype(object)
 
 
