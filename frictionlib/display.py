@@ -18,6 +18,7 @@ is :mod:`frictionlib.figures.style`).
 from __future__ import annotations
 
 import re
+import sys
 
 import numpy as np
 
@@ -248,6 +249,7 @@ def glue(name: str, value, sig: int = SIG_FIGS) -> None:
     from myst_nb import glue as myst_glue
 
     myst_glue(name, shown, display=False)
-    # flushed before the next output: a kernel's stdout timer must not split the line from its newline
-    # and send the rest after a later display (the stored notebook would then differ run to run)
-    print(f"glue {name} = {shown!r}", flush=True)
+    # one write, flushed before the next output: a kernel's stdout timer must neither split the line
+    # from its newline nor send it after a later display (the stored notebook would differ run to run)
+    sys.stdout.write(f"glue {name} = {shown!r}\n")
+    sys.stdout.flush()

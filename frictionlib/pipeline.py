@@ -52,6 +52,7 @@ STEP_MODULES = (
     "frictionlib.experiments.derivation",
     "frictionlib.experiments.gms_identification",
     "frictionlib.experiments.identification",
+    "frictionlib.experiments.noise_robustness",
     "frictionlib.experiments.adaptive_smc",
     "frictionlib.experiments.real_friction",
 )

@@ -24,10 +24,11 @@ Verdict rules (``rule``), with ``tolerance`` from the claims file (0.3):
 - ``value``: ``reproduces`` if the paper's value lies inside our interval or
   within the tolerance of ours (``|ours/paper - 1| <= tolerance``), ``partly``
   within a factor of 2, else ``does not``;
-- ``ordering``: the claim is an ordering, ours must exceed 1: ``does not`` if
-  our mean is at most 1; if it exceeds 1 with its interval, ``reproduces`` when
-  the ratio also meets the ``value`` rule and ``partly`` when only the ordering
-  holds; ``partly`` if the mean exceeds 1 but the interval reaches 1;
+- ``ordering``: the claim is an ordering, ours must exceed 1. If our whole
+  interval exceeds 1, ``reproduces`` when the ratio also meets the ``value``
+  rule and ``partly`` when only the ordering holds. If our interval reaches 1
+  (the ordering is not settled), ``partly`` when the paper's ratio still meets
+  the ``value`` rule, else ``does not``; ``does not`` if our mean is at most 1;
 - ``below_one``: the claim is a reduction, ours must be below 1: ``reproduces``
   if the whole interval is below 1, ``partly`` if only the mean is, else ``does not``.
 """
@@ -117,10 +118,11 @@ def verdict(rule: str, ours: Quantity | None, paper: float, tolerance: float) ->
             return VERDICTS[0]
         return VERDICTS[1] if 0.5 <= ours.value / paper <= 2.0 else VERDICTS[2]
     # ordering
+    if ours.has_interval and ours.low <= 1.0:
+        # our interval does not settle the ordering: consistent with the paper's ratio at best
+        return VERDICTS[1] if close() else VERDICTS[2]
     if ours.value <= 1.0:
         return VERDICTS[2]
-    if ours.has_interval and ours.low <= 1.0:
-        return VERDICTS[1]
     return VERDICTS[0] if close() else VERDICTS[1]
 
 
