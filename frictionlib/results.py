@@ -104,6 +104,13 @@ class ResultStore:
         from .friction.gms import GMSParams
         return self.read_params("gms_identified.json", GMSParams)
 
+    def presliding_range(self) -> float:
+        """The plant's presliding range [m] (chapter 2): the displacement after a reversal at which its friction
+        is back within the v1 tolerance of its sliding level (``presliding_range.json``; the scan over reversal
+        speeds and the protocol are in the same file, ``read_json("presliding_range.json")``)."""
+        from .validation import positive
+        return positive("distance", self.read_json("presliding_range.json", "distance"))
+
     def v1_law(self):
         """The fitted design law ``v1(A, f)`` (chapter 4): :class:`~frictionlib.uncertainty_band.V1Law`."""
         from .uncertainty_band import V1Law

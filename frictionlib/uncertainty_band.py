@@ -38,6 +38,12 @@ each reversal, ``v1 = kappa f sqrt(A)`` with ``kappa = 2 pi sqrt(2 d)``
 (:func:`law_coefficient_from_presliding_distance`), i.e.
 ``d = kappa^2 / (8 pi^2)`` (:func:`presliding_distance_from_law`).
 
+Presliding range (:func:`presliding_range`): the displacement a friction
+model needs after a reversal at constant speed until its force is back within
+the tolerance of its sliding level; the book states the plant's value once
+(chapter 2, the pipeline product ``presliding_range.json``, read with
+:meth:`frictionlib.results.ResultStore.presliding_range`).
+
 Design (:func:`design_v1`): an arbitrary reference is reduced to an
 equivalent sinusoid (amplitude ``A`` and frequency ``f``, see
 :func:`equivalent_sinusoid`) and the fitted law is evaluated there.
@@ -50,7 +56,7 @@ import numba
 import numpy as np
 
 from .params import ParameterSet
-from .validation import as_finite_array, nonnegative, positive
+from .validation import as_finite_array, nonnegative, positive, positive_int
 
 _STATISTICS = ("median", "mean", "max")
 _PARTS = ("accelerating", "whole")
@@ -390,6 +396,88 @@ def speed_at_distance_from_reversal(amplitude, frequency, distance, exact: bool 
         raise ValueError(f"distance must lie in [0, 2*amplitude], got {distance}")
     spread = distance * (2.0 * amplitude - distance) if exact else 2.0 * amplitude * distance
     return 2.0 * np.pi * frequency * np.sqrt(spread)
+
+
+# ---------------------------------------------------------------------------------------------
+# the presliding range of a friction model
+
+@dataclass(frozen=True, eq=False)
+class PreslidingRange:
+    """The displacement a friction model needs after a reversal to come back to its sliding level.
+
+    For every reversal speed ``speeds[i]`` [m/s]: ``sliding_level[i]`` [N], the
+    steady-sliding force magnitude at that speed (mean over the second half of
+    every leg); ``branches[i, j]`` [m], the displacement after reversal ``j`` at
+    which the force first comes within ``tolerance`` [N] of the sliding level
+    of the new direction. :attr:`distance` is the median over the reversals.
+    """
+
+    tolerance: float
+    speeds: np.ndarray
+    sliding_level: np.ndarray
+    branches: np.ndarray
+
+    @property
+    def distance(self) -> np.ndarray:
+        """Median displacement after a reversal, per speed [m], shape ``(S,)``."""
+        return np.median(self.branches, axis=1)
+
+    def at(self, speed: float) -> float:
+        """The presliding range [m] at ``speed``, one of :attr:`speeds`."""
+        speed = positive("speed", speed)
+        match = np.flatnonzero(np.isclose(self.speeds, speed, rtol=1e-12, atol=0.0))
+        if match.size == 0:
+            raise ValueError(f"speed {speed!r} is not one of the reversal speeds {self.speeds.tolist()}")
+        return float(self.distance[match[0]])
+
+
+def presliding_range(model, tolerance: float, speeds, leg: float = 1e-3, reversals: int = 8,
+                     step: float = 1e-7) -> PreslidingRange:
+    """The presliding range of ``model``: displacement after a reversal until the force is back within
+    ``tolerance`` of its sliding level (:class:`PreslidingRange`), at each constant speed of ``speeds``.
+
+    The motion is prescribed (``model.drive``): from rest, a first leg of
+    ``leg`` [m] in the positive direction, then ``reversals`` reversals, every
+    leg ``leg`` long, at the constant speed, ``step`` [m] per sample (so the
+    time step is ``step/speed``). The first leg starts from the virgin state
+    and is not a branch. The reversal is instantaneous, so the distance does
+    not mix the speed profile of a smooth reversal into it; with the v1
+    tolerance it is the presliding displacement that the kinematic law
+    ``v1 = kappa f sqrt(A)`` (:func:`presliding_distance_from_law`) stands for.
+    """
+    from .friction.base import FrictionModel
+
+    if not isinstance(model, FrictionModel):
+        raise TypeError(f"model must be a FrictionModel, got {type(model).__name__}")
+    if model.n_param_rows != 1:
+        raise ValueError(f"model must hold one parameter row (one surface), got {model.n_param_rows}")
+    tolerance = positive("tolerance", tolerance)
+    speeds = as_finite_array("speeds", speeds, ndim=1)
+    if speeds.size == 0 or np.any(speeds <= 0):
+        raise ValueError(f"speeds must be a non-empty list of speeds > 0, got {speeds}")
+    leg, step = positive("leg", leg), positive("step", step)
+    reversals = positive_int("reversals", reversals)
+    n_leg = int(round(leg / step))
+    if n_leg < 100:
+        raise ValueError(f"step ({step} m) must be at most leg/100 ({leg / 100} m)")
+    signs = np.where(np.arange(reversals + 1) % 2 == 0, 1.0, -1.0)
+    x = np.concatenate([[0.0], np.cumsum(np.repeat(signs, n_leg) * step)])
+    levels, branches = np.empty(speeds.size), np.empty((speeds.size, reversals))
+    for i, speed in enumerate(speeds):
+        force = model.drive(x, step / speed)
+        legs = force[1:].reshape(reversals + 1, n_leg) * signs[:, None]   # in the direction of each leg
+        levels[i] = legs[1:, n_leg // 2:].mean()
+        if tolerance >= 2 * levels[i]:
+            raise ValueError(f"tolerance ({tolerance} N) must be below the force swing of a reversal, twice the "
+                             f"sliding level ({levels[i]:.4g} N at {speed} m/s)")
+        reached = legs[1:] >= levels[i] - tolerance
+        first = np.where(reached.any(axis=1), np.argmax(reached, axis=1), n_leg)
+        if np.any(first >= n_leg // 2):
+            raise ValueError(f"at {speed} m/s the force does not come within {tolerance} N of its sliding level "
+                             f"({levels[i]:.4g} N) in the first half of a leg of {leg} m, where the level is "
+                             "averaged: lengthen the leg")
+        branches[i] = (first + 1) * step
+    return PreslidingRange(tolerance=tolerance, speeds=speeds, sliding_level=levels, branches=branches)
 
 
 # ---------------------------------------------------------------------------------------------

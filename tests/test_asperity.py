@@ -4,13 +4,13 @@ import dataclasses
 import numpy as np
 import pytest
 
+from frictionlib.config import BookConfig
 from frictionlib.friction import AsperityModel, AsperityParams
-from frictionlib.friction.asperity import PLANT_FILE
 
 
 @pytest.fixture(scope="module")
 def plant_params():
-    return AsperityParams.load(PLANT_FILE)
+    return BookConfig.load().plant
 
 
 @pytest.mark.parametrize("field, value", [
@@ -34,6 +34,26 @@ def plant_params():
 def test_bad_parameters_raise_naming_the_parameter(plant_params, field, value):
     with pytest.raises(ValueError, match=field):
         dataclasses.replace(plant_params, **{field: value})
+
+
+@pytest.mark.parametrize("value, error", [(None, TypeError), ("3", TypeError), (True, TypeError),
+                                          (float("nan"), ValueError), (2 ** 53, ValueError)])
+def test_a_bad_seed_raises_naming_the_seed(plant_params, value, error):
+    with pytest.raises(error, match="seed"):
+        AsperityParams(seed=value)
+    with pytest.raises(error, match=r"seeds\[1\]"):
+        AsperityModel.from_seeds(plant_params, [plant_params.seed, value])
+
+
+def test_population_seeds_are_validated_once_and_may_repeat(plant_params):
+    model = AsperityModel.from_seeds(plant_params, np.array([4, 4, 7]))
+    assert [p.seed for p in model.rows] == [4, 4, 7]
+    with pytest.raises(TypeError, match="seeds"):
+        AsperityModel.from_seeds(plant_params, 4)
+    with pytest.raises(ValueError, match="seeds"):
+        AsperityModel.from_seeds(plant_params, [])
+    with pytest.raises(TypeError, match="params"):
+        AsperityModel.from_seeds(plant_params.to_dict(), [1])
 
 
 def test_unknown_key_and_mismatched_rows_are_refused(plant_params):

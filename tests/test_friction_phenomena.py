@@ -8,13 +8,19 @@ import dataclasses
 import numpy as np
 import pytest
 
+from frictionlib.config import BookConfig
 from frictionlib.experiments import friction_phenomena as fp
 from frictionlib.friction import CoulombViscous, CoulombViscousParams
 
 
 @pytest.fixture(scope="module")
-def plant():
-    return fp.plant_params()
+def config():
+    return BookConfig.load()
+
+
+@pytest.fixture(scope="module")
+def plant(config):
+    return config.plant
 
 
 # --- presliding memory -------------------------------------------------------
@@ -103,7 +109,12 @@ def test_static_friction_rises_with_dwell_time(plant):
 def test_stick_slip_at_low_drive_speed_gone_at_high(plant):
     res = fp.stick_slip(plant, drive_speeds=(0.3e-3, 30e-3), dampings=(10.0,), duration=3.0, settle=1.5)
     assert res.stick_slip[0, 0] and res.stick_fraction[0, 0] > 0.2
-    assert not res.stick_slip[0, 1] and res.speed_spread[0, 1] < 0.5
+    assert not res.stick_slip[0, 1] and res.speed_swing[0, 1] < 0.5
+    # the stick-slip oscillation is large: the slider stops and then runs ahead of the drive
+    assert res.speed_swing[0, 0] > 5
+    assert res.last_sticking_speed(10.0) == pytest.approx(0.3e-3) and res.first_steady_speed(10.0) == 30e-3
+    # the averaging window is one period of the presliding resonance
+    assert res.window == pytest.approx(1 / res.presliding_frequency, rel=0.05)
 
 
 def test_spring_drive_integrator_matches_the_undamped_oscillator():
@@ -120,15 +131,51 @@ def test_spring_drive_integrator_matches_the_undamped_oscillator():
 # --- friction vs velocity at small displacement (paper's Figure 2) --------------
 
 def test_presliding_band_lies_inside_the_motion_and_grows_with_frequency(plant):
-    slow = fp.presliding_band(plant, amplitude=0.5e-3, frequency=1.0)
-    fast = fp.presliding_band(plant, amplitude=0.5e-3, frequency=2.0)
-    vmax = 2 * np.pi * 1.0 * 0.5e-3
-    assert 0.1 * vmax < slow.v1 < 0.9 * vmax
+    slow = fp.presliding_band(plant, 0.4, amplitude=0.5e-3, frequency=1.0)
+    fast = fp.presliding_band(plant, 0.4, amplitude=0.5e-3, frequency=2.0)
+    assert slow.band_present and fast.band_present
+    assert 0.1 * slow.peak_speed < slow.v1 < 0.9 * slow.peak_speed
     # with a fixed presliding travel after each reversal, v1 scales with f
     assert fast.v1 / slow.v1 == pytest.approx(2.0, rel=0.25)
     # below v1 the force is far from the steady curve; well above it, it is close
     above = np.abs(slow.v) > 1.5 * slow.v1
     assert np.median(slow.departure[above]) < slow.tolerance
+    # every complete branch after the first period, alternating in sign
+    assert slow.branch_v1.size == 5 and np.all(slow.branch_sign[1:] == -slow.branch_sign[:-1])
+
+
+def test_the_band_check_fails_when_the_band_does_not_close_or_does_not_open(plant):
+    # a motion inside the presliding range never reaches the sliding curve: the band does not close
+    small = fp.presliding_band(plant, 0.4, amplitude=10e-6, frequency=1.0)
+    assert not small.band_present and np.all(small.branch_v1 == small.branch_peak)
+    # a tolerance wider than the whole force swing: nothing departs, no band opens
+    wide = fp.presliding_band(plant, 3.0)
+    assert not wide.band_present and np.all(wide.branch_v1 == 0.0)
+
+
+def test_figure2_uses_the_v1_tolerance_of_chapter_4_and_the_stored_settings(config):
+    band = fp.figure2(config)
+    settings = config.section("friction_phenomena", fp.Figure2Settings, key="figure2")
+    assert band.tolerance == config.section("v1_design")["tolerance"]
+    assert (band.amplitude, band.frequency) == (settings.amplitude, settings.frequency)
+    table = band.table()
+    assert table["$v_1$ (mm/s)"].iloc[0] == band.v1 * 1e3
+    assert table["band closes on both sides"].iloc[0] == band.band_present
+
+
+def test_chapter_settings_are_checked_by_name():
+    with pytest.raises(ValueError, match="speed"):
+        fp.PreslidingRangeSettings(speed=2e-3, speeds=(1e-3, 3e-3), leg=1e-3, reversals=4, step=1e-7)
+    with pytest.raises(ValueError, match="reversals"):
+        fp.PreslidingRangeSettings(speed=1e-3, speeds=(1e-3,), leg=1e-3, reversals=0, step=1e-7)
+    with pytest.raises(ValueError, match="periods"):
+        fp.Figure2Settings(amplitude=5e-4, frequency=1.0, periods=2, h=1e-4)
+    with pytest.raises(ValueError, match="amplitude"):
+        fp.Figure2Settings(amplitude=-5e-4, frequency=1.0, periods=4, h=1e-4)
+    with pytest.raises(TypeError, match="params"):
+        fp.steady_sliding(None)
+    with pytest.raises(ValueError, match="tolerance"):
+        fp.presliding_band(BookConfig.load().plant, float("nan"))
 
 
 # --- step-size convergence -------------------------------------------------------
@@ -144,39 +191,44 @@ def test_halving_the_plant_step_changes_the_loops_little(plant):
 
 def test_memory_table_restates_the_memory_checks(memory):
     table = memory.table()
-    assert list(table.columns) == ["virgin stiffness sum k_i (N/m)", "static capacity (N)",
-                                   "minor loop closure (N)", "wiping-out error (N)",
-                                   "return to virgin curve (N)"]
-    row = table.iloc[0]
-    assert len(table) == 1
-    assert row["virgin stiffness sum k_i (N/m)"] == memory.virgin_stiffness
-    assert row["minor loop closure (N)"] == memory.minor_loop_closure
-    assert row["return to virgin curve (N)"] == memory.virgin_return_error
+    assert list(table.columns) == ["quantity", "value", "unit"]
+    assert table["value"].tolist() == [memory.virgin_stiffness, memory.static_force, memory.minor_loop_closure,
+                                       memory.wiping_out_error, memory.virgin_return_error]
+    assert table["unit"].tolist() == ["N/m", "N", "N", "N", "N"]
 
 
 def test_steady_table_pairs_each_speed_with_its_opposite_in_mm_per_s(steady, plant):
     table = steady.table(plant)
-    assert list(table.columns) == ["speed (mm/s)", "friction (N)", "friction at -v (N)", "std (N)",
-                                   "estimate (steady-estimate) (N)"]
+    assert list(table.columns) == ["speed (mm/s)", "friction at $+v$ (N)", "friction at $-v$, sign flipped (N)",
+                                   "junction noise, standard deviation (N)", "renewal estimate (N)"]
     pos = steady.speed > 0
     np.testing.assert_allclose(table["speed (mm/s)"], steady.speed[pos] * 1e3)
     # the row at +v holds the force measured at -v, sign flipped: equal for the odd model
-    for v_mm, f_minus in zip(table["speed (mm/s)"], table["friction at -v (N)"]):
+    for v_mm, f_minus in zip(table["speed (mm/s)"], table["friction at $-v$, sign flipped (N)"]):
         assert f_minus == -steady.force[np.isclose(steady.speed, -v_mm * 1e-3)][0]
-    np.testing.assert_allclose(table["estimate (steady-estimate) (N)"],
-                               plant.steady_sliding_estimate(steady.speed[pos]))
+    np.testing.assert_allclose(table["renewal estimate (N)"], plant.steady_sliding_estimate(steady.speed[pos]))
+    # velocity weakening: the mean slope between two speeds of the Stribeck range is negative
+    assert steady.slope(0.3e-3, 3e-3) < 0
+    with pytest.raises(ValueError, match="one sign"):
+        steady.slope(-1e-3, 1e-3)
 
 
 def test_stick_slip_table_has_one_column_pair_per_damping():
     speeds, dampings = np.array([1e-3, 10e-3, 100e-3]), np.array([0.0, 10.0])
     fraction = np.array([[0.6, 0.2, 0.0], [0.3, 0.0, 0.0]])
-    res = fp.StickSlip(drive_speed=speeds, damping=dampings, spring_stiffness=2000.0,
-                       stick_fraction=fraction, speed_spread=np.zeros((2, 3)), stick_slip=fraction > 0.05,
-                       t=np.zeros(1), v=np.zeros((2, 3, 1)), settle=1.0, stick_speed_ratio=0.1,
-                       min_stick_fraction=0.05)
+    res = fp.StickSlip(drive_speed=speeds, damping=dampings, spring_stiffness=2000.0, mass=1.0,
+                       stick_fraction=fraction, speed_swing=np.ones((2, 3)), stick_slip=fraction > 0.05,
+                       t=np.zeros(1), mean_speed=np.zeros((2, 3, 1)), window=0.02, settle=1.0,
+                       stick_speed_ratio=0.1, min_stick_fraction=0.05, presliding_stiffness=1e5, sigma2=0.4,
+                       smallest_elastic_limit=5e-6)
     table = res.table()
-    assert list(table.columns) == ["drive speed (mm/s)", "stick fraction, c = 0 N s/m", "stick-slip, c = 0",
-                                   "stick fraction, c = 10 N s/m", "stick-slip, c = 10"]
-    np.testing.assert_allclose(table["drive speed (mm/s)"], [1.0, 10.0, 100.0])
-    np.testing.assert_array_equal(table["stick fraction, c = 10 N s/m"], fraction[1])
-    assert table["stick-slip, c = 0"].tolist() == [True, True, False]
+    assert list(table.columns) == ["drive speed $V$ (mm/s)", "stuck share, $c$ = 0 N s/m",
+                                   "speed swing, $c$ = 0 N s/m", "stuck share, $c$ = 10 N s/m",
+                                   "speed swing, $c$ = 10 N s/m"]
+    np.testing.assert_allclose(table["drive speed $V$ (mm/s)"], [1.0, 10.0, 100.0])
+    np.testing.assert_array_equal(table["stuck share, $c$ = 10 N s/m"], fraction[1])
+    assert res.last_sticking_speed(0.0) == 10e-3 and res.first_steady_speed(0.0) == 100e-3
+    assert res.last_sticking_speed(10.0) == 1e-3 and res.first_steady_speed(10.0) == 10e-3
+    assert res.spring_damping_ratio == pytest.approx(0.4 / (2 * np.sqrt(2000.0)))
+    with pytest.raises(ValueError, match="damping"):
+        res.index(5.0, 1e-3)

@@ -177,3 +177,70 @@ def test_model_rejects_mixed_element_counts():
     three = GMSParams(**{**GOOD, "k": [1e4, 1e4, 1e4], "alpha": [0.2, 0.3, 0.5]})
     with pytest.raises(ValueError, match="params"):
         GMS([GMSParams(**GOOD), three])
+
+
+# --- an element that saturates while loaded against the motion (the clamp) ------------------
+
+def _slow_then_fast_reversal(slow, fast, h, n_slow, n_fast):
+    """Slide at -slow for n_slow steps, then at +fast: the capacity drops at the reversal."""
+    v = np.concatenate([np.full(n_slow, -slow), np.full(n_fast, fast)])
+    return v, v * h
+
+
+def _element_history(model, v, dx, h):
+    """Step the model by hand: element forces, slip flags and the capacity alpha_i |s(v)| per step."""
+    state = model.initial_state(1)
+    forces, slipping, capacity = [], [], []
+    p = model.rows[0]
+    for vk, dk in zip(v, dx):
+        model.step(state, [dk], [vk], h)
+        forces.append(state[0][0].copy())
+        slipping.append(state[1][0].copy())
+        capacity.append(p.alpha * abs(float(p.stribeck(vk))))
+    return np.array(forces), np.array(slipping), np.array(capacity)
+
+
+def test_the_clamp_keeps_an_unloading_element_stuck_at_its_capacity():
+    h = 1e-5
+    v, dx = _slow_then_fast_reversal(2e-4, 5e-3, h, 30_000, 2_000)   # |s| from 1.38 N to 1.0 N
+    forces, slipping, capacity = _element_history(GMS(PARAMS), v, dx, h)
+    after = slice(30_000, None)
+    # never above its capacity ...
+    assert np.all(np.abs(forces) <= capacity * (1 + 1e-12))
+    # ... the capacity does clamp elements still loaded against the motion (the case exists here) ...
+    against = forces[after] * v[after, None] < 0
+    assert np.any(against & np.isclose(np.abs(forces[after]), capacity[after], rtol=1e-12))
+    # ... and an element loaded against the motion never slips: it unloads elastically
+    assert not np.any(slipping[after] & against)
+
+
+def test_the_literal_readings_depart_from_the_clamp_as_their_equations_say():
+    h = 1e-5
+    v, dx = _slow_then_fast_reversal(2e-4, 5e-3, h, 30_000, 2_000)
+    f_slip, s_slip, cap = _element_history(GMS(PARAMS, "slip"), v, dx, h)
+    f_free, _, _ = _element_history(GMS(PARAMS, "unclamped"), v, dx, h)
+    after = slice(30_000, None)
+    # |F_i| reading: an element loaded against the motion is set slipping ...
+    assert np.any(s_slip[after] & (f_slip[after] * v[after, None] < 0))
+    # signed reading: no clamp, so an element's force exceeds the capacity the model gives it
+    assert np.max(np.abs(f_free[after]) - cap[after]) > 0.01
+    x = np.concatenate([[0.0], np.cumsum(dx)])
+    clamp = GMS(PARAMS).drive(x, h)
+    for reading in ("slip", "unclamped"):
+        assert np.abs(GMS(PARAMS, reading).drive(x, h) - clamp).max() > 1e-3, reading
+
+
+def test_the_three_readings_agree_where_the_capacity_does_not_change():
+    flat = GMSParams(k=PARAMS.k, alpha=PARAMS.alpha, Fc=1.2, Fs=1.2, Vs=1e-3, delta=2.0, C=50.0, sigma2=0.4)
+    h = 1e-5
+    _, dx = _slow_then_fast_reversal(2e-4, 5e-3, h, 30_000, 2_000)
+    x = np.concatenate([[0.0], np.cumsum(dx), np.cumsum(dx)[-1] - np.cumsum(dx[:5000])])
+    forces = [GMS(flat, reading).drive(x, h) for reading in ("clamp", "slip", "unclamped")]
+    np.testing.assert_array_equal(forces[1], forces[0])
+    np.testing.assert_array_equal(forces[2], forces[0])
+
+
+def test_an_unknown_reading_is_refused_by_name():
+    with pytest.raises(ValueError, match="against_motion"):
+        GMS(PARAMS, against_motion="literal")
+    assert GMS(PARAMS).against_motion == "clamp"

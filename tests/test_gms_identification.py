@@ -1,13 +1,14 @@
-"""GMS identification: recovery of known parameters, a non-GMS plant, the stored file, input validation."""
-import json
-
+"""GMS identification: recovery of known parameters, a non-GMS plant, the chapter's report, input validation."""
 import numpy as np
 import pytest
 
 from frictionlib.friction import GMS, GMSParams, LuGre, LuGreParams
 from frictionlib.identification import (GMSExperimentSettings, fit_maxwell_slip, fit_steady_sliding,
                                         identify_gms)
+from frictionlib.config import BookConfig
 from frictionlib.identification import gms_fit
+from frictionlib.experiments import gms_identification as gi
+from frictionlib.references import filtered_random
 
 TRUE = GMSParams(k=[5e4, 2.5e4, 1.5e4, 1.0e4], alpha=[0.2, 0.25, 0.3, 0.25], Fc=0.95, Fs=1.45, Vs=8e-4,
                  delta=1.3, C=35.0, sigma2=0.35)
@@ -70,17 +71,6 @@ def test_maxwell_slip_fit_reads_slopes_and_break_points():
     np.testing.assert_allclose(b, b_true, rtol=1e-6)
 
 
-def test_stored_file_says_what_produced_it(tmp_path, monkeypatch):
-    monkeypatch.setattr(gms_fit, "load_plant", lambda: GMS(TRUE))
-    path = tmp_path / "gms.json"
-    result = gms_fit.identify_gms_from_plant(n_elements=4, name=str(path))
-    stored = json.loads(path.read_text())
-    assert "identify_gms_from_plant" in stored["description"]
-    back = GMSParams.load(path)
-    np.testing.assert_array_equal(back.k, result.params.k)
-    assert back.C == result.params.C
-
-
 def test_input_validation():
     with pytest.raises(ValueError, match="plant"):
         identify_gms("not a model")
@@ -100,14 +90,38 @@ def test_input_validation():
         fit_maxwell_slip(np.linspace(1e-6, 0, 100), np.linspace(0, 1, 100), 2)
     with pytest.raises(ValueError, match="shape"):
         fit_steady_sliding(np.logspace(-5, -1, 6), np.ones(5))
+    with pytest.raises(ValueError, match="no friction to fit"):
+        fit_steady_sliding(np.logspace(-5, -1, 6), np.zeros(6))
+    # settings checked against each other: a step longer than an experiment is refused
+    with pytest.raises(ValueError, match="h = 0.6 s is too long"):
+        GMSExperimentSettings(h=0.6)
+    with pytest.raises(ValueError, match="sliding_distance"):
+        GMSExperimentSettings(h=1e-3)
 
 
-def test_stored_plant_identification_is_reproduced_by_its_function():
-    # data/gms_identified.json must be what identify_gms_from_plant produces from the current
-    # plant (rerun it after changing data/plant_asperity.json or the fit)
-    stored = GMSParams.load(gms_fit.IDENTIFIED_FILE)
-    fresh = identify_gms(gms_fit.load_plant(), n_elements=stored.n_elements).params
-    np.testing.assert_allclose(fresh.k, stored.k, rtol=1e-6)
-    np.testing.assert_allclose(fresh.alpha, stored.alpha, rtol=1e-6)
-    for name in ("Fc", "Fs", "Vs", "delta", "C", "sigma2"):
-        assert getattr(fresh, name) == pytest.approx(getattr(stored, name), rel=1e-6), name
+def test_the_report_runs_plant_and_gms_through_the_protocol_without_fitting(recovered):
+    report = gi.gms_fit_report(GMS(TRUE), recovered.params)
+    assert report.params is recovered.params
+    assert report.residual("steady sliding") < 1e-6 and report.plant_stiffness == pytest.approx(TRUE.k.sum())
+    # a wrong GMS shows as a residual: the report does not refit
+    wrong = GMSParams(**{**TRUE.to_dict(), "Fc": 0.8, "sigma1": None})
+    assert gi.gms_fit_report(GMS(TRUE), wrong).residual("steady sliding") > 0.1
+    with pytest.raises(TypeError, match="params"):
+        gi.gms_fit_report(GMS(TRUE), TRUE.to_dict())
+    with pytest.raises(TypeError, match="plant"):
+        gi.gms_fit_report("plant", TRUE)
+
+
+def test_the_clamp_comparison_on_the_books_references():
+    config = BookConfig.load()
+    reference = filtered_random(config.reference, seeds=[1, 2], period=config.setup.control_period)
+    comparison = gi.clamp_comparison(TRUE, reference, config.controllers["P_feedforward"])
+    assert comparison.readings == ("clamp", "slip", "unclamped") and comparison.feedforward_runs == 2
+    # the clamp against itself is zero; a fast reversal from slow sliding separates the readings
+    assert comparison.difference("clamp") == 0.0
+    assert comparison.difference("slip") > 0.1 and comparison.difference("unclamped") > 1e-3
+    assert comparison.feedforward_rms > 0.5
+    with pytest.raises(ValueError, match="reading"):
+        comparison.difference("literal")
+    with pytest.raises(ValueError, match="ramp"):
+        gi.clamp_comparison(TRUE, reference, config.controllers["P_feedforward"], ramp=1e-5)

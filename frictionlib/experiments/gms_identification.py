@@ -1,43 +1,46 @@
-"""The GMS identified from the asperity plant (chapter 2): data and figures.
+"""The GMS identified from the asperity plant (chapter 2): its report, and what the GMS clamp changes.
 
-:func:`gms_fit_report` returns everything the chapter shows: the identified
-parameters (loaded from ``data/gms_identified.json``, or identified afresh by
-:func:`frictionlib.identification.gms_fit.identify_gms_from_plant`), the
-responses of the plant and of the identified GMS to the same identification
-protocol, and the residual table. One plot helper per figure, each ending
-with :func:`frictionlib.plotting.show`:
+- The pipeline step ``gms_identified`` identifies the GMS that the feedforward
+  uses (:func:`frictionlib.identification.gms_fit.identify_gms` on the plant)
+  and stores it; everything else reads it from the store
+  (``config.results.identified_gms()``).
+- :func:`gms_fit_report` runs the plant and a given GMS (the stored one)
+  through the identification protocol, for the chapter's figures and the
+  residual table; it identifies nothing.
+- :func:`clamp_comparison` runs the GMS with the book's clamp and with the two
+  literal readings of the published equations (:data:`frictionlib.friction.gms.AGAINST_MOTION`):
+  through a fast reversal after slow sliding, where they differ, and along
+  every reference of the book as the P+FF's feedforward, where the book uses it.
 
-- :func:`plot_virgin_curve`: virgin presliding curves;
-- :func:`plot_steady_sliding_fit`: steady-sliding force vs speed;
-- :func:`plot_speed_step`: force after a step of the sliding speed;
-- :func:`plot_hysteresis_loop`: presliding loops that were not used in the fit.
+The drawing is in :mod:`frictionlib.figures.gms_identification`.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from .. import plotting
-from ..friction.gms import GMS, GMSParams
-from ..identification.gms_fit import (IDENTIFIED_FILE, ExperimentData, GMSExperimentSettings,
-                                      identify_gms_from_plant, load_plant, residual_table, run_experiments)
-from ..params import data_path
-
-UM = 1e6   # m -> um for axis labels and table columns
-MM = 1e3   # m/s -> mm/s
-MS = 1e3   # s -> ms
+from .. import pipeline
+from ..controllers import PFeedforward, PFeedforwardParams
+from ..friction.asperity import AsperityModel, AsperityParams
+from ..friction.base import FrictionModel
+from ..friction.gms import AGAINST_MOTION, GMS, GMSParams
+from ..identification.gms_fit import (DEFAULT_N_ELEMENTS, ExperimentData, GMSExperimentSettings, identify_gms,
+                                      residual_table, run_experiments)
+from ..references import Reference
+from ..units import MM, UM
+from ..validation import instance, positive
 
 
 @dataclass(frozen=True, eq=False)
 class GMSFitReport:
-    """The identified GMS against the plant.
+    """A GMS against the plant on the identification protocol.
 
-    params: the identified :class:`GMSParams`. plant, gms: responses of the plant and
-    of the identified GMS to the protocol of ``settings``. residuals: RMS residual
-    per experiment (N) and relative to the plant's peak-to-peak force in it.
+    params: the :class:`GMSParams` (the identified one). plant, gms: responses of the plant and
+    of the GMS to the protocol of ``settings``. residuals: RMS residual per experiment (N) and
+    relative to the plant's peak-to-peak force in it. plant_stiffness: the plant's initial
+    presliding stiffness ``sum k_i`` (N/m).
     """
 
     params: GMSParams
@@ -45,123 +48,151 @@ class GMSFitReport:
     plant: ExperimentData
     gms: ExperimentData
     residuals: pd.DataFrame
+    plant_stiffness: float
 
     def element_table(self) -> pd.DataFrame:
-        """One row per GMS element: stiffness, weight, and break point at the ramp speed."""
+        """One row per GMS element: stiffness, weight, and break point at the ramp speed (µm)."""
         p = self.params
         level = abs(float(p.stribeck(self.settings.ramp_speed)))
-        return pd.DataFrame({"element": np.arange(1, p.n_elements + 1), "k (N/m)": p.k, "alpha": p.alpha,
-                             "break point (um)": p.alpha * level / p.k * UM})
+        return pd.DataFrame({"element $i$": np.arange(1, p.n_elements + 1), "$k_i$ (N/m)": p.k,
+                             "$\\alpha_i$": p.alpha, "break point $\\alpha_i|s(v)|/k_i$ (µm)": p.alpha * level / p.k * UM})
 
     def parameter_table(self) -> pd.DataFrame:
         """The scalar GMS parameters with units (speeds in mm/s)."""
         p = self.params
-        rows = [("sum k_i", p.stiffness, "N/m"), ("Fc", p.Fc, "N"), ("Fs", p.Fs, "N"),
-                ("Vs", p.Vs * MM, "mm/s"), ("delta", p.delta, "-"), ("C", p.C, "N/s"),
-                ("sigma2", p.sigma2, "N s/m")]
-        table = pd.DataFrame(rows, columns=["parameter", "value", "unit"])
-        # object dtype for the text columns (display.table cannot test pandas' string dtype)
-        return table.astype({"parameter": object, "unit": object})
+        rows = [("$\\sum k_i$", "initial presliding stiffness", p.stiffness, "N/m"),
+                ("$F_c$", "Coulomb level", p.Fc, "N"), ("$F_s$", "static level", p.Fs, "N"),
+                ("$V_s$", "Stribeck velocity", p.Vs * MM, "mm/s"), ("$\\delta$", "Stribeck exponent", p.delta, "–"),
+                ("$C$", "attraction parameter", p.C, "N/s"), ("$\\sigma_2$", "viscous coefficient", p.sigma2, "N s/m")]
+        return pd.DataFrame(rows, columns=["symbol", "parameter", "value", "unit"]).astype(
+            {"symbol": object, "parameter": object, "unit": object})
+
+    def residual_table(self) -> pd.DataFrame:
+        """The residuals as the reader reads them."""
+        r = self.residuals
+        return pd.DataFrame({"experiment": r["experiment"].to_numpy(dtype=object),
+                             "used in the fit": r["fitted"].to_numpy(),
+                             "samples": r["n_samples"].to_numpy(),
+                             "RMS residual (N)": r["rms_N"].to_numpy(),
+                             "relative to the plant's range": r["relative"].to_numpy()})
+
+    def residual(self, experiment: str, column: str = "relative") -> float:
+        """One residual (``column`` of :attr:`residuals`) of the named experiment."""
+        table = self.residuals.set_index("experiment")
+        if experiment not in table.index:
+            raise KeyError(f"no experiment {experiment!r}; the experiments are {list(table.index)}")
+        return float(table.loc[experiment, column])
 
 
-def gms_fit_report(refit: bool = False, settings: GMSExperimentSettings | None = None,
-                   name: str = IDENTIFIED_FILE) -> GMSFitReport:
-    """Identified GMS vs the plant on the identification protocol.
-
-    With ``refit=False`` (the default) the stored parameters ``data/<name>`` are
-    used if the file exists; otherwise (or with ``refit=True``) the
-    identification runs and rewrites the file. The plant and the GMS are then
-    both run through the protocol, so the figures and the residual table show
-    what the stored parameters do.
-    """
-    settings = settings or GMSExperimentSettings()
-    if refit or not data_path(name).exists():
-        result = identify_gms_from_plant(settings=settings, name=name)
-        return GMSFitReport(params=result.params, settings=settings, plant=result.plant_data,
-                            gms=result.model_data, residuals=result.residuals)
-    params = GMSParams.load(name)
-    plant_data = run_experiments(load_plant(), settings)
+def gms_fit_report(plant: AsperityParams | FrictionModel, params: GMSParams,
+                   settings: GMSExperimentSettings | None = None) -> GMSFitReport:
+    """The plant and the GMS ``params`` (read by the caller from ``config.results.identified_gms()``)
+    run through the identification protocol of ``settings`` (default: the protocol of the identification)."""
+    model = AsperityModel(plant) if isinstance(plant, AsperityParams) else instance("plant", plant, FrictionModel)
+    params = instance("params", params, GMSParams)
+    settings = instance("settings", GMSExperimentSettings() if settings is None else settings,
+                        GMSExperimentSettings)
+    plant_data = run_experiments(model, settings)
     gms_data = run_experiments(GMS(params), settings)
+    stiffness = model.presliding_stiffness()
     return GMSFitReport(params=params, settings=settings, plant=plant_data, gms=gms_data,
-                        residuals=residual_table(plant_data, gms_data))
+                        residuals=residual_table(plant_data, gms_data),
+                        plant_stiffness=float("nan") if stiffness is None else float(stiffness[0]))
 
 
-def plot_virgin_curve(report: GMSFitReport) -> None:
-    """Force along the slow ramp from rest: plant and identified GMS."""
-    fig, ax = plt.subplots(figsize=(6.5, 3.8))
-    ax.plot(report.plant.virgin_x * UM, report.plant.virgin_force, color="k", label="asperity plant")
-    ax.plot(report.gms.virgin_x * UM, report.gms.virgin_force, color="C3", ls="--",
-            label=f"GMS, {report.params.n_elements} elements")
-    ax.set_xlabel("displacement from rest (um)")
-    ax.set_ylabel("friction force (N)")
-    ax.set_title(f"virgin curve at {report.settings.ramp_speed * MM:g} mm/s")
-    ax.legend(loc="lower right")
-    fig.tight_layout()
-    plotting.show(fig)
+# ---------------------------------------------------------------------------------------------
+# what the clamp changes
+
+@dataclass(frozen=True, eq=False)
+class ClampComparison:
+    """The GMS with the clamp and with the two literal readings (``readings``, :data:`AGAINST_MOTION`).
+
+    Reversal (prescribed): sliding at ``-slow_speed``, then the velocity ramps
+    linearly to ``+fast_speed`` within ``ramp`` seconds; ``t`` [s] and
+    ``displacement`` [m] from the reversal (where the velocity crosses zero),
+    ``force[r]`` [N] for reading ``r``. ``reversal_difference[r]``: the largest
+    ``|F_r - F_clamp|`` over the run [N]. Feedforward: the P+FF's friction
+    feedforward along every reference run (``feedforward_runs`` of them), with the
+    GMS in each reading; ``feedforward_difference[r]`` is the largest
+    ``|f_r - f_clamp|`` over every run and sample [N], ``feedforward_rms`` the RMS
+    of the clamp's feedforward force [N].
+    """
+
+    readings: tuple
+    slow_speed: float
+    fast_speed: float
+    ramp: float
+    t: np.ndarray
+    displacement: np.ndarray
+    force: np.ndarray
+    reversal_difference: np.ndarray
+    feedforward_runs: int
+    feedforward_difference: np.ndarray
+    feedforward_rms: float
+
+    def difference(self, reading: str, where: str = "reversal") -> float:
+        """The largest difference [N] of ``reading`` from the clamp, ``where`` = "reversal" or "feedforward"."""
+        if reading not in self.readings:
+            raise ValueError(f"reading must be one of {self.readings}, got {reading!r}")
+        values = {"reversal": self.reversal_difference, "feedforward": self.feedforward_difference}
+        if where not in values:
+            raise ValueError(f"where must be 'reversal' or 'feedforward', got {where!r}")
+        return float(values[where][self.readings.index(reading)])
 
 
-def plot_steady_sliding_fit(report: GMSFitReport) -> None:
-    """Steady-sliding force vs speed: plant means (with the junction-noise band) and the GMS curve."""
-    fig, ax = plt.subplots(figsize=(6.5, 3.8))
-    plant = report.plant
-    order = np.argsort(np.abs(plant.sliding_speed))
-    v = np.abs(plant.sliding_speed[order])
-    f = np.sign(plant.sliding_speed[order]) * plant.sliding_force[order]
-    spread = plant.sliding_spread[order]
-    ax.fill_between(v * MM, f - spread, f + spread, color="0.6", alpha=0.3, label="plant +-1 std")
-    ax.semilogx(v * MM, f, "ko", ms=4, label="asperity plant (mean)")
-    dense = np.geomspace(v.min(), v.max(), 200)
-    ax.semilogx(dense * MM, report.params.steady_sliding(dense), color="C3",
-                label="GMS: s(v) + sigma2 v")
-    ax.set_xlabel("sliding speed (mm/s)")
-    ax.set_ylabel("friction force (N)")
-    ax.set_title("steady sliding")
-    ax.legend()
-    fig.tight_layout()
-    plotting.show(fig)
+def _reversal_motion(slow: float, fast: float, ramp: float, h: float, slide: float, after: float):
+    """Positions of the reversal (from rest) and the sample where the velocity crosses zero."""
+    n_slide, n_ramp, n_after = (int(round(d)) for d in (slide / slow / h, ramp / h, after / fast / h))
+    v = np.concatenate([np.full(n_slide, -slow), np.linspace(-slow, fast, n_ramp), np.full(n_after, fast)])
+    x = np.concatenate([[0.0], np.cumsum(v * h)])
+    zero = n_slide + int(np.argmax(v[n_slide:] > 0))     # first step with a positive velocity
+    return x, zero
 
 
-def plot_speed_step(report: GMSFitReport) -> None:
-    """Force after a step of the sliding speed, up and down (plant averaged over the repeats)."""
-    fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.6), sharey=True)
-    v0, v1 = report.settings.step_speeds
-    t = report.plant.step_time
-    for row, ax, (a, b) in zip((0, 1), axes, ((v0, v1), (v1, v0))):
-        ax.plot(t * MS, report.plant.step_force[row], color="k", lw=0.8, label="asperity plant")
-        ax.plot(t * MS, report.gms.step_force[row], color="C3", ls="--", label="GMS")
-        ax.set_xlabel("time from the step (ms)")
-        ax.set_title(f"{a * MM:g} -> {b * MM:g} mm/s")
-    axes[0].set_ylabel("friction force (N)")
-    axes[0].legend()
-    fig.tight_layout()
-    plotting.show(fig)
+def clamp_comparison(params: GMSParams, reference: Reference, feedforward: PFeedforwardParams,
+                     slow_speed: float = 3e-4, fast_speed: float = 3e-3, ramp: float = 1e-3,
+                     h: float = 1e-5, slide: float = 0.2e-3, after: float = 0.1e-3,
+                     shown_before: float = 5e-3) -> ClampComparison:
+    """The three readings of an element that saturates against the motion (see :class:`ClampComparison`).
 
-
-def plot_hysteresis_loop(report: GMSFitReport) -> None:
-    """Presliding loops under a decaying sinusoid (not used in the fit): plant and GMS."""
-    fig, ax = plt.subplots(figsize=(6.5, 3.8))
-    ax.plot(report.plant.loop_x * UM, report.plant.loop_force, color="k", lw=0.9, label="asperity plant")
-    ax.plot(report.gms.loop_x * UM, report.gms.loop_force, color="C3", ls="--", lw=0.9, label="GMS")
-    ax.set_xlabel("displacement (um)")
-    ax.set_ylabel("friction force (N)")
-    ax.set_title("presliding loops (validation)")
-    ax.legend(loc="lower right")
-    fig.tight_layout()
-    plotting.show(fig)
+    ``reference``: the book's references (``filtered_random(config.reference)``),
+    ``feedforward``: the P+FF parameters whose friction sub-steps drive the
+    estimate along them (``config.controllers["P_feedforward"]``). The
+    reversal record is kept from ``shown_before`` seconds before the reversal.
+    """
+    params = instance("params", params, GMSParams)
+    reference = instance("reference", reference, Reference)
+    feedforward = instance("feedforward", feedforward, PFeedforwardParams)
+    slow, fast = positive("slow_speed", slow_speed), positive("fast_speed", fast_speed)
+    ramp, h = positive("ramp", ramp), positive("h", h)
+    slide, after = positive("slide", slide), positive("after", after)
+    shown_before = positive("shown_before", shown_before)
+    if ramp < 10 * h:
+        raise ValueError(f"ramp ({ramp} s) must span at least 10 steps h ({h} s)")
+    x, zero = _reversal_motion(slow, fast, ramp, h, slide, after)
+    force = np.array([GMS(params, r).drive(x, h) for r in AGAINST_MOTION])
+    keep = slice(max(zero - int(round(shown_before / h)), 0), None)
+    ff = []
+    for r in AGAINST_MOTION:
+        controller = PFeedforward(feedforward, GMS(params, r))
+        controller.reset(reference.batch, reference)
+        ff.append(controller.friction_feedforward)
+    ff = np.array(ff)
+    return ClampComparison(readings=AGAINST_MOTION, slow_speed=slow, fast_speed=fast, ramp=ramp,
+                           t=(np.arange(x.size) - zero)[keep] * h, displacement=(x - x[zero])[keep],
+                           force=force[:, keep], reversal_difference=np.abs(force - force[0]).max(axis=1),
+                           feedforward_runs=int(reference.batch),
+                           feedforward_difference=np.abs(ff - ff[0]).max(axis=(1, 2)),
+                           feedforward_rms=float(np.sqrt(np.mean(ff[0] ** 2))))
 
 
 # ---------------------------------------------------------------------------------------------
 # pipeline
 
-from .. import pipeline  # noqa: E402  (the step declaration sits next to the computation it runs)
-
 
 @pipeline.step("gms_identified", produces=["gms_identified.json"])
 def produce_identified_gms(config) -> None:
     """The GMS the feedforward uses, identified from the book's plant (chapter 2)."""
-    from ..friction.asperity import AsperityModel
-    from ..identification.gms_fit import DEFAULT_N_ELEMENTS, identify_gms
-
     result = identify_gms(AsperityModel(config.plant), DEFAULT_N_ELEMENTS, GMSExperimentSettings())
     table = result.residuals.set_index("experiment")
     description = (

@@ -54,6 +54,7 @@ import numba
 import numpy as np
 
 from ..params import ParameterSet
+from .. import validation
 from ..validation import as_finite_array, nonnegative, positive, positive_int
 from .base import FrictionModel, parameter_rows
 
@@ -100,11 +101,7 @@ class AsperityParams(ParameterSet):
     initial_age: float = 10.0
 
     def __post_init__(self):
-        seed = self.seed
-        if isinstance(seed, bool) or not np.isfinite(float(seed)) or int(seed) != seed or int(seed) < 0 \
-                or int(seed) >= 2**53:
-            raise ValueError(f"seed must be a non-negative integer below 2**53, got {seed!r}")
-        object.__setattr__(self, "seed", int(seed))
+        object.__setattr__(self, "seed", validation.seed("seed", self.seed))
         object.__setattr__(self, "n_junctions", positive_int("n_junctions", self.n_junctions))
         for name in ("stiffness_total", "yield_deflection_min", "yield_deflection_max",
                      "aging_time", "contact_size"):
@@ -351,14 +348,16 @@ class AsperityModel(FrictionModel):
     @classmethod
     def from_seeds(cls, params: AsperityParams, seeds) -> "AsperityModel":
         """One run per seed: same distributions, different junction populations."""
-        seeds = np.atleast_1d(np.asarray(seeds))
-        if seeds.ndim != 1 or seeds.size == 0:
-            raise ValueError(f"seeds must be a non-empty 1-D sequence, got {seeds!r}")
-        return cls([dataclasses.replace(params, seed=int(s)) for s in seeds])
+        if not isinstance(params, AsperityParams):
+            raise TypeError(f"params must be AsperityParams, got {type(params).__name__}")
+        if isinstance(seeds, np.ndarray):
+            seeds = seeds.tolist()
+        # one validator for every seed (repeats allowed: runs of one surface under different motions)
+        return cls([dataclasses.replace(params, seed=s) for s in validation.seeds("seeds", seeds, distinct=False)])
 
     @classmethod
     def plant(cls, seeds=None) -> "AsperityModel":
-        """The book's plant (``data/plant_asperity.json``), optionally one run per seed."""
+        """Deprecated: the plant read from ``data/plant_asperity.json`` (new code: ``AsperityModel(config.plant)``)."""
         p = AsperityParams.load(PLANT_FILE)
         return cls(p) if seeds is None else cls.from_seeds(p, seeds)
 

@@ -19,6 +19,28 @@ two states, kept as a flag in the model state:
   ``F_i <- alpha_i*s + (F_i - alpha_i*s) * exp(-h*C/|s|)``. A slipping element
   sticks again only when the velocity changes sign (or stops).
 
+An element that saturates while loaded *against* the motion (the clamp).
+The capacity ``alpha_i*|s(v)|`` falls as the speed rises through the Stribeck
+range, so an element still loaded in the old direction after a reversal
+(``F_i*v < 0``, being unloaded) can find its force above its capacity before it
+has unloaded. The published equations leave this case open, and the two
+literal readings both misbehave: read with ``|F_i|``, "stick until
+``|F_i| = alpha_i*|s(v)|``" makes the element *slip*, and the slip law then
+drags it through zero to ``+alpha_i*s(v)`` at the rate ``C`` whatever the
+motion, a block that slides against its own spring's pull; read with signs,
+"stick until ``F_i = alpha_i*s(v)``" never triggers, and ``|F_i|`` stays above
+the capacity the model gives the element. This implementation does what the
+Maxwell-slip picture behind GMS says (a spring on a block that slides whenever
+the spring force exceeds the block's capacity): the force is *clamped* to
+``-alpha_i*|s(v)|`` and the element stays stuck, so it goes on unloading with
+the motion at ``k_i*dx`` and only slips once it has been loaded through zero
+to ``+alpha_i*|s(v)|``. ``GMS(params, against_motion=...)`` runs either
+literal reading instead (``"slip"`` or ``"unclamped"``, for comparison;
+chapter 2 of the book shows what the choice changes); the default
+``"clamp"`` is what every experiment of the book uses. With a flat curve
+(``Fs == Fc``) the capacity never changes, the case cannot arise and the three
+agree.
+
 The friction force is ``F = sum_i (F_i + sigma1_i * dF_i/dt / k_i) + sigma2 * v``;
 the per-element micro-damping ``sigma1`` is zero by default. In steady sliding
 every element sits at ``alpha_i * s(v)``, so ``F = s(v) + sigma2 * v`` exactly,
@@ -39,7 +61,7 @@ import numba
 import numpy as np
 
 from ..params import ParameterSet
-from ..validation import nonnegative, nonnegative_array, positive, positive_array
+from ..validation import nonnegative, nonnegative_array, one_of, positive, positive_array
 from .base import FrictionModel, parameter_rows
 from .stribeck import stribeck, stribeck_magnitude
 
@@ -127,11 +149,17 @@ class GMSParams(ParameterSet):
         return np.minimum(self.k * x[..., None], cap).sum(axis=-1) + self.sigma2 * float(v)
 
 
+#: what an element that saturates while loaded against the motion does (see the module docstring)
+AGAINST_MOTION = ("clamp", "slip", "unclamped")
+
+
 @numba.njit(cache=True)
 def _gms_kernel(params, state, dx, v, h, force):
-    k, alpha, sigma1, Fc, Fs, Vs, delta, C, sigma2 = params
+    k, alpha, sigma1, Fc, Fs, Vs, delta, C, sigma2, against = params
     elem_force, slipping, direction = state
     batch, n_el = elem_force.shape
+    # 0: clamp and keep stuck (the book's GMS), 1: slip (|F_i| reading), 2: no clamp (signed reading)
+    mode = int(against[0, 0])
     for b in range(batch):
         r = b if k.shape[0] > 1 else 0
         vb = v[b]
@@ -155,10 +183,12 @@ def _gms_kernel(params, state, dx, v, h, force):
                 f_new = f_old + k[r, i] * dx[b]
                 cap = alpha[r, i] * mag
                 if np.abs(f_new) >= cap:
-                    f_new = cap if f_new > 0.0 else -cap
-                    # it slides only if dragged along with the motion; an element
-                    # loaded against the motion is being unloaded and stays stuck
-                    if f_new * sgn > 0.0:
+                    with_motion = f_new * sgn > 0.0
+                    if with_motion or mode != 2:
+                        f_new = cap if f_new > 0.0 else -cap
+                    # dragged along with the motion it slides; loaded against the motion it is being
+                    # unloaded and stays stuck (the clamp), unless the |F_i| reading is asked for
+                    if with_motion or (mode == 1 and sgn != 0.0):
                         slipping[b, i] = True
             elem_force[b, i] = f_new
             total += f_new
@@ -174,22 +204,28 @@ class GMS(FrictionModel):
     ``GMS([p_0, ..., p_{B-1}])`` gives run ``b`` its own parameters (all with
     the same number of elements), for parameter sweeps in one batched call.
 
+    ``against_motion`` says what an element does when it saturates while loaded
+    against the motion (module docstring): ``"clamp"`` (default, the book's GMS),
+    or one of the two literal readings, ``"slip"`` and ``"unclamped"``.
+
     State: ``(element_force (B, N), slipping (B, N) bool, direction (B,))``,
     where ``direction`` is the sign of the last non-zero velocity.
     """
 
     kernel = _gms_kernel
 
-    def __init__(self, params: GMSParams | Sequence[GMSParams]):
+    def __init__(self, params: GMSParams | Sequence[GMSParams], against_motion: str = "clamp"):
         self.rows, self.n_elements = parameter_rows(params, GMSParams, "n_elements")
         self.params = params if isinstance(params, GMSParams) else self.rows
         self.n_param_rows = len(self.rows)
+        self.against_motion = one_of("against_motion", against_motion, AGAINST_MOTION)
 
         def stack(name):
             return np.ascontiguousarray(np.array([np.atleast_1d(getattr(p, name)) for p in self.rows], dtype=float))
 
         self._params = tuple(stack(name) for name in
-                             ("k", "alpha", "sigma1", "Fc", "Fs", "Vs", "delta", "C", "sigma2"))
+                             ("k", "alpha", "sigma1", "Fc", "Fs", "Vs", "delta", "C", "sigma2")) + (
+            np.full((1, 1), float(AGAINST_MOTION.index(self.against_motion))),)
 
     def params_tuple(self):
         return self._params

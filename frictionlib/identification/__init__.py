@@ -8,11 +8,10 @@
   :func:`identify_record`), ``synthetic`` (simulated records with known friction).
 """
 from .gms_fit import (ExperimentData, GMSExperimentSettings, GMSFitResult, fit_attraction,
-                      fit_maxwell_slip, fit_steady_sliding, identify_gms, identify_gms_from_plant,
-                      residual_table, run_experiments)
+                      fit_maxwell_slip, fit_steady_sliding, identify_gms, residual_table, run_experiments)
 
 __all__ = ["ExperimentData", "GMSExperimentSettings", "GMSFitResult", "fit_attraction", "fit_maxwell_slip",
-           "fit_steady_sliding", "identify_gms", "identify_gms_from_plant", "residual_table", "run_experiments"]
+           "fit_steady_sliding", "identify_gms", "residual_table", "run_experiments"]
 from .smc_variables import IdentificationSettings, MeasuredRuns, estimate_friction, identify_smc_variables  # noqa: F401
 from .inverse_dynamics import MassEstimate, estimate_mass  # noqa: F401,E402
 from .model_fit import ModelFit, Validation, fit_gms, fit_lugre, validate  # noqa: F401,E402

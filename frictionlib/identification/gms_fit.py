@@ -41,8 +41,11 @@ from ..validation import as_finite_array, nonnegative, positive, positive_array,
 DEFAULT_N_ELEMENTS = 4
 #: samples of the virgin curve used by the piecewise-linear fit (evenly spaced)
 MAX_FIT_SAMPLES = 4000
-#: file the plant identification writes (in ``data/``)
+#: the name of the identified GMS among the derived results (the pipeline step ``gms_identified`` writes it;
+#: read it with ``config.results.identified_gms()``)
 IDENTIFIED_FILE = "gms_identified.json"
+#: the fewest samples any experiment of the protocol may have (a step ``h`` too long for it is refused)
+MIN_SAMPLES = 100
 
 
 @dataclass(frozen=True, eq=False)
@@ -102,6 +105,21 @@ class GMSExperimentSettings(ParameterSet):
             arr = arr.copy()
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
+        self._check_resolution()
+
+    def _check_resolution(self) -> None:
+        """Every experiment must span at least :data:`MIN_SAMPLES` steps ``h`` (settings checked against each other)."""
+        spans = {
+            "ramp_distance / ramp_speed": self.ramp_distance / self.ramp_speed,
+            "sliding_distance / the fastest sliding speed": self.sliding_distance / np.abs(self.sliding_speeds).max(),
+            "step_duration": self.step_duration,
+            "step_settle_distance / the fastest step speed": self.step_settle_distance / np.abs(self.step_speeds).max(),
+            "1 / loop_frequency": 1.0 / self.loop_frequency,
+        }
+        for what, duration in spans.items():
+            if duration < MIN_SAMPLES * self.h:
+                raise ValueError(f"h = {self.h:g} s is too long for the protocol: {what} = {duration:g} s spans "
+                                 f"fewer than {MIN_SAMPLES} steps (use h <= {duration / MIN_SAMPLES:g} s)")
 
 
 @dataclass(frozen=True, eq=False)
@@ -259,6 +277,9 @@ def fit_steady_sliding(speed, force) -> dict:
         raise ValueError(f"speed {v.shape} and force {f.shape} must have one shape")
     if v.size < 5 or np.any(v == 0):
         raise ValueError("speed needs at least 5 non-zero samples to fit 5 Stribeck parameters")
+    if not np.any(f * np.sign(v) > 0):
+        raise ValueError("force must have the sign of the speed at some speed: the steady-sliding data hold "
+                         "no friction to fit (zero or reversed forces)")
     speed_abs, level = np.abs(v), f * np.sign(v)  # odd symmetry: fit the magnitude
     order = np.argsort(speed_abs)
     speed_abs, level = speed_abs[order], level[order]
@@ -464,26 +485,3 @@ def identify_gms(plant: FrictionModel, n_elements: int = DEFAULT_N_ELEMENTS,
     model_data = run_experiments(GMS(params), settings)
     return GMSFitResult(params=params, residuals=residual_table(data, model_data), plant_data=data,
                         model_data=model_data, settings=settings, breakpoints=b)
-
-
-def load_plant():
-    """The book's plant friction: ``AsperityModel(AsperityParams.load("plant_asperity.json"))``."""
-    from ..friction.asperity import AsperityModel, AsperityParams  # the plant model lives in its own module
-
-    return AsperityModel(AsperityParams.load("plant_asperity.json"))
-
-
-def identify_gms_from_plant(n_elements: int = DEFAULT_N_ELEMENTS, settings: GMSExperimentSettings | None = None,
-                            name: str = IDENTIFIED_FILE) -> GMSFitResult:
-    """Identify the feedforward's GMS from the asperity plant and store it in ``data/<name>``."""
-    result = identify_gms(load_plant(), n_elements, settings)
-    table = result.residuals.set_index("experiment")
-    description = (
-        "GMS identified from the asperity plant (data/plant_asperity.json) by "
-        f"frictionlib.identification.gms_fit.identify_gms_from_plant(n_elements={n_elements}) with the "
-        "default GMSExperimentSettings: steady sliding -> Fc, Fs, Vs, delta, sigma2; virgin presliding curve "
-        "-> k, alpha; speed step -> C. Relative RMS residuals: "
-        + ", ".join(f"{exp} {row.relative:.3g}" for exp, row in table.iterrows())
-    )
-    result.params.save(name, description=description)
-    return result
