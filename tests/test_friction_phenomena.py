@@ -216,7 +216,8 @@ def test_steady_table_pairs_each_speed_with_its_opposite_in_mm_per_s(steady, pla
 def test_stick_slip_table_has_one_column_pair_per_damping():
     speeds, dampings = np.array([1e-3, 10e-3, 100e-3]), np.array([0.0, 10.0])
     fraction = np.array([[0.6, 0.2, 0.0], [0.3, 0.0, 0.0]])
-    res = fp.StickSlip(drive_speed=speeds, damping=dampings, spring_stiffness=2000.0, mass=1.0,
+    res = fp.StickSlip(drive_speed=speeds, damping=dampings, spring_stiffness=2000.0, preload=1.0,
+                       duration=5.0, mass=1.0,
                        stick_fraction=fraction, speed_swing=np.ones((2, 3)), stick_slip=fraction > 0.05,
                        t=np.zeros(1), mean_speed=np.zeros((2, 3, 1)), window=0.02, settle=1.0,
                        stick_speed_ratio=0.1, min_stick_fraction=0.05, presliding_stiffness=1e5, sigma2=0.4,

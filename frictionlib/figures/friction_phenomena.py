@@ -112,11 +112,13 @@ def dwell_time(res) -> None:
     show(fig)
 
 
-#: the traces the stick-slip figure shows: (dashpot N s/m, drive speed m/s)
+#: the traces the stick-slip figure shows: (dashpot N s/m, drive speed m/s, matched within 1 %)
 STICK_SLIP_TRACES = ((0.0, 3.162e-4), (0.0, 1e-2), (10.0, 1e-2))
+#: the time the traces show after the settling time [s]
+TRACE_WINDOW = 1.5
 
 
-def stick_slip(res, traces=STICK_SLIP_TRACES, shown: float = 1.5) -> None:
+def stick_slip(res, traces=STICK_SLIP_TRACES, shown: float = TRACE_WINDOW) -> None:
     """Top: the size of the stick-slip oscillation against the drive speed, for each damping (filled:
     stick-slip, open: steady sliding). Bottom: the slider speed of a few runs over ``shown`` seconds."""
     fig, axes = style.figure(2, len(traces), aspect=0.75, height_ratios=(1.3, 1.0))

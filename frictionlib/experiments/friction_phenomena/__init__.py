@@ -24,7 +24,7 @@ and the 1 kg mass under a force or pulled through a spring, with the plant
 integrator's scheme (:mod:`frictionlib.plant`).
 """
 from ...plant import advance, simulate_open_loop, simulate_spring_drive  # noqa: F401 (moved to plant)
-from .common import check_plant, piecewise_path, plant_params, population_seeds  # noqa: F401
+from .common import check_plant, parameter_table, piecewise_path, plant_params, population_seeds  # noqa: F401
 from .presliding import (Figure2Settings, PreslidingBand, PreslidingMemory,  # noqa: F401
                          PreslidingRangeSettings, book_presliding_range, figure2, presliding_band,
                          presliding_memory, presliding_range_table, v1_tolerance)

@@ -75,6 +75,15 @@ class SteadySliding:
             "renewal estimate (N)": params.steady_sliding_estimate(self.speed[positive]),
         })
 
+    def steepest_fall(self) -> tuple[float, float]:
+        """The two neighbouring positive speeds [m/s] between which the force falls fastest per decade of speed."""
+        pos = np.sort(self.speed[self.speed > 0])
+        if pos.size < 2:
+            raise ValueError("steepest_fall needs at least two positive speeds")
+        per_decade = np.diff(self.curve(pos)) / np.diff(np.log10(pos))
+        i = int(np.argmin(per_decade))
+        return float(pos[i]), float(pos[i + 1])
+
     def slope(self, v_low: float, v_high: float) -> float:
         """Mean slope of the steady-sliding curve between two speeds of one sign, ``dF/dv`` [N s/m]."""
         v_low, v_high = float(v_low), float(v_high)
@@ -138,6 +147,7 @@ class FrictionalLag:
     force_decelerating: float
     steady: SteadySliding
     n_populations: int
+    periods: int
 
     def table(self) -> pd.DataFrame:
         """One row: loop area (N mm/s) and the force at ``v0`` accelerating and decelerating."""
@@ -196,7 +206,8 @@ def frictional_lag(params: AsperityParams, mean_speed: float = 1e-3,
     steady = steady_sliding(params, speeds=np.linspace(v0 - dv, v0 + dv, 5))
     return FrictionalLag(mean_speed=v0, speed_amplitude=dv, frequency=freq, phase=phase, speed=speed,
                          force=force, loop_area=area, force_accelerating=f_up,
-                         force_decelerating=f_down, steady=steady, n_populations=int(seeds.size))
+                         force_decelerating=f_down, steady=steady, n_populations=int(seeds.size),
+                         periods=periods)
 
 
 # ---------------------------------------------------------------------------
@@ -301,6 +312,8 @@ class DwellTime:
     restart_travel: np.ndarray
     restart_force: np.ndarray
     n_populations: int
+    slide: float
+    peak_window: float
 
     def table(self) -> pd.DataFrame:
         """One row per dwell time: peak force on restart and its increase over no dwell."""
@@ -324,6 +337,10 @@ def dwell_time(params: AsperityParams, dwell_times=(0.003, 0.01, 0.03, 0.1, 0.3,
     if np.any(dwell <= 0):
         raise ValueError("dwell_times must be > 0 (the zero-dwell baseline is added)")
     speed, h = positive("speed", speed), positive("h", h)
+    slide, reslide = positive("slide", slide), positive("reslide", reslide)
+    peak_window = positive("peak_window", peak_window)
+    if peak_window > reslide:
+        raise ValueError(f"peak_window ({peak_window} m) must not exceed reslide ({reslide} m)")
     all_dwell = np.concatenate([[0.0], dwell])
     n_slide = int(round(slide / speed / h))
     n_hold = np.round(all_dwell / h).astype(int)
@@ -345,4 +362,4 @@ def dwell_time(params: AsperityParams, dwell_times=(0.003, 0.01, 0.03, 0.1, 0.3,
     return DwellTime(dwell_time=dwell, peak_force=peak[1:], static_increase=peak[1:] - peak[0],
                      zero_dwell_peak=float(peak[0]), sliding_force=float(before), speed=speed,
                      restart_travel=np.arange(n_reslide + 1) * speed * h, restart_force=restart_force[1:],
-                     n_populations=int(seeds.size))
+                     n_populations=int(seeds.size), slide=slide, peak_window=peak_window)

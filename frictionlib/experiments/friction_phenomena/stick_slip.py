@@ -34,6 +34,7 @@ class StickSlip:
     ``speed_swing`` = ``(max vbar - min vbar) / V``, the size of the stick-slip
     oscillation (about 0 in steady sliding); ``stick_slip`` = stick fraction
     above ``min_stick_fraction``. ``window`` [s]: the averaging window of ``vbar``.
+    ``preload`` [N]: the spring force at the start; ``duration`` [s] of every run.
     ``presliding_stiffness`` (sum k_i, N/m), ``sigma2`` (N s/m) and
     ``smallest_elastic_limit`` (the smallest elastic limit of the aged virgin
     contacts, m) describe the surface.
@@ -42,6 +43,8 @@ class StickSlip:
     drive_speed: np.ndarray
     damping: np.ndarray
     spring_stiffness: float
+    preload: float
+    duration: float
     mass: float
     stick_fraction: np.ndarray
     speed_swing: np.ndarray
@@ -140,7 +143,8 @@ def stick_slip(params: AsperityParams, drive_speeds=DRIVE_SPEEDS, dampings=(0.0,
     stick = np.mean(np.abs(ratio) < stick_speed_ratio, axis=-1)
     swing = ratio.max(axis=-1) - ratio.min(axis=-1)
     return StickSlip(drive_speed=speeds, damping=dampings, spring_stiffness=float(spring_stiffness), mass=mass,
-                     stick_fraction=stick, speed_swing=swing, stick_slip=stick > min_stick_fraction,
+                     preload=float(preload), duration=duration, stick_fraction=stick, speed_swing=swing,
+                     stick_slip=stick > min_stick_fraction,
                      t=t_mean, mean_speed=mean_speed, window=w * dt, settle=settle,
                      stick_speed_ratio=stick_speed_ratio, min_stick_fraction=min_stick_fraction,
                      presliding_stiffness=stiffness, sigma2=params.sigma2,
