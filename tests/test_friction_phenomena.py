@@ -192,9 +192,10 @@ def test_halving_the_plant_step_changes_the_loops_little(plant):
 def test_memory_table_restates_the_memory_checks(memory):
     table = memory.table()
     assert list(table.columns) == ["quantity", "value", "unit"]
-    assert table["value"].tolist() == [memory.virgin_stiffness, memory.static_force, memory.minor_loop_closure,
-                                       memory.wiping_out_error, memory.virgin_return_error]
-    assert table["unit"].tolist() == ["N/m", "N", "N", "N", "N"]
+    np.testing.assert_allclose(table["value"], [memory.virgin_stiffness, memory.static_force,
+                                                1e6 * memory.minor_loop_closure, 1e6 * memory.wiping_out_error,
+                                                1e6 * memory.virgin_return_error], rtol=1e-15)
+    assert table["unit"].tolist() == ["N/m", "N", "µN", "µN", "µN"]
 
 
 def test_steady_table_pairs_each_speed_with_its_opposite_in_mm_per_s(steady, plant):

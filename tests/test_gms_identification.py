@@ -121,6 +121,7 @@ def test_the_clamp_comparison_on_the_books_references():
     assert comparison.difference("clamp") == 0.0
     assert comparison.difference("slip") > 0.1 and comparison.difference("unclamped") > 1e-3
     assert comparison.feedforward_rms > 0.5
+    assert comparison.difference("clamp", "faster") == 0.0 and comparison.relaxation_factor == 10.0
     with pytest.raises(ValueError, match="reading"):
         comparison.difference("literal")
     with pytest.raises(ValueError, match="ramp"):

@@ -16,6 +16,7 @@ The drawing is in :mod:`frictionlib.figures.gms_identification`.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -115,7 +116,9 @@ class ClampComparison:
     feedforward along every reference run (``feedforward_runs`` of them), with the
     GMS in each reading; ``feedforward_difference[r]`` is the largest
     ``|f_r - f_clamp|`` over every run and sample [N], ``feedforward_rms`` the RMS
-    of the clamp's feedforward force [N].
+    of the clamp's feedforward force [N]. ``faster_difference[r]``: the same with
+    the attraction parameter ``C`` multiplied by ``relaxation_factor`` (a GMS whose
+    slipping elements follow their capacity ``relaxation_factor`` times faster).
     """
 
     readings: tuple
@@ -129,14 +132,18 @@ class ClampComparison:
     feedforward_runs: int
     feedforward_difference: np.ndarray
     feedforward_rms: float
+    relaxation_factor: float
+    faster_difference: np.ndarray
 
     def difference(self, reading: str, where: str = "reversal") -> float:
-        """The largest difference [N] of ``reading`` from the clamp, ``where`` = "reversal" or "feedforward"."""
+        """The largest difference [N] of ``reading`` from the clamp: ``where`` = "reversal", "feedforward"
+        or "faster" (the feedforward with the faster relaxation)."""
         if reading not in self.readings:
             raise ValueError(f"reading must be one of {self.readings}, got {reading!r}")
-        values = {"reversal": self.reversal_difference, "feedforward": self.feedforward_difference}
+        values = {"reversal": self.reversal_difference, "feedforward": self.feedforward_difference,
+                  "faster": self.faster_difference}
         if where not in values:
-            raise ValueError(f"where must be 'reversal' or 'feedforward', got {where!r}")
+            raise ValueError(f"where must be one of {tuple(values)}, got {where!r}")
         return float(values[where][self.readings.index(reading)])
 
 
@@ -152,13 +159,15 @@ def _reversal_motion(slow: float, fast: float, ramp: float, h: float, slide: flo
 def clamp_comparison(params: GMSParams, reference: Reference, feedforward: PFeedforwardParams,
                      slow_speed: float = 3e-4, fast_speed: float = 3e-3, ramp: float = 1e-3,
                      h: float = 1e-5, slide: float = 0.2e-3, after: float = 0.1e-3,
-                     shown_before: float = 5e-3) -> ClampComparison:
+                     shown_before: float = 5e-3, relaxation_factor: float = 10.0) -> ClampComparison:
     """The three readings of an element that saturates against the motion (see :class:`ClampComparison`).
 
     ``reference``: the book's references (``filtered_random(config.reference)``),
     ``feedforward``: the P+FF parameters whose friction sub-steps drive the
     estimate along them (``config.controllers["P_feedforward"]``). The
     reversal record is kept from ``shown_before`` seconds before the reversal.
+    The feedforward is also run with ``C`` times ``relaxation_factor``, to show
+    what keeps the case away from the book's references.
     """
     params = instance("params", params, GMSParams)
     reference = instance("reference", reference, Reference)
@@ -167,23 +176,31 @@ def clamp_comparison(params: GMSParams, reference: Reference, feedforward: PFeed
     ramp, h = positive("ramp", ramp), positive("h", h)
     slide, after = positive("slide", slide), positive("after", after)
     shown_before = positive("shown_before", shown_before)
+    relaxation_factor = positive("relaxation_factor", relaxation_factor)
     if ramp < 10 * h:
         raise ValueError(f"ramp ({ramp} s) must span at least 10 steps h ({h} s)")
     x, zero = _reversal_motion(slow, fast, ramp, h, slide, after)
     force = np.array([GMS(params, r).drive(x, h) for r in AGAINST_MOTION])
     keep = slice(max(zero - int(round(shown_before / h)), 0), None)
-    ff = []
-    for r in AGAINST_MOTION:
-        controller = PFeedforward(feedforward, GMS(params, r))
-        controller.reset(reference.batch, reference)
-        ff.append(controller.friction_feedforward)
-    ff = np.array(ff)
+
+    def feedforward_forces(gms_params):
+        forces = []
+        for r in AGAINST_MOTION:
+            controller = PFeedforward(feedforward, GMS(gms_params, r))
+            controller.reset(reference.batch, reference)
+            forces.append(controller.friction_feedforward)
+        return np.array(forces)
+
+    ff = feedforward_forces(params)
+    faster = feedforward_forces(dataclasses.replace(params, C=params.C * relaxation_factor))
     return ClampComparison(readings=AGAINST_MOTION, slow_speed=slow, fast_speed=fast, ramp=ramp,
                            t=(np.arange(x.size) - zero)[keep] * h, displacement=(x - x[zero])[keep],
                            force=force[:, keep], reversal_difference=np.abs(force - force[0]).max(axis=1),
                            feedforward_runs=int(reference.batch),
                            feedforward_difference=np.abs(ff - ff[0]).max(axis=(1, 2)),
-                           feedforward_rms=float(np.sqrt(np.mean(ff[0] ** 2))))
+                           feedforward_rms=float(np.sqrt(np.mean(ff[0] ** 2))),
+                           relaxation_factor=relaxation_factor,
+                           faster_difference=np.abs(faster - faster[0]).max(axis=(1, 2)))
 
 
 # ---------------------------------------------------------------------------------------------

@@ -135,7 +135,7 @@ def stick_slip(res, traces=STICK_SLIP_TRACES, shown: float = TRACE_WINDOW) -> No
         top.loglog(res.drive_speed[~stuck] * MM, res.speed_swing[c, ~stuck], "o", color=color, ms=6,
                    mfc="white")
     top.set_xlabel("drive speed $V$ (mm/s)")
-    top.set_ylabel("speed swing $(\\bar v_{max} - \\bar v_{min})/V$")
+    top.set_ylabel("speed swing $\\Delta\\bar v / V$")
     top.legend(loc="lower left")
     for ax, (damping, speed) in zip(axes[1], traces):
         c, b = res.index(damping, speed)

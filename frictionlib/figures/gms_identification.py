@@ -84,6 +84,7 @@ def clamp_comparison(comparison) -> None:
     ax1.set_ylabel("friction force (N)")
     ax2.set_xlim(-2.0, 40.0)
     ax2.set_xlabel("displacement from the reversal (µm)")
-    ax2.set_title("the first µm")
+    ax1.set_title("against time")
+    ax2.set_title("against displacement")
     fig.legend(*ax1.get_legend_handles_labels(), loc="outside lower center", ncols=2)
     show(fig)

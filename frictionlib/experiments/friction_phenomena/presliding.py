@@ -118,15 +118,15 @@ class PreslidingMemory:
     static_force: float
 
     def table(self) -> pd.DataFrame:
-        """The virgin stiffness, the static capacity and the three memory checks, one row each."""
+        """The virgin stiffness, the static capacity and the three memory checks (in µN), one row each."""
         return pd.DataFrame({
             "quantity": ["initial stiffness $\\sum k_i$", "static capacity of the virgin contact",
                          "minor loop: force change when it closes", "wiping-out: largest departure from "
                          "the branch without the minor loop", "largest departure from the virgin curve "
                          "after the big loop closes"],
-            "value": [self.virgin_stiffness, self.static_force, self.minor_loop_closure, self.wiping_out_error,
-                      self.virgin_return_error],
-            "unit": ["N/m", "N", "N", "N", "N"],
+            "value": [self.virgin_stiffness, self.static_force, self.minor_loop_closure * 1e6,
+                      self.wiping_out_error * 1e6, self.virgin_return_error * 1e6],
+            "unit": ["N/m", "N", "µN", "µN", "µN"],
         })
 
 

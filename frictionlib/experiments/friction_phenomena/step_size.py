@@ -35,9 +35,9 @@ class StepSizeConvergence:
     loop_change: np.ndarray
 
     def table(self) -> pd.DataFrame:
-        """One row per halving (coarser step in ms), one column of ``loop_change`` per force amplitude."""
-        change = pd.DataFrame(self.loop_change,
-                              columns=[f"change of the loop, $U$ = {u:g} N" for u in self.force_amplitudes])
+        """One row per halving (coarser step in ms), one column of ``loop_change`` (in %) per force amplitude."""
+        change = pd.DataFrame(100 * self.loop_change,
+                              columns=[f"change of the loop (%), $U$ = {u:g} N" for u in self.force_amplitudes])
         change.insert(0, "step $h$ halved from (ms)", self.steps[:-1] * MS)
         return change
 
