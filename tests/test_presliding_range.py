@@ -1,5 +1,7 @@
 """The presliding range (frictionlib.uncertainty_band.presliding_range), the book's stated value, its store reader."""
 import dataclasses
+import json
+import shutil
 
 import numpy as np
 import pytest
@@ -67,9 +69,21 @@ def test_bad_input_is_refused_by_name():
         result.at(2e-3)
 
 
+def _inputs_with_few_surfaces(tmp_path, surfaces=2):
+    """A copy of the book's input files with the band check repeated on fewer surfaces (a faster step)."""
+    inputs = tmp_path / "inputs"
+    inputs.mkdir()
+    for path in BookConfig.load().inputs.glob("*.json"):
+        shutil.copy(path, inputs / path.name)
+    settings = json.loads((inputs / "friction_phenomena.json").read_text())
+    settings["figure2"]["surfaces"] = surfaces
+    (inputs / "friction_phenomena.json").write_text(json.dumps(settings))
+    return inputs
+
+
 def test_the_book_states_one_range_and_the_store_gives_it(tmp_path):
-    config = BookConfig.load()
-    store = config.with_results(tmp_path)
+    config = BookConfig.load(_inputs_with_few_surfaces(tmp_path), tmp_path / "results")
+    store = config
     with pytest.raises(MissingResultError, match="friction_phenomena"):
         store.results.presliding_range()
     fp.steps.produce_friction_phenomena(store)
@@ -80,3 +94,6 @@ def test_the_book_states_one_range_and_the_store_gives_it(tmp_path):
     quantities = store.results.read_csv("scorecard_friction.csv").set_index("quantity")["value"]
     assert quantities["presliding.range"] == pytest.approx(store.results.presliding_range(), rel=1e-9)
     assert quantities["fig2.band_present"] == 1.0
+    # the band check repeated on other populations of the plant's distributions
+    assert quantities["fig2.surfaces"] == 2 and quantities["fig2.band_share"] == 1.0
+    np.testing.assert_array_equal(fp.figure2_surfaces(config), [True, True])

@@ -26,7 +26,7 @@ integrator's scheme (:mod:`frictionlib.plant`).
 from ...plant import advance, simulate_open_loop, simulate_spring_drive  # noqa: F401 (moved to plant)
 from .common import check_plant, parameter_table, piecewise_path, plant_params, population_seeds  # noqa: F401
 from .presliding import (Figure2Settings, PreslidingBand, PreslidingMemory,  # noqa: F401
-                         PreslidingRangeSettings, book_presliding_range, figure2, presliding_band,
+                         PreslidingRangeSettings, book_presliding_range, figure2, figure2_surfaces, presliding_band,
                          presliding_memory, presliding_range_table, v1_tolerance)
 from .sliding import (BreakAway, DwellTime, FrictionalLag, SteadySliding, break_away_vs_rate,  # noqa: F401
                       dwell_time, frictional_lag, steady_sliding)

@@ -12,6 +12,7 @@
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,7 +23,7 @@ from ...params import ParameterSet
 from ...uncertainty_band import PreslidingRange, measure_v1, presliding_range
 from ...units import MM, UM
 from ...validation import as_finite_array, positive, positive_int
-from .common import check_plant, piecewise_path
+from .common import check_plant, piecewise_path, population_seeds
 from .sliding import SteadySliding, steady_sliding
 
 #: the chapter's settings file (``data/friction_phenomena.json``)
@@ -63,13 +64,15 @@ class Figure2Settings(ParameterSet):
     """The sinusoid of the paper's Figure 2 redone: ``x = amplitude sin(2 pi frequency t)``.
 
     amplitude [m], frequency [Hz], periods (the first, from the virgin state, is
-    dropped; at least 3), h: the time step [s].
+    dropped; at least 3), h: the time step [s]; surfaces: how many other junction
+    populations of the plant's distributions repeat the band check (:func:`figure2_surfaces`).
     """
 
     amplitude: float
     frequency: float
     periods: int
     h: float
+    surfaces: int = 16
 
     def __post_init__(self):
         for name in ("amplitude", "frequency", "h"):
@@ -78,6 +81,7 @@ class Figure2Settings(ParameterSet):
         if periods < 3:
             raise ValueError(f"periods must be >= 3 (the first one is dropped), got {periods}")
         object.__setattr__(self, "periods", periods)
+        object.__setattr__(self, "surfaces", positive_int("surfaces", self.surfaces))
 
 
 def v1_tolerance(config) -> float:
@@ -313,3 +317,18 @@ def figure2(config) -> PreslidingBand:
     s = config.section(SETTINGS, Figure2Settings, key="figure2")
     return presliding_band(config.plant, v1_tolerance(config), amplitude=s.amplitude, frequency=s.frequency,
                            periods=s.periods, h=s.h)
+
+
+def figure2_surfaces(config) -> np.ndarray:
+    """The band check of :func:`figure2` on other junction populations of the plant's distributions.
+
+    Seeds ``plant seed + 1 ... + surfaces`` (``data/friction_phenomena.json``);
+    returns ``band_present`` per surface (bool, shape ``(surfaces,)``).
+    """
+    s = config.section(SETTINGS, Figure2Settings, key="figure2")
+    plant = check_plant(config.plant)
+    seeds = population_seeds(plant, s.surfaces + 1)[1:]
+    tolerance = v1_tolerance(config)
+    return np.array([presliding_band(dataclasses.replace(plant, seed=int(seed)), tolerance, amplitude=s.amplitude,
+                                     frequency=s.frequency, periods=s.periods, h=s.h).band_present
+                     for seed in seeds])

@@ -1,6 +1,7 @@
 """The pipeline step of chapter 2: the plant's presliding range and the check of the paper's Figure 2.
 
-Both are cheap (about a second); they are pipeline products because other
+Both are cheap (a few seconds, most of it the band check repeated on other
+junction populations); they are pipeline products because other
 chapters and the scorecard use them: chapter 4 states the same presliding
 range (:meth:`frictionlib.results.ResultStore.presliding_range`), and the
 scorecard reads ``fig2.band_present`` from ``scorecard_friction.csv``.
@@ -8,7 +9,7 @@ scorecard reads ``fig2.band_present`` from ``scorecard_friction.csv``.
 from __future__ import annotations
 
 from ... import pipeline, scorecard
-from .presliding import book_presliding_range, figure2
+from .presliding import book_presliding_range, figure2, figure2_surfaces
 
 #: the product with the plant's presliding range (read with ResultStore.presliding_range)
 PRESLIDING_RANGE = "presliding_range.json"
@@ -38,8 +39,11 @@ def produce_friction_phenomena(config) -> None:
         "distances_max": scan.branches.max(axis=1),
     })
     band = figure2(config)
+    others = figure2_surfaces(config)
     config.results.write_csv(SCORECARD, scorecard.quantity_table([
         ("fig2.band_present", float(band.band_present)),
+        ("fig2.band_share", float(others.mean())),
+        ("fig2.surfaces", float(others.size)),
         ("fig2.v1", band.v1),
         ("fig2.v1_fraction", band.v1 / band.peak_speed),
         ("presliding.range", distance),
