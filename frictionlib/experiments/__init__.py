@@ -6,12 +6,16 @@ holds one call per experiment and no simulation logic. Modules:
 
 - :mod:`frictionlib.experiments.derivation`: chapter 1, numerical checks of
   the sliding-mode derivation.
-- :mod:`frictionlib.experiments.friction_phenomena`: chapter 2, the friction
-  phenomena of the asperity-level plant (presliding memory, Stribeck curve,
-  frictional lag, break-away, dwell time, stick-slip, friction vs velocity at
-  small displacement, step-size convergence).
+- :mod:`frictionlib.experiments.friction_phenomena`: chapter 2 (a package,
+  computation only; drawing in :mod:`frictionlib.figures.friction_phenomena`),
+  the friction phenomena of the asperity-level plant (presliding memory,
+  Stribeck curve, frictional lag, break-away, dwell time, stick-slip), the
+  plant's presliding range, friction vs velocity at small displacement (the
+  paper's Figure 2), step-size convergence; pipeline step ``friction_phenomena``.
 - :mod:`frictionlib.experiments.gms_identification`: chapter 2, the GMS
-  identified from the asperity plant.
+  identified from the asperity plant (pipeline step ``gms_identified``), its
+  report and what the GMS clamp changes (drawing in
+  :mod:`frictionlib.figures.gms_identification`).
 - :mod:`frictionlib.experiments.tracking`: chapter 3, tuning of P/PD, P(D)+FF and
   SMC, the paper's Table 2 and Figure 7, the step-size check.
 - :mod:`frictionlib.experiments.v1_design`: chapter 4, the band ``v1`` of
