@@ -51,6 +51,7 @@ from typing import Callable, Sequence
 STEP_MODULES = (
     "frictionlib.experiments.derivation",
     "frictionlib.experiments.gms_identification",
+    "frictionlib.experiments.friction_phenomena",
     "frictionlib.experiments.identification",
     "frictionlib.experiments.noise_robustness",
     "frictionlib.experiments.adaptive_smc",
