@@ -242,3 +242,25 @@ def test_seeds_of_a_reference_are_checked_once():
 def test_empty_signal_blames_the_signal_not_the_transient():
     with pytest.raises(ValueError, match="error must hold at least 2 samples"):
         M.rms_error(np.zeros((3, 0)), 1e-3)
+
+
+def test_steady_sliding_estimate_refuses_nan():
+    from frictionlib.config import BookConfig
+
+    with pytest.raises(ValueError, match="v must be finite"):
+        BookConfig.load().plant.steady_sliding_estimate(math.nan)
+
+
+def test_friction_estimate_refuses_a_record_shorter_than_its_window():
+    from frictionlib.identification.smc_variables import MeasuredRuns, estimate_friction
+
+    runs = MeasuredRuns(np.zeros((1, 5)), np.zeros((1, 5)), 1e-3)
+    with pytest.raises(ValueError, match="smoothing window"):
+        estimate_friction(runs, mass=1.0)
+
+
+def test_gms_protocol_refuses_a_step_longer_than_its_experiments():
+    from frictionlib.identification.gms_fit import GMSExperimentSettings
+
+    with pytest.raises(ValueError, match="h"):
+        GMSExperimentSettings(h=0.6)

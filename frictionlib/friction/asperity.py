@@ -145,7 +145,7 @@ class AsperityParams(ParameterSet):
         ageing during elastic loading and the rise of ``l`` within the slip
         phase are averaged.
         """
-        v = np.asarray(v, dtype=float)
+        v = as_finite_array("v", v)
         speed = np.abs(v)[..., None, None]
         nodes, weights = np.polynomial.legendre.leggauss(positive_int("n_nodes", n_nodes))
         d = 0.5 * (self.yield_deflection_min + self.yield_deflection_max) \
