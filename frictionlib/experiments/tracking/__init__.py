@@ -17,8 +17,6 @@ the reference's transient window. Modules:
 The drawing is :mod:`frictionlib.figures.tracking`.
 """
 from . import checks, loop, smc_design, steps, table2, tables, tuning  # noqa: F401
-from ._compat import (PAPER_FILE, PLANT_MASS, REFERENCE_FILE, SUBSTEPS, TUNED_FILE,  # noqa: F401 (see _compat)
-                      DivergenceGuard, build_controller, identified_gms, paper_results, plant, reference_params)
 from .checks import (FigureRun, feedforward_check, figure_run, largest_settling_offset, offset_sweep,  # noqa: F401
                      pure_p_linear_stability, tuned_parameter_table)
 from .loop import LABELS, PAPER_SCHEMES, SCHEMES, TrackingLoop, error_measures, run_guarded  # noqa: F401
