@@ -50,6 +50,7 @@ from typing import Callable, Sequence
 #: modules that declare pipeline steps (imported to collect them), one line each
 STEP_MODULES = (
     "frictionlib.experiments.gms_identification",
+    "frictionlib.experiments.v1_design",
 )
 
 

@@ -109,6 +109,13 @@ class ResultStore:
         from .uncertainty_band import V1Law
         return self.read_params("v1_law.json", V1Law)
 
+    def v1_calibration(self):
+        """The closed-loop calibration of the v1 design rule (chapter 4, step ``v1_closed_loop``):
+        :class:`~frictionlib.uncertainty_band.V1Calibration` (its ``factor`` times the designed v1 is the
+        SMC's switching speed)."""
+        from .uncertainty_band import V1Calibration
+        return self.read_params("v1_calibration.json", V1Calibration)
+
     def tuned_controllers(self) -> dict:
         """The tuned controller parameter sets (chapter 3), ``{name: ParameterSet}``."""
         from .controllers import load_parameter_sets

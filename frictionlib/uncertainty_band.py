@@ -41,6 +41,21 @@ each reversal, ``v1 = kappa f sqrt(A)`` with ``kappa = 2 pi sqrt(2 d)``
 Design (:func:`design_v1`): an arbitrary reference is reduced to an
 equivalent sinusoid (amplitude ``A`` and frequency ``f``, see
 :func:`equivalent_sinusoid`) and the fitted law is evaluated there.
+
+One definition, three names. ``v1`` is the *measured band* of a motion,
+:func:`measure_v1` with the one tolerance of the book (:func:`v1_tolerance`,
+``data/v1_design.json`` "tolerance"); every chapter that measures a band
+calls it. Two other quantities carry a ``v1`` in their name but are not
+measurements: the *designed band* of a reference, :func:`design_v1` (the
+fitted law at the reference's equivalent sinusoid, a prediction of the
+measured band), and the controller's *switching speed*
+``SlidingModeParams.presliding_velocity``, which the book sets to the
+designed band times a closed-loop calibration factor (:class:`V1Calibration`,
+chapter 4: the factor with the least mean RMS error).
+
+The presliding range of the plant (:func:`presliding_range`) is the
+displacement from rest at which every junction of the virgin surface has
+yielded: the one number the chapters quote for "how far presliding reaches".
 """
 from __future__ import annotations
 
@@ -48,9 +63,14 @@ from dataclasses import dataclass
 
 import numba
 import numpy as np
+import scipy.stats
 
 from .params import ParameterSet
-from .validation import as_finite_array, nonnegative, positive
+from .stats import CONFIDENCE
+from .validation import as_finite_array, fraction, nonnegative, one_of, positive, positive_int
+
+#: the methods of :func:`equivalent_sinusoid` / :func:`design_v1`
+DESIGN_METHODS = ("rms", "reversal")
 
 _STATISTICS = ("median", "mean", "max")
 _PARTS = ("accelerating", "whole")
@@ -304,6 +324,30 @@ class V1Law(ParameterSet):
             raise ValueError("presliding_distance is defined for the fixed form v1 = kappa*f*sqrt(A) only")
         return presliding_distance_from_law(self.kappa)
 
+    def interval(self, parameter: str, confidence: float = CONFIDENCE) -> tuple[float, float]:
+        """The Student-t interval ``(low, high)`` of a fitted coefficient (``"kappa"``,
+        ``"frequency_exponent"`` or ``"amplitude_exponent"``), from its OLS standard error with
+        ``n_points - k`` degrees of freedom (``k`` = 1 for the fixed form, 3 for the power form).
+
+        The OLS errors assume independent residuals; where the residuals are systematic
+        (a law that does not hold exactly) the interval measures the scatter about the fit,
+        not the law's error. For the power form's ``kappa`` the interval is taken on
+        ``log kappa`` (the scale of the fit) and mapped back.
+        """
+        one_of("parameter", parameter, ("kappa", "frequency_exponent", "amplitude_exponent"))
+        confidence = fraction("confidence", confidence)
+        k = 1 if self.form == "fixed" else 3
+        if self.n_points <= k:
+            raise ValueError(f"the law was not fitted to more than {k} points (n_points = {self.n_points}): no interval")
+        if self.form == "fixed" and parameter != "kappa":
+            raise ValueError(f"{parameter} is fixed in the kinematic form, not fitted: no interval")
+        t = float(scipy.stats.t.ppf(0.5 + confidence / 2, self.n_points - k))
+        value, se = getattr(self, parameter), getattr(self, parameter + "_se")
+        if parameter == "kappa" and self.form == "power":
+            half = t * se / value
+            return value * float(np.exp(-half)), value * float(np.exp(half))
+        return value - t * se, value + t * se
+
     def __call__(self, amplitude, frequency) -> np.ndarray:
         """``v1`` [m/s] at amplitude [m] and frequency [Hz] (broadcast)."""
         amplitude = as_finite_array("amplitude", amplitude)
@@ -434,8 +478,7 @@ def equivalent_sinusoid(reference_position, period: float, velocity=None, accele
     """
     x = _batch_2d("reference_position", reference_position)
     period = positive("period", period)
-    if method not in ("rms", "reversal"):
-        raise ValueError(f"method must be 'rms' or 'reversal', got {method!r}")
+    one_of("method", method, DESIGN_METHODS)
     v = np.gradient(x, period, axis=1) if velocity is None else _batch_2d("velocity", velocity)
     if v.shape != x.shape:
         raise ValueError(f"velocity must have the shape of reference_position {x.shape}, got {v.shape}")
@@ -468,3 +511,73 @@ def design_v1(law: V1Law, reference_position, period: float, velocity=None, acce
     if np.any(frequency <= 0):
         raise ValueError("the reference's equivalent frequency is 0 in some run (no motion content)")
     return np.asarray(law(amplitude, frequency), dtype=float)
+
+
+# ---------------------------------------------------------------------------------------------
+# the book's one tolerance, the plant's presliding range, the closed-loop calibration
+
+def v1_tolerance(config) -> float:
+    """The tolerance of the ``v1`` definition [N]: ``"tolerance"`` of ``data/v1_design.json``.
+
+    The one value every chapter measures ``v1`` with (pass it to :func:`measure_v1`);
+    read it from the book's configuration, never copy it.
+    """
+    return positive("tolerance", config.section("v1_design", key="tolerance"))
+
+
+def presliding_range(plant) -> float:
+    """The plant's presliding range [m]: the displacement from rest at which every junction of the
+    virgin surface has yielded.
+
+    ``plant`` is an :class:`~frictionlib.friction.asperity.AsperityParams`. The virgin curve is
+    ``sum_i k_i min(x, lim_i)`` with ``lim_i`` the junctions' elastic limits aged to
+    ``initial_age`` (:meth:`~frictionlib.friction.asperity.AsperityModel.virgin_curve`); it reaches
+    the static capacity at ``x = max_i lim_i``, which is returned. Below it some junction still
+    holds elastically (presliding); beyond it the whole contact slides.
+    """
+    from .friction.asperity import AsperityModel, AsperityParams
+
+    if not isinstance(plant, AsperityParams):
+        raise TypeError(f"plant must be AsperityParams, got {type(plant).__name__}")
+    model = AsperityModel(plant)
+    virgin = model.state_dict(model.initial_state(1))
+    limit = virgin["yield_deflection"][0] * float(plant.aging_factor(plant.initial_age))
+    return float(np.max(np.where(virgin["stiffness"][0] > 0, limit, 0.0)))
+
+
+@dataclass(frozen=True)
+class V1Calibration(ParameterSet):
+    """The closed-loop calibration of the design rule (chapter 4, pipeline step ``v1_closed_loop``).
+
+    The SMC's switching speed is ``factor * design_v1(law, reference, method=design_method)``:
+    ``factor`` is the one of the swept factors with the least mean RMS tracking error over
+    ``n_seeds`` reference seeds (``criterion``). ``rms_ratio`` (with its 95 % interval
+    ``rms_ratio_low``, ``rms_ratio_high``) is the paired ratio of the RMS error at ``factor``
+    to the RMS error at the design itself (factor 1).
+    """
+
+    factor: float
+    design_method: str = "rms"
+    criterion: str = "least mean RMS error over the seeds"
+    n_seeds: int = 0
+    rms_ratio: float = 1.0
+    rms_ratio_low: float = 1.0
+    rms_ratio_high: float = 1.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "factor", positive("factor", self.factor))
+        one_of("design_method", self.design_method, DESIGN_METHODS)
+        if not isinstance(self.criterion, str) or not self.criterion:
+            raise ValueError(f"criterion must be a non-empty string, got {self.criterion!r}")
+        object.__setattr__(self, "n_seeds", positive_int("n_seeds", self.n_seeds))
+        for name in ("rms_ratio", "rms_ratio_low", "rms_ratio_high"):
+            object.__setattr__(self, name, positive(name, getattr(self, name)))
+        if not self.rms_ratio_low <= self.rms_ratio <= self.rms_ratio_high:
+            raise ValueError(f"rms_ratio {self.rms_ratio} must lie in its interval "
+                             f"[{self.rms_ratio_low}, {self.rms_ratio_high}]")
+
+    def switching_speed(self, law: V1Law, reference_position, period: float, velocity=None,
+                        acceleration=None) -> np.ndarray:
+        """The calibrated switching speed [m/s] per reference run: ``factor * design_v1(...)``."""
+        return self.factor * design_v1(law, reference_position, period, velocity, acceleration,
+                                       method=self.design_method)

@@ -1,21 +1,16 @@
-"""The uncertainty band ``v1`` of the asperity plant, its laws and its design (chapter 4).
+"""The uncertainty band ``v1`` of the asperity plant, its laws and its design (chapter 4): computation.
 
-One function per figure or table, each returning a small frozen dataclass (or
-a DataFrame) with the data and the numbers the chapter quotes; the matching
-``plot_*`` helpers end with :func:`frictionlib.plotting.show` and return None.
-
-Settings (sweep amplitudes and frequencies, samples per period, the tolerance
-of the ``v1`` definition, the sweep factors of the closed loop) live in
-``data/v1_design.json`` (:class:`V1DesignParams`); the random reference and its
-seeds in ``data/reference_random.json``; the plant in
-``data/plant_asperity.json``. The fitted law is written to
-``data/v1_law.json`` by :func:`write_law` and the closed-loop sweep to
-``data/results/v1_sweep.csv`` by :func:`closed_loop_v1_sweep`.
+Everything here takes its inputs as arguments: the chapter's settings
+(:class:`V1DesignParams`, ``data/v1_design.json``, parsed with
+:func:`settings`), the plant, the reference and, for the closed loop, the
+tuned SMC and the fitted law, which the caller reads from the book's
+configuration and its result store. Drawing lives in
+:mod:`frictionlib.figures.v1_design`.
 
 ``v1`` itself is :func:`frictionlib.uncertainty_band.measure_v1` (branch-wise,
 accelerating part, median over branches) against the plant's steady sliding
-curve from :func:`frictionlib.experiments.friction_phenomena.steady_sliding`,
-with the absolute tolerance of ``data/v1_design.json``.
+curve (:func:`frictionlib.experiments.friction_phenomena.steady_sliding`),
+with the one tolerance of the book (``"tolerance"`` of ``data/v1_design.json``).
 
 Prescribed sinusoids: every run of a sweep has the same number of samples
 per period, so the step length is ``h = 1/(f*samples_per_period)``, one per
@@ -23,36 +18,45 @@ run (``AsperityModel.drive`` accepts a ``(B,)`` step). The asperity model
 depends on time only through contact ageing, which sees the true step, so
 this is exact for the model and puts every run of the sweep into one batched
 call.
+
+Two pipeline steps (bottom of the module) produce what the chapter shows:
+``v1_law`` (the sinusoid sweeps on the plant and on the plant without ageing,
+the law fits, the tolerance scan, the presliding comparison, the design for
+the reference, the scorecard quantities) and ``v1_closed_loop`` (the SMC over
+a range of switching speeds, and the calibration factor of the design rule).
+The chapter reads them back with :func:`load_results`.
 """
 from __future__ import annotations
 
 import dataclasses
-import json
 from dataclasses import dataclass
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from .. import plotting
+from .. import pipeline
 from .. import uncertainty_band as ub
-from ..controllers import CONTROLLERS_FILE, SlidingMode, SlidingModeParams, load_parameters
+from ..controllers import SlidingMode, SlidingModeParams
 from ..friction.asperity import AsperityModel, AsperityParams
 from ..metrics import max_error, rms_error, total_variation_rate
-from ..params import RESULTS_DIR, ParameterSet, data_path
+from ..params import ParameterSet
+from ..plant import Plant
 from ..references import FilteredRandomParams, filtered_random
-from ..simulate import Plant, simulate
-from ..validation import as_finite_array, positive, positive_int
+from ..simulate import simulate
+from ..stats import interval, paired_ratio
+from ..units import MM, UM
+from ..validation import as_finite_array, instance, one_of, positive, positive_int, seeds as valid_seeds
 from . import friction_phenomena as fp
 
-DESIGN_FILE = "v1_design.json"
-LAW_FILE = "v1_law.json"
-REFERENCE_FILE = "reference_random.json"
-#: written by the controller-tuning chapter; preferred over controllers.json when present
-TUNED_CONTROLLERS_FILE = "controllers_tuned.json"
-SWEEP_CSV = RESULTS_DIR / "v1_sweep.csv"
-MM = 1e3
-UM = 1e6
+#: the chapter's settings file (an input section of the configuration)
+SECTION = "v1_design"
+#: the two plants of the sweep: the book's, and the same without contact ageing (``strength_gain = 0``)
+PLANTS = ("plant", "no_ageing")
+#: the products of the two steps
+LAW, SINUSOIDS, FITS, TOLERANCE_SCAN, PRESLIDING, REFERENCE_DESIGN, SCORECARD = (
+    "v1_law.json", "v1_sinusoids.csv", "v1_fits.json", "v1_tolerance_scan.csv", "v1_presliding.json",
+    "v1_reference_design.csv", "scorecard_v1.csv")
+SWEEP, CALIBRATION = "v1_sweep.csv", "v1_calibration.json"
 
 
 # ---------------------------------------------------------------------------------------------
@@ -67,9 +71,13 @@ def _positive_tuple(name: str, value, minimum: int = 1) -> tuple:
     return tuple(float(a) for a in arr)
 
 
+def _on_grid(grid, value) -> bool:
+    return bool(np.any(np.isclose(grid, value, rtol=1e-12, atol=0)))
+
+
 @dataclass(frozen=True)
 class V1DesignParams(ParameterSet):
-    """Settings of chapter 4 (SI units; stored in ``data/v1_design.json``).
+    """Settings of chapter 4 (SI units; ``data/v1_design.json``).
 
     frequencies, amplitudes : the sweep grid [Hz], [m]; every (A, f) pair is one run
     row_amplitude, row_frequency : the grid's frequency row (at this A) and
@@ -77,13 +85,14 @@ class V1DesignParams(ParameterSet):
     panel_frequencies, panel_amplitudes : the Figure 5 panels (on the rows)
     samples_per_period, periods : prescribed sinusoids (the stretch before the
         first reversal is no branch of ``measure_v1``)
-    tolerance : band of the ``v1`` definition around the sliding curve [N]
+    tolerance : band of the ``v1`` definition around the sliding curve [N], the book's one value
     tolerance_scan : tolerances of the sensitivity table [N]
     sliding_speeds : number of speeds (per sign) of the steady sliding curve,
         log-spaced from ``sliding_speed_min`` to 1.2 x the largest sweep speed
-    v1_factors : closed-loop sweep, ``v1 = factor * designed v1`` of each seed (0 allowed)
+    reference_seeds : seeds of the random reference for the design table and the closed-loop sweep
+    v1_factors : closed-loop sweep, switching speed = factor * designed v1 of each seed (0 allowed)
     design_method : the ``design_v1`` method whose value is "the design" ("rms" or "reversal")
-    smc_key : entry of the SMC parameters in the controller files
+    smc_key : entry of the tuned SMC in ``controllers_tuned.json``
     """
 
     frequencies: tuple = (0.5, 1.0, 2.0, 3.0, 4.0, 5.0)
@@ -98,6 +107,7 @@ class V1DesignParams(ParameterSet):
     tolerance_scan: tuple = (0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.7)
     sliding_speed_min: float = 1e-5
     sliding_speeds: int = 16
+    reference_seeds: tuple = (1, 2, 3, 4, 5, 6, 7, 8, 9, 10)
     v1_factors: tuple = (0.0, 0.25, 0.5, 0.71, 1.0, 1.19, 1.41, 1.68, 2.0, 2.83, 4.0)
     design_method: str = "rms"
     smc_key: str = "SMC"
@@ -107,13 +117,13 @@ class V1DesignParams(ParameterSet):
         object.__setattr__(self, "amplitudes", _positive_tuple("amplitudes", self.amplitudes, 2))
         object.__setattr__(self, "row_amplitude", positive("row_amplitude", self.row_amplitude))
         object.__setattr__(self, "row_frequency", positive("row_frequency", self.row_frequency))
-        if not np.any(np.isclose(self.amplitudes, self.row_amplitude, rtol=1e-12, atol=0)):
+        if not _on_grid(self.amplitudes, self.row_amplitude):
             raise ValueError(f"row_amplitude {self.row_amplitude} must be one of the amplitudes")
-        if not np.any(np.isclose(self.frequencies, self.row_frequency, rtol=1e-12, atol=0)):
+        if not _on_grid(self.frequencies, self.row_frequency):
             raise ValueError(f"row_frequency {self.row_frequency} must be one of the frequencies")
         for name, grid in (("panel_frequencies", self.frequencies), ("panel_amplitudes", self.amplitudes)):
-            values = _positive_tuple(name, getattr(self, name))
-            if not all(np.any(np.isclose(grid, v, rtol=1e-12, atol=0)) for v in values):
+            values = _positive_tuple(name, getattr(self, name), 2)
+            if not all(_on_grid(grid, v) for v in values):
                 raise ValueError(f"{name} must be on the sweep grid, got {values}")
             object.__setattr__(self, name, values)
         object.__setattr__(self, "samples_per_period", positive_int("samples_per_period", self.samples_per_period))
@@ -123,59 +133,69 @@ class V1DesignParams(ParameterSet):
         if self.periods < 2:
             raise ValueError(f"periods must be >= 2 (a branch lies between two reversals), got {self.periods}")
         object.__setattr__(self, "tolerance", positive("tolerance", self.tolerance))
-        object.__setattr__(self, "tolerance_scan", _positive_tuple("tolerance_scan", self.tolerance_scan))
+        scan = _positive_tuple("tolerance_scan", self.tolerance_scan, 2)
+        if not _on_grid(scan, self.tolerance):
+            raise ValueError(f"tolerance_scan must contain the tolerance {self.tolerance}, got {scan}")
+        object.__setattr__(self, "tolerance_scan", scan)
         object.__setattr__(self, "sliding_speed_min", positive("sliding_speed_min", self.sliding_speed_min))
         object.__setattr__(self, "sliding_speeds", positive_int("sliding_speeds", self.sliding_speeds))
+        object.__setattr__(self, "reference_seeds", valid_seeds("reference_seeds", self.reference_seeds))
+        if len(self.reference_seeds) < 2:
+            raise ValueError(f"reference_seeds must hold at least 2 seeds for an interval, got {self.reference_seeds}")
         factors = as_finite_array("v1_factors", self.v1_factors, ndim=1)
         if factors.size < 3 or np.any(factors < 0) or np.any(np.diff(factors) <= 0) or not np.any(factors == 1.0):
             raise ValueError(f"v1_factors must be >= 0, increasing, at least 3, and contain 1.0, got {self.v1_factors}")
         object.__setattr__(self, "v1_factors", tuple(float(a) for a in factors))
-        if self.design_method not in ("rms", "reversal"):
-            raise ValueError(f"design_method must be 'rms' or 'reversal', got {self.design_method!r}")
+        one_of("design_method", self.design_method, ub.DESIGN_METHODS)
         if not isinstance(self.smc_key, str) or not self.smc_key:
             raise ValueError(f"smc_key must be a non-empty string, got {self.smc_key!r}")
 
 
-def load_params() -> V1DesignParams:
-    """The chapter's settings (``data/v1_design.json``)."""
-    return V1DesignParams.load(DESIGN_FILE)
-
-
-def load_smc_parameters(key: str | None = None) -> tuple[SlidingModeParams, str]:
-    """The SMC parameters and the file they came from.
-
-    From ``data/controllers_tuned.json`` (chapter 3's tuning) if that file
-    exists and holds ``key``, else from ``data/controllers.json``; read with
-    :func:`frictionlib.controllers.load_parameters`. ``key`` defaults to
-    ``smc_key`` of ``data/v1_design.json``.
-    """
-    key = load_params().smc_key if key is None else key
-    for name in (TUNED_CONTROLLERS_FILE, CONTROLLERS_FILE):
-        path = data_path(name)
-        if not path.exists():
-            continue
-        with open(path) as fh:
-            if key not in json.load(fh):
-                continue
-        params = load_parameters(key, name)
-        if not isinstance(params, SlidingModeParams):
-            raise ValueError(f"{name} entry {key!r} is a {type(params).__name__}, not SlidingMode parameters")
-        return params, name
-    raise ValueError(f"no SMC parameter set {key!r} in {TUNED_CONTROLLERS_FILE} or {CONTROLLERS_FILE}")
+def settings(config) -> V1DesignParams:
+    """The chapter's settings from the book's configuration (``data/v1_design.json``)."""
+    return config.section(SECTION, V1DesignParams)
 
 
 # ---------------------------------------------------------------------------------------------
 # 1. the sinusoid sweep (data of the paper's Figures 5 and 6)
 
-@dataclass(frozen=True)
+def sliding_curve(plant: AsperityParams, max_speed: float, design: V1DesignParams) -> fp.SteadySliding:
+    """Steady sliding of ``plant`` at log-spaced speeds of both signs up to ``1.2*max_speed``."""
+    mags = np.geomspace(design.sliding_speed_min, 1.2 * positive("max_speed", max_speed), design.sliding_speeds)
+    return fp.steady_sliding(plant, speeds=np.concatenate([-mags[::-1], mags]))
+
+
+def grid_max_speed(design: V1DesignParams) -> float:
+    """The largest speed ``2 pi f A`` of the sweep grid [m/s] (the sliding curve reaches 1.2 x beyond it)."""
+    return 2 * np.pi * max(design.frequencies) * max(design.amplitudes)
+
+
+def drive_sinusoids(plant: AsperityParams, amplitude, frequency, design: V1DesignParams):
+    """The plant along ``A_b sin(2 pi f_b t)`` for every run ``b`` in one batched call.
+
+    Returns ``(velocity, friction, step)``: the backward-difference speed the
+    model saw (B, n) [m/s], its force (B, n) [N], and each run's step (B,) [s].
+    """
+    amplitude = as_finite_array("amplitude", amplitude, ndim=1)
+    frequency = as_finite_array("frequency", frequency, ndim=1)
+    if amplitude.shape != frequency.shape or np.any(amplitude <= 0) or np.any(frequency <= 0):
+        raise ValueError("amplitude and frequency must be positive and of one length")
+    n_per = design.samples_per_period
+    k = np.arange(design.periods * n_per + 1)
+    x = amplitude[:, None] * np.sin(2 * np.pi * k[None, :] / n_per)
+    step = 1.0 / (frequency * n_per)
+    friction = AsperityModel(plant).drive(x, step)
+    velocity = np.diff(x, axis=1, prepend=x[:, :1]) / step[:, None]
+    return velocity, friction, step
+
+
+@dataclass(frozen=True, eq=False)
 class SinusoidSweep:
     """Friction along ``x = A sin(2 pi f t)`` for every (A, f) of the grid, and the measured ``v1``.
 
-    Per run ``b`` (grid order: frequency-major, ``frequency[b]``, ``amplitude[b]``):
-    ``velocity``/``friction`` ``(B, n)`` are the backward-difference speed the
-    model saw and its force; ``v1`` (B,) the measured band [m/s]; ``branches``
-    (B, n_branch) the per-branch values. ``sliding``: the steady sliding curve
-    used as reference. ``plant``: the plant parameters (the ageing check runs a variant).
+    Per run ``b`` (grid order: frequency-major): ``velocity``/``friction`` ``(B, n)``,
+    ``v1`` (B,) the measured band [m/s], ``branches`` (B, n_branch) the per-branch values.
+    ``sliding``: the steady sliding curve used as reference.
     """
 
     frequency: np.ndarray
@@ -192,11 +212,7 @@ class SinusoidSweep:
 
     def run(self, amplitude: float, frequency: float) -> int:
         """Index of the run at (amplitude, frequency)."""
-        hit = np.flatnonzero(np.isclose(self.amplitude, amplitude, rtol=1e-12, atol=0)
-                             & np.isclose(self.frequency, frequency, rtol=1e-12, atol=0))
-        if hit.size != 1:
-            raise ValueError(f"no run at amplitude {amplitude} m, frequency {frequency} Hz")
-        return int(hit[0])
+        return _run_index(self.amplitude, self.frequency, amplitude, frequency)
 
     def frequency_row(self) -> np.ndarray:
         """Run indices of the frequency row (amplitude = ``row_amplitude``), by increasing frequency."""
@@ -211,76 +227,66 @@ class SinusoidSweep:
         return ub.measure_v1(self.velocity, self.friction, self.sliding.curve, tolerance, return_branches=True)
 
 
-def sliding_curve(plant: AsperityParams, max_speed: float, design: V1DesignParams) -> fp.SteadySliding:
-    """Steady sliding of ``plant`` at log-spaced speeds of both signs up to ``1.2*max_speed``."""
-    mags = np.geomspace(design.sliding_speed_min, 1.2 * positive("max_speed", max_speed), design.sliding_speeds)
-    return fp.steady_sliding(plant, speeds=np.concatenate([-mags[::-1], mags]))
+def _run_index(amplitudes, frequencies, amplitude: float, frequency: float) -> int:
+    hit = np.flatnonzero(np.isclose(amplitudes, amplitude, rtol=1e-12, atol=0)
+                         & np.isclose(frequencies, frequency, rtol=1e-12, atol=0))
+    if hit.size != 1:
+        raise ValueError(f"no run at amplitude {amplitude} m, frequency {frequency} Hz")
+    return int(hit[0])
 
 
-def sinusoid_sweep(design: V1DesignParams | None = None, plant: AsperityParams | None = None) -> SinusoidSweep:
-    """Drive the plant along every sinusoid of the grid in ONE batched call and measure ``v1``.
-
-    ``plant`` defaults to ``data/plant_asperity.json`` (one surface, shared by
-    every run); ``design`` to ``data/v1_design.json``.
-    """
-    design = load_params() if design is None else design
-    plant = fp.plant_params(plant)
+def sinusoid_sweep(plant: AsperityParams, design: V1DesignParams) -> SinusoidSweep:
+    """Drive ``plant`` along every sinusoid of the grid in ONE batched call and measure ``v1``."""
+    instance("plant", plant, AsperityParams)
+    instance("design", design, V1DesignParams)
     f_grid, a_grid = np.meshgrid(np.array(design.frequencies), np.array(design.amplitudes), indexing="ij")
     frequency, amplitude = f_grid.ravel(), a_grid.ravel()
-    n_per = design.samples_per_period
-    k = np.arange(design.periods * n_per + 1)
-    x = amplitude[:, None] * np.sin(2 * np.pi * k[None, :] / n_per)
-    step = 1.0 / (frequency * n_per)
-    friction = AsperityModel(plant).drive(x, step)
-    velocity = np.diff(x, axis=1, prepend=x[:, :1]) / step[:, None]
-    sliding = sliding_curve(plant, float(np.max(2 * np.pi * amplitude * frequency)), design)
+    velocity, friction, step = drive_sinusoids(plant, amplitude, frequency, design)
+    sliding = sliding_curve(plant, grid_max_speed(design), design)
     v1, branches = ub.measure_v1(velocity, friction, sliding.curve, design.tolerance, return_branches=True)
     return SinusoidSweep(frequency=frequency, amplitude=amplitude, step=step, velocity=velocity,
                          friction=friction, v1=v1, branches=branches, tolerance=design.tolerance,
                          sliding=sliding, design=design, plant=plant)
 
 
-def plot_friction_velocity_loops(sweep: SinusoidSweep, periods_shown: int = 2) -> None:
-    """The paper's Figure 5: friction vs velocity, frequency decreasing along the top row, amplitude along the bottom.
+def no_ageing(plant: AsperityParams) -> AsperityParams:
+    """The plant without contact ageing (``strength_gain = 0``): rate independent, everything else the same."""
+    return dataclasses.replace(plant, strength_gain=0.0)
 
-    Each panel: the last ``periods_shown`` periods of the loop, the sliding
-    curve with the tolerance tube, and the measured band ``[-v1, v1]`` shaded.
-    The velocity axis is clipped to ``4 v1`` (the whole loop is in the data fingerprint).
+
+def run_presliding_distance(amplitude, frequency, v1) -> np.ndarray:
+    """Per run, the distance from the turning point at which ``A sin(2 pi f t)`` reaches the speed ``v1`` [m].
+
+    The exact kinematics ``v = 2 pi f sqrt(d (2A - d))`` inverted:
+    ``d = A - sqrt(A^2 - (v1/(2 pi f))^2)``.
     """
-    d = sweep.design
-    rows = [[sweep.run(d.row_amplitude, f) for f in d.panel_frequencies],
-            [sweep.run(a, d.row_frequency) for a in d.panel_amplitudes]]
-    ncol = max(len(r) for r in rows)
-    fig, axes = plt.subplots(2, ncol, figsize=(2.7 * ncol, 5.6), squeeze=False, sharey=True)
-    n_show = periods_shown * d.samples_per_period
-    for r, runs in enumerate(rows):
-        for c, b in enumerate(runs):
-            ax = axes[r, c]
-            v, force, v1 = sweep.velocity[b, -n_show:], sweep.friction[b, -n_show:], sweep.v1[b]
-            span = min(4.0 * v1, np.max(np.abs(v)))
-            grid = np.linspace(-span, span, 401)
-            curve = sweep.sliding.curve(grid)
-            ax.axvspan(-v1 * MM, v1 * MM, color="0.85", label="measured band [-v1, v1]")
-            ax.fill_between(grid * MM, curve - sweep.tolerance, curve + sweep.tolerance, color="C1", alpha=0.25,
-                            lw=0, label=f"sliding curve +- {sweep.tolerance:g} N")
-            ax.plot(grid * MM, curve, color="C1", lw=1.0, ls="--", label="steady sliding")
-            ax.plot(v * MM, force, color="C0", lw=0.7, label="asperity plant")
-            ax.set_xlim(-span * MM, span * MM)
-            ax.set_title(f"A = {sweep.amplitude[b] * MM:g} mm, f = {sweep.frequency[b]:g} Hz\n"
-                         f"v1 = {v1 * MM:.3g} mm/s", fontsize=8)
-            ax.set_xlabel("velocity (mm/s)")
-        axes[r, 0].set_ylabel("friction force (N)")
-    axes[0, 0].legend(loc="lower right", fontsize=6)
-    fig.tight_layout()
-    plotting.show(fig)
+    ratio = np.asarray(v1) / (2 * np.pi * np.asarray(frequency))
+    amplitude = np.asarray(amplitude)
+    return amplitude - np.sqrt(np.maximum(amplitude ** 2 - ratio ** 2, 0.0))
+
+
+def dwell_from_reversal(amplitude, frequency, distance) -> np.ndarray:
+    """Time [s] the sinusoid takes from its turning point to ``distance``: ``arccos(1 - d/A)/(2 pi f)``."""
+    return np.arccos(1.0 - np.asarray(distance) / np.asarray(amplitude)) / (2 * np.pi * np.asarray(frequency))
+
+
+def sinusoid_table(sweep: SinusoidSweep, plant_name: str) -> pd.DataFrame:
+    """One row per run (SI units): the measured band, its branches' spread, the presliding distance and dwell."""
+    d = run_presliding_distance(sweep.amplitude, sweep.frequency, sweep.v1)
+    with np.errstate(invalid="ignore"):
+        spread = (np.nanmax(sweep.branches, axis=1) - np.nanmin(sweep.branches, axis=1)) / sweep.v1
+    return pd.DataFrame({"plant": plant_name, "frequency_Hz": sweep.frequency, "amplitude_m": sweep.amplitude,
+                         "v1_m_per_s": sweep.v1, "branches": np.sum(np.isfinite(sweep.branches), axis=1),
+                         "branch_spread": spread, "presliding_distance_m": d,
+                         "dwell_s": dwell_from_reversal(sweep.amplitude, sweep.frequency, d)})
 
 
 # ---------------------------------------------------------------------------------------------
 # 2. the laws (the paper's Figure 6)
 
 @dataclass(frozen=True)
-class V1Laws:
-    """Fits of the measured ``v1``.
+class LawFits:
+    """Fits of the measured ``v1`` of one plant.
 
     ``frequency_fit``: ``v1 = a f`` on the frequency row; ``amplitude_fit``:
     ``v1 = c sqrt(A)`` on the amplitude row; ``law``: the joint kinematic law
@@ -288,105 +294,37 @@ class V1Laws:
     ``kappa f^p A^q`` on the whole grid.
     """
 
-    sweep: SinusoidSweep
     frequency_fit: ub.V1LineFit
     amplitude_fit: ub.V1LineFit
     law: ub.V1Law
     power: ub.V1Law
 
-    def table(self) -> pd.DataFrame:
-        """Coefficients, standard errors and R^2 of the four fits, in mm-based units named in the index.
+    def to_dict(self) -> dict:
+        return {name: getattr(self, name).to_dict() for name in ("frequency_fit", "amplitude_fit", "law", "power")}
 
-        With ``v1`` in mm/s, ``f`` in Hz and ``A`` in mm: ``a`` [mm],
-        ``c`` [mm^0.5/s], ``kappa`` [mm^0.5] (the SI ``kappa`` [m^0.5] is
-        ``kappa_mm / sqrt(1000)``); the free law's ``kappa`` in the same units.
-        """
-        ff, af, law, pw = self.frequency_fit, self.amplitude_fit, self.law, self.power
-        to_mm_sqrt = MM / np.sqrt(MM)                     # m^0.5 -> mm^0.5 (v1 in mm/s, A in mm)
-        power_scale = MM * (1.0 / MM) ** pw.amplitude_exponent
-        rows = [
-            ("v1 = a f (frequency row), a [mm]", ff.slope * MM, ff.slope_se * MM, np.nan, np.nan, np.nan,
-             np.nan, ff.r_squared, ff.n_points),
-            ("v1 = c sqrt(A) (amplitude row), c [mm^0.5/s]", af.slope * to_mm_sqrt, af.slope_se * to_mm_sqrt,
-             np.nan, np.nan, np.nan, np.nan, af.r_squared, af.n_points),
-            ("v1 = kappa f sqrt(A) (grid), kappa [mm^0.5]", law.kappa * to_mm_sqrt, law.kappa_se * to_mm_sqrt,
-             1.0, 0.0, 0.5, 0.0, law.r_squared, law.n_points),
-            ("v1 = kappa f^p A^q (grid), kappa [mm-based]", pw.kappa * power_scale, pw.kappa_se * power_scale,
-             pw.frequency_exponent, pw.frequency_exponent_se, pw.amplitude_exponent, pw.amplitude_exponent_se,
-             pw.r_squared, pw.n_points),
-        ]
-        # labels in the index: display.table rounds every column and expects numbers there
-        df = pd.DataFrame(rows, columns=["fit", "value", "std_error", "p", "p_se", "q", "q_se", "R^2", "points"])
-        return df.set_index("fit")
+    @classmethod
+    def from_dict(cls, d: dict, source: str = "") -> "LawFits":
+        return cls(frequency_fit=ub.V1LineFit.from_dict(d["frequency_fit"], source=f"{source}.frequency_fit"),
+                   amplitude_fit=ub.V1LineFit.from_dict(d["amplitude_fit"], source=f"{source}.amplitude_fit"),
+                   law=ub.V1Law.from_dict(d["law"], source=f"{source}.law"),
+                   power=ub.V1Law.from_dict(d["power"], source=f"{source}.power"))
 
 
-def fit_laws(sweep: SinusoidSweep) -> V1Laws:
+def fit_laws(sweep: SinusoidSweep) -> LawFits:
     """Fit the paper's two line laws on the rows and the joint (fixed and free) laws on the grid."""
     fr, ar = sweep.frequency_row(), sweep.amplitude_row()
-    return V1Laws(sweep=sweep,
-                  frequency_fit=ub.fit_v1_frequency(sweep.frequency[fr], sweep.v1[fr]),
-                  amplitude_fit=ub.fit_v1_amplitude(sweep.amplitude[ar], sweep.v1[ar]),
-                  law=ub.fit_v1_law(sweep.amplitude, sweep.frequency, sweep.v1),
-                  power=ub.fit_v1_law(sweep.amplitude, sweep.frequency, sweep.v1, form="power"))
-
-
-def write_law(laws: V1Laws, name: str = LAW_FILE) -> ub.V1Law:
-    """Store the joint kinematic law ``v1 = kappa f sqrt(A)`` in ``data/v1_law.json`` and return it."""
-    s = laws.sweep
-    description = (
-        "Uncertainty band design law v1 = kappa * f**frequency_exponent * A**amplitude_exponent (SI: m/s, Hz, m), "
-        "the kinematic form (exponents 1 and 1/2) fitted by frictionlib.experiments.v1_design.write_law "
-        "(fit_laws -> frictionlib.uncertainty_band.fit_v1_law) to v1 measured by measure_v1 "
-        f"(tolerance {s.tolerance:g} N about the steady sliding curve, median over branches, accelerating part) "
-        f"on {s.v1.size} prescribed sinusoids of the asperity plant (data/plant_asperity.json, seed "
-        f"{s.plant.seed}), settings in data/v1_design.json. Presliding distance kappa^2/(8 pi^2) = "
-        f"{laws.law.presliding_distance * UM:.3g} um. Use with frictionlib.uncertainty_band.design_v1.")
-    laws.law.save(name, description=description)
-    return ub.V1Law.load(name)
-
-
-def load_law(name: str = LAW_FILE) -> ub.V1Law:
-    """The stored design law (``data/v1_law.json``)."""
-    return ub.V1Law.load(name)
-
-
-def plot_v1_laws(laws: V1Laws) -> None:
-    """The paper's Figure 6: ``v1`` vs frequency with the linear fit, ``v1`` vs amplitude with the sqrt fit."""
-    s = laws.sweep
-    fr, ar = s.frequency_row(), s.amplitude_row()
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(8.5, 3.6))
-    fgrid = np.linspace(0.0, max(s.design.frequencies) * 1.05, 200)
-    ax1.plot(s.frequency[fr], s.v1[fr] * MM, "o", color="C0", label=f"measured, A = {s.design.row_amplitude * MM:g} mm")
-    ax1.plot(fgrid, laws.frequency_fit(fgrid) * MM, "-", color="C0", lw=1.0,
-             label=f"v1 = a f, a = {laws.frequency_fit.slope * MM:.3g} mm, R^2 = {laws.frequency_fit.r_squared:.4f}")
-    ax1.set_xlabel("frequency f (Hz)")
-    ax1.set_ylabel("v1 (mm/s)")
-    ax1.set_title("v1 vs frequency")
-    ax1.set_xlim(0, fgrid[-1])
-    ax1.set_ylim(bottom=0)
-    ax1.legend(fontsize=7)
-    agrid = np.linspace(0.0, max(s.design.amplitudes) * 1.05, 200)
-    ax2.plot(s.amplitude[ar] * MM, s.v1[ar] * MM, "o", color="C3",
-             label=f"measured, f = {s.design.row_frequency:g} Hz")
-    ax2.plot(agrid * MM, laws.amplitude_fit(agrid) * MM, "-", color="C3", lw=1.0,
-             label=f"v1 = c sqrt(A), c = {laws.amplitude_fit.slope * MM / np.sqrt(MM):.3g} mm^0.5/s, "
-                   f"R^2 = {laws.amplitude_fit.r_squared:.4f}")
-    ax2.set_xlabel("amplitude A (mm)")
-    ax2.set_ylabel("v1 (mm/s)")
-    ax2.set_title("v1 vs amplitude")
-    ax2.set_xlim(0, agrid[-1] * MM)
-    ax2.set_ylim(bottom=0)
-    ax2.legend(fontsize=7)
-    fig.tight_layout()
-    plotting.show(fig)
+    return LawFits(frequency_fit=ub.fit_v1_frequency(sweep.frequency[fr], sweep.v1[fr]),
+                   amplitude_fit=ub.fit_v1_amplitude(sweep.amplitude[ar], sweep.v1[ar]),
+                   law=ub.fit_v1_law(sweep.amplitude, sweep.frequency, sweep.v1),
+                   power=ub.fit_v1_law(sweep.amplitude, sweep.frequency, sweep.v1, form="power"))
 
 
 def tolerance_scan(sweep: SinusoidSweep) -> pd.DataFrame:
     """How the definition's tolerance changes ``v1`` and the law (same loops, no new simulation).
 
-    Per tolerance: ``kappa`` and R^2 of the kinematic law, the presliding
-    distance it implies, the free exponents, and the largest relative spread
-    of the branch values within a run, ``(max - min)/median`` (large when
+    Per tolerance [N]: ``kappa`` [m^0.5] and R^2 of the kinematic law, the presliding
+    distance it implies [m], the free exponents and their R^2, and the largest relative
+    spread of the branch values within a run, ``(max - min)/median`` (large when
     sliding-regime departures such as the post-reversal overshoot count as presliding).
     """
     rows = []
@@ -395,181 +333,126 @@ def tolerance_scan(sweep: SinusoidSweep) -> pd.DataFrame:
         law = ub.fit_v1_law(sweep.amplitude, sweep.frequency, v1)
         power = ub.fit_v1_law(sweep.amplitude, sweep.frequency, v1, form="power")
         spread = (np.nanmax(branches, axis=1) - np.nanmin(branches, axis=1)) / v1
-        rows.append({"tolerance_N": tol, "kappa_mm^0.5": law.kappa * MM / np.sqrt(MM),
-                     "R^2 (kinematic)": law.r_squared,
-                     "d_law_um": law.presliding_distance * UM, "p": power.frequency_exponent,
-                     "q": power.amplitude_exponent, "R^2 (power)": power.r_squared,
+        rows.append({"tolerance_N": tol, "kappa_m05": law.kappa, "r_squared_kinematic": law.r_squared,
+                     "presliding_distance_m": law.presliding_distance, "frequency_exponent": power.frequency_exponent,
+                     "amplitude_exponent": power.amplitude_exponent, "r_squared_power": power.r_squared,
                      "max_branch_spread": float(np.max(spread))})
     return pd.DataFrame(rows)
 
 
 # ---------------------------------------------------------------------------------------------
-# 3. the law's coefficient vs the plant's presliding displacement
+# 3. the law's coefficient against the plant's virgin curve
 
-def run_presliding_distance(sweep: SinusoidSweep) -> np.ndarray:
-    """Per run, the distance from the turning point at which the sinusoid's speed equals ``v1`` [m].
+def presliding_comparison(plant: AsperityParams, law: ub.V1Law, tolerance: float,
+                          resolution: float = 1e-8) -> dict:
+    """The fitted law's presliding distance against the plant's virgin curve ``V(x)`` [m, N].
 
-    The exact kinematics ``v = 2 pi f sqrt(d (2A - d))`` inverted:
-    ``d = A - sqrt(A^2 - (v1/(2 pi f))^2)``.
+    ``law_distance``: ``kappa^2/(8 pi^2)``. ``virgin_distance``: the ``x`` where
+    ``V = V_max - tolerance/2`` (``V_max`` = ``static_force``, the virgin capacity);
+    ``masing_distance``: twice that, the distance a reversal from ``-V_max`` needs to come
+    within ``tolerance`` of ``+V_max`` by Masing's rule (a reversal branch is the virgin curve
+    stretched by two); ``presliding_range``: :func:`frictionlib.uncertainty_band.presliding_range`,
+    where every junction has yielded.
     """
-    ratio = sweep.v1 / (2 * np.pi * sweep.frequency)
-    return sweep.amplitude - np.sqrt(np.maximum(sweep.amplitude ** 2 - ratio ** 2, 0.0))
-
-
-def dwell_from_reversal(sweep: SinusoidSweep, distance) -> np.ndarray:
-    """Time [s] the sinusoid takes from its turning point to ``distance``: ``arccos(1 - d/A)/(2 pi f)``."""
-    return np.arccos(1.0 - np.asarray(distance) / sweep.amplitude) / (2 * np.pi * sweep.frequency)
-
-
-@dataclass(frozen=True)
-class PreslidingComparison:
-    """The fitted law's presliding distance against the plant's virgin curve.
-
-    ``law_distance``: ``kappa^2/(8 pi^2)`` [m]. From the virgin curve ``V(x)``
-    (capacity ``V_max`` = ``static_force``): ``virgin_distance`` = the ``x``
-    where ``V = V_max - tolerance/2``; ``masing_distance`` = twice that, the
-    distance a reversal from ``-V_max`` needs to come within ``tolerance`` of
-    ``+V_max`` by Masing's rule (a reversal branch is the virgin curve
-    stretched by two); ``break_away_distance``: the ``x`` where every junction
-    has yielded (``V = V_max``). ``run_distance`` (B,): per sweep run, from
-    :func:`run_presliding_distance`; ``dwell`` (B,): the time from the turning
-    point to it. ``mean_age_factor``: the contacts' mean elastic-limit factor
-    ``1 + beta a/(a + tau)`` in the virgin state (dwell ``initial_age``).
-    """
-
-    tolerance: float
-    law_distance: float
-    virgin_distance: float
-    masing_distance: float
-    break_away_distance: float
-    static_force: float
-    virgin_age_factor: float
-    run_distance: np.ndarray
-    dwell: np.ndarray
-
-    def table(self) -> pd.DataFrame:
-        rows = [("fitted law, kappa^2/(8 pi^2)", self.law_distance),
-                ("sweep runs, exact kinematics: min", float(self.run_distance.min())),
-                ("sweep runs, exact kinematics: max", float(self.run_distance.max())),
-                (f"virgin curve: V = V_max - tol/2 (V_max = {self.static_force:.3g} N)", self.virgin_distance),
-                ("virgin curve x 2 (Masing's rule for a reversal)", self.masing_distance),
-                ("virgin curve: every junction yielded (V = V_max)", self.break_away_distance)]
-        df = pd.DataFrame(rows, columns=["presliding distance", "um"]).set_index("presliding distance")
-        df["law / this"] = self.law_distance / df["um"]
-        df["um"] *= UM
-        return df
-
-
-def presliding_comparison(laws: V1Laws, resolution: float = 1e-8) -> PreslidingComparison:
-    """Compare ``d`` of the fitted kinematic law with the presliding displacement of the plant's virgin curve."""
-    s = laws.sweep
-    model = AsperityModel(s.plant)
+    model = AsperityModel(plant)
     cap = float(model.virgin_static_force()[0])
-    x = np.arange(0.0, 3 * s.plant.yield_deflection_max * s.plant.aging_factor(s.plant.initial_age),
-                  positive("resolution", resolution))
+    tolerance = positive("tolerance", tolerance)
+    if tolerance / 2 >= cap:
+        raise ValueError(f"tolerance {tolerance} N is not below twice the virgin capacity {cap} N")
+    full = ub.presliding_range(plant)
+    x = np.arange(0.0, full + positive("resolution", resolution), resolution)
     virgin = model.virgin_curve(x)[0]
-    if s.tolerance / 2 >= cap:
-        raise ValueError(f"tolerance {s.tolerance} N is not below twice the virgin capacity {cap} N")
-    x_tol = float(x[np.argmax(virgin >= cap - s.tolerance / 2)])
-    x_full = float(x[np.argmax(virgin >= cap * (1 - 1e-12))])
-    d_run = run_presliding_distance(s)
-    return PreslidingComparison(tolerance=s.tolerance, law_distance=laws.law.presliding_distance,
-                                virgin_distance=x_tol, masing_distance=2 * x_tol, break_away_distance=x_full,
-                                static_force=cap, virgin_age_factor=float(s.plant.aging_factor(s.plant.initial_age)),
-                                run_distance=d_run, dwell=dwell_from_reversal(s, d_run))
-
-
-def ageing_check(design: V1DesignParams | None = None, plant: AsperityParams | None = None) -> V1Laws:
-    """The same sweep on the plant without contact ageing (``strength_gain = 0``), fitted the same way.
-
-    Without ageing the model is rate independent: a loop depends on the
-    displacement path only, so the band must follow ``f sqrt(A)`` exactly
-    (up to the ``d/A`` term of the kinematics).
-    """
-    plant = fp.plant_params(plant)
-    return fit_laws(sinusoid_sweep(design, dataclasses.replace(plant, strength_gain=0.0)))
-
-
-def plot_law_deviations(laws: V1Laws, comparison: PreslidingComparison, no_ageing: V1Laws) -> None:
-    """Where the plant leaves the paper's laws: residuals of the kinematic law, and ``d`` vs dwell.
-
-    Left: ``v1 / (kappa f sqrt(A)) - 1`` against frequency, one line per
-    amplitude, for the plant (solid) and the plant without ageing (dotted).
-    Right: the per-run presliding distance against the time the motion takes
-    from the turning point to it; the law's ``d`` and the virgin-curve values.
-    """
-    s, s0 = laws.sweep, no_ageing.sweep
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9.0, 3.8))
-    for i, a in enumerate(sorted(s.design.amplitudes)):
-        for sw, lw, ls, fit, tag in ((s, 1.2, "-", laws.law, "plant"), (s0, 1.0, ":", no_ageing.law, "no ageing")):
-            runs = np.array([sw.run(a, f) for f in sorted(sw.design.frequencies)])
-            resid = sw.v1[runs] / fit(sw.amplitude[runs], sw.frequency[runs]) - 1.0
-            ax1.plot(sw.frequency[runs], 100 * resid, ls=ls, marker="o" if ls == "-" else None, ms=3, lw=lw,
-                     color=f"C{i}", label=f"A = {a * MM:g} mm ({tag})" if ls == "-" or i == 0 else None)
-    ax1.axhline(0.0, color="k", lw=0.5)
-    ax1.set_xlabel("frequency f (Hz)")
-    ax1.set_ylabel("v1 / (kappa f sqrt(A)) - 1 (%)")
-    ax1.set_title("residuals of the kinematic law")
-    ax1.legend(fontsize=6, ncol=2)
-    d0 = run_presliding_distance(s0)
-    ax2.semilogx(comparison.dwell * 1e3, comparison.run_distance * UM, "o", ms=3, color="C0", label="plant")
-    ax2.semilogx(dwell_from_reversal(s0, d0) * 1e3, d0 * UM, "s", ms=3, color="C2", mfc="none",
-                 label="plant without ageing")
-    ax2.axhline(comparison.law_distance * UM, color="C0", ls="--", lw=1.0, label="fitted law (plant)")
-    ax2.axhline(comparison.virgin_distance * UM, color="k", ls=":", lw=1.0, label="virgin curve, V = V_max - tol/2")
-    ax2.axhline(comparison.break_away_distance * UM, color="k", ls="-.", lw=1.0, label="virgin curve, all yielded")
-    ax2.set_xlabel("time from the turning point to d (ms)")
-    ax2.set_ylabel("presliding distance d (um)")
-    ax2.set_title("presliding distance vs dwell near the reversal")
-    ax2.legend(fontsize=6)
-    fig.tight_layout()
-    plotting.show(fig)
+    x_tol = float(x[np.argmax(virgin >= cap - tolerance / 2)])
+    return {"tolerance_N": tolerance, "static_force_N": cap, "law_distance_m": law.presliding_distance,
+            "virgin_distance_m": x_tol, "masing_distance_m": 2 * x_tol, "presliding_range_m": full}
 
 
 # ---------------------------------------------------------------------------------------------
 # 4. design for the paper's random reference
 
-def reference_design(law: ub.V1Law, reference: FilteredRandomParams | None = None) -> pd.DataFrame:
-    """Designed ``v1`` for every seed of the paper's random reference, with both methods of ``design_v1``.
+def reference_design(law: ub.V1Law, reference: FilteredRandomParams, seeds, period: float) -> pd.DataFrame:
+    """Designed ``v1`` for every seed of the random reference, with both methods of ``design_v1`` (SI units).
 
-    One row per seed: the equivalent amplitude [mm], the equivalent frequency
-    of each method [Hz], and the designed ``v1`` of each method [mm/s],
-    computed from the reference's exact velocity and acceleration
-    (``data/reference_random.json``).
+    One row per seed: the equivalent amplitude [m], each method's equivalent frequency [Hz]
+    and designed ``v1`` [m/s], from the reference's exact velocity and acceleration.
     """
-    reference = FilteredRandomParams.load(REFERENCE_FILE) if reference is None else reference
-    ref = filtered_random(reference)
-    out = {"seed": list(reference.seeds)}
-    for method in ("rms", "reversal"):
+    ref = filtered_random(reference, seeds=seeds, period=period)
+    out = {"seed": list(valid_seeds("seeds", seeds))}
+    for method in ub.DESIGN_METHODS:
         amplitude, frequency = ub.equivalent_sinusoid(ref.position, ref.period, ref.velocity, ref.acceleration,
                                                       method=method)
-        out["A_eq_mm"] = amplitude * MM
-        out[f"f_eq_{method}_Hz"] = frequency
-        out[f"v1_{method}_mm_per_s"] = MM * ub.design_v1(law, ref.position, ref.period, ref.velocity,
-                                                         ref.acceleration, method=method)
+        out["amplitude_m"] = amplitude
+        out[f"frequency_{method}_Hz"] = frequency
+        out[f"v1_{method}_m_per_s"] = law(amplitude, frequency)
     return pd.DataFrame(out)
 
 
-def design_summary(design_table: pd.DataFrame) -> pd.DataFrame:
-    """Mean, standard deviation, min and max over seeds of every column but the seed."""
-    cols = [c for c in design_table.columns if c != "seed"]
-    return design_table[cols].agg(["mean", "std", "min", "max"]).T
+def scorecard_rows(sinusoids: pd.DataFrame, fits: LawFits, design: V1DesignParams) -> list[tuple]:
+    """The scorecard quantities of chapter 4 (``scorecard_v1.csv``).
+
+    ``fig5.monotonic``: 1 if, across the panels of the paper's Figure 5 (``panel_frequencies``
+    at ``row_amplitude``, ``panel_amplitudes`` at ``row_frequency``), ``v1`` grows with the
+    frequency and with the amplitude; ``v1.frequency_exponent``, ``v1.amplitude_exponent``: the
+    free power law's exponents with their 95 % intervals.
+    """
+    plant = sinusoids[sinusoids["plant"] == "plant"]
+
+    def v1_at(a, f):
+        return float(plant["v1_m_per_s"].iloc[_run_index(plant["amplitude_m"], plant["frequency_Hz"], a, f)])
+
+    by_f = [v1_at(design.row_amplitude, f) for f in sorted(design.panel_frequencies)]
+    by_a = [v1_at(a, design.row_frequency) for a in sorted(design.panel_amplitudes)]
+    monotonic = bool(np.all(np.diff(by_f) > 0) and np.all(np.diff(by_a) > 0))
+    p, q = fits.power.frequency_exponent, fits.power.amplitude_exponent
+    return [("fig5.monotonic", float(monotonic)),
+            ("v1.frequency_exponent", p, *fits.power.interval("frequency_exponent")),
+            ("v1.amplitude_exponent", q, *fits.power.interval("amplitude_exponent"))]
+
+
+@pipeline.step("v1_law", produces=[LAW, SINUSOIDS, FITS, TOLERANCE_SCAN, PRESLIDING, REFERENCE_DESIGN, SCORECARD])
+def produce_v1_law(config) -> None:
+    """The band v1 of prescribed sinusoids of the plant (and without ageing), its laws, and the design rule."""
+    from ..scorecard import quantity_table
+
+    design = settings(config)
+    tables, fits, presliding = [], {}, {}
+    for name, plant in zip(PLANTS, (config.plant, no_ageing(config.plant))):
+        sweep = sinusoid_sweep(plant, design)
+        tables.append(sinusoid_table(sweep, name))
+        fits[name] = fit_laws(sweep)
+        presliding[name] = presliding_comparison(plant, fits[name].law, design.tolerance)
+        if name == "plant":
+            scan = tolerance_scan(sweep)
+    sinusoids = pd.concat(tables, ignore_index=True)
+    law = fits["plant"].law
+    description = (
+        "Uncertainty band design law v1 = kappa * f**frequency_exponent * A**amplitude_exponent (SI: m/s, Hz, m), "
+        "the kinematic form (exponents 1 and 1/2) fitted by the pipeline step v1_law "
+        "(frictionlib.experiments.v1_design, fit_laws -> frictionlib.uncertainty_band.fit_v1_law) to v1 measured "
+        f"by measure_v1 (tolerance {design.tolerance:g} N about the steady sliding curve, median over branches, "
+        f"accelerating part) on {law.n_points} prescribed sinusoids of the asperity plant (seed {config.plant.seed}), "
+        "settings in data/v1_design.json. Use with frictionlib.uncertainty_band.design_v1.")
+    config.results.write_params(LAW, law, description=description)
+    config.results.write_csv(SINUSOIDS, sinusoids)
+    config.results.write_json(FITS, {name: f.to_dict() for name, f in fits.items()})
+    config.results.write_csv(TOLERANCE_SCAN, scan)
+    config.results.write_json(PRESLIDING, presliding)
+    config.results.write_csv(REFERENCE_DESIGN, reference_design(law, config.reference, design.reference_seeds,
+                                                                config.setup.control_period))
+    config.results.write_csv(SCORECARD, quantity_table(scorecard_rows(sinusoids, fits["plant"], design)))
 
 
 # ---------------------------------------------------------------------------------------------
-# 5. the closed loop: RMS error of the SMC around the designed v1
+# 5. the closed loop: the SMC around the designed v1
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ClosedLoopV1Sweep:
-    """SMC on the plant following the random reference, ``v1 = factor * designed v1`` per seed.
+    """SMC on the plant following the random reference, switching speed = ``factor * designed v1`` per seed.
 
-    ``rms_error``, ``max_error`` [m], ``control_tv`` (total variation rate
-    of the control, N/s), ``velocity_error_rms`` (RMS of ``xdot - xdot_d``, m/s)
-    and ``presliding_fraction`` (share of control periods with ``|xdot| < v1``,
-    the SMC's presliding regime) have shape ``(n_seeds, n_factors)``; ``v1`` the
-    same [m/s]; all after the reference's transient. ``optimum_factor``: the factor with the smallest mean RMS error over
-    seeds; ``seed_optimum_factor`` (n_seeds,): each seed's own best factor.
-    ``source``: the file the SMC parameters came from.
+    ``rms_error``, ``max_error`` [m], ``control_tv`` [N/s], ``velocity_error_rms``
+    (RMS of ``xdot - xdot_d``, m/s) and ``presliding_fraction`` (share of control
+    periods with ``|xdot| < v1``, the SMC's presliding regime) have shape
+    ``(n_seeds, n_factors)``, as ``v1`` [m/s]; all after the reference's transient.
     """
 
     seeds: np.ndarray
@@ -581,48 +464,93 @@ class ClosedLoopV1Sweep:
     control_tv: np.ndarray
     velocity_error_rms: np.ndarray
     presliding_fraction: np.ndarray
-    optimum_factor: float
-    seed_optimum_factor: np.ndarray
-    design_method: str
-    source: str
-    smc: SlidingModeParams
 
-    def table(self) -> pd.DataFrame:
-        """Per factor: v1 (mean over seeds) and the RMS / max error and control variation over seeds."""
-        rms = self.rms_error * UM
-        return pd.DataFrame({
-            "v1 / design": self.factors,
-            "v1_mm_per_s (mean)": self.v1.mean(axis=0) * MM,
-            "rms_error_um (mean)": rms.mean(axis=0),
-            "rms_error_um (std)": rms.std(axis=0, ddof=1),
-            "rms / rms at design": (self.rms_error / self.rms_error[:, [self.design_index]]).mean(axis=0),
-            "max_error_um (mean)": self.max_error.mean(axis=0) * UM,
-            "control_tv_kN_per_s (mean)": self.control_tv.mean(axis=0) / 1e3,
-            "velocity_error_rms_mm_per_s (mean)": self.velocity_error_rms.mean(axis=0) * MM,
-            "presliding_fraction (mean)": self.presliding_fraction.mean(axis=0),
-            "seeds best here": [int(np.sum(np.isclose(self.seed_optimum_factor, f))) for f in self.factors],
-        })
+    _COLUMNS = {"v1": "v1_m_per_s", "rms_error": "rms_error_m", "max_error": "max_error_m",
+                "control_tv": "control_tv_N_per_s", "velocity_error_rms": "velocity_error_rms_m_per_s",
+                "presliding_fraction": "presliding_fraction"}
 
     @property
     def design_index(self) -> int:
         return int(np.flatnonzero(self.factors == 1.0)[0])
 
+    @property
+    def optimum_index(self) -> int:
+        """The factor with the least mean RMS error over the seeds."""
+        return int(np.argmin(self.rms_error.mean(axis=0)))
 
-def closed_loop_v1_sweep(law: ub.V1Law, design: V1DesignParams | None = None,
-                         reference: FilteredRandomParams | None = None, csv_path=SWEEP_CSV) -> ClosedLoopV1Sweep:
-    """ONE batched ``simulate()`` call over seeds x v1 factors; writes ``data/results/v1_sweep.csv``.
+    @property
+    def optimum_factor(self) -> float:
+        return float(self.factors[self.optimum_index])
 
-    The SMC parameters come from :func:`load_smc_parameters` with only
-    ``presliding_velocity`` replaced (a ``(B,)`` array); the plant is the book's
-    asperity plant (one surface for every run), true state fed back, errors
-    counted after the reference's ``transient``. ``csv_path=None`` writes nothing.
+    @property
+    def seed_optimum_factor(self) -> np.ndarray:
+        """Each seed's own best factor."""
+        return self.factors[np.argmin(self.rms_error, axis=1)]
+
+    def ratio_to(self, index: int, column: str = "rms_error", of: int | None = None) -> tuple[float, float, float]:
+        """Paired ratio over the seeds of ``column`` at factor ``of`` (default: the optimum) to factor ``index``."""
+        values = getattr(self, column)
+        of = self.optimum_index if of is None else of
+        return paired_ratio(values[:, of], values[:, index])
+
+    def calibration(self, design_method: str) -> ub.V1Calibration:
+        """The calibration factor of the design rule (the least mean RMS error) with its gain over the design."""
+        ratio, low, high = self.ratio_to(self.design_index)
+        return ub.V1Calibration(factor=self.optimum_factor, design_method=design_method, n_seeds=self.seeds.size,
+                                rms_ratio=ratio, rms_ratio_low=low, rms_ratio_high=high)
+
+    def to_table(self) -> pd.DataFrame:
+        """One row per run (seed, factor), SI units in the column names (``v1_sweep.csv``)."""
+        n_seed, n_fac = self.rms_error.shape
+        out = {"seed": np.repeat(self.seeds, n_fac), "v1_factor": np.tile(self.factors, n_seed),
+               "designed_v1_m_per_s": np.repeat(self.designed_v1, n_fac)}
+        out.update({col: getattr(self, name).ravel() for name, col in self._COLUMNS.items()})
+        return pd.DataFrame(out)
+
+    @classmethod
+    def from_table(cls, df: pd.DataFrame) -> "ClosedLoopV1Sweep":
+        """The sweep back from its per-run table (seed-major, every factor for every seed)."""
+        seeds = pd.unique(df["seed"])
+        factors = np.sort(pd.unique(df["v1_factor"]))
+        shape = (seeds.size, factors.size)
+        if len(df) != seeds.size * factors.size:
+            raise ValueError(f"the sweep table must hold every factor for every seed, got {len(df)} rows")
+        ordered = df.set_index(["seed", "v1_factor"]).loc[[(s, f) for s in seeds for f in factors]]
+        fields = {name: ordered[col].to_numpy(float).reshape(shape) for name, col in cls._COLUMNS.items()}
+        return cls(seeds=np.asarray(seeds), factors=factors,
+                   designed_v1=ordered["designed_v1_m_per_s"].to_numpy(float).reshape(shape)[:, 0], **fields)
+
+    def table(self) -> pd.DataFrame:
+        """Per factor, for the reader: switching speed, RMS error with its 95 % interval, the paired ratio to
+        the design, maximum error, velocity error, presliding share and the seeds whose best factor it is."""
+        rows = []
+        best = self.seed_optimum_factor
+        for j, f in enumerate(self.factors):
+            mean, low, high = interval(self.rms_error[:, j] * UM)
+            ratio = self.ratio_to(self.design_index, of=j)[0]
+            rows.append({"$v_1$ / design": f, "$v_1$ (mm/s)": self.v1[:, j].mean() * MM, "RMS error (µm)": mean,
+                         "± 95 %": (high - low) / 2, "RMS / RMS at design": ratio,
+                         "max error (µm)": self.max_error[:, j].mean() * UM,
+                         "velocity error (mm/s)": self.velocity_error_rms[:, j].mean() * MM,
+                         "presliding share": self.presliding_fraction[:, j].mean(),
+                         "best for seeds": int(np.sum(np.isclose(best, f)))})
+        return pd.DataFrame(rows)
+
+
+def closed_loop_v1_sweep(plant: Plant, smc: SlidingModeParams, law: ub.V1Law, design: V1DesignParams,
+                         reference: FilteredRandomParams, period: float, substeps: int) -> ClosedLoopV1Sweep:
+    """ONE batched ``simulate()`` call over seeds x factors of the switching speed.
+
+    ``smc`` is the tuned SMC with only ``presliding_velocity`` replaced (a ``(B,)``
+    array: ``factor * design_v1(law, reference seed, design_method)``); the plant is
+    shared by every run, the true state fed back, errors counted after the
+    reference's ``transient``.
     """
-    design = load_params() if design is None else design
-    reference = FilteredRandomParams.load(REFERENCE_FILE) if reference is None else reference
-    smc, source = load_smc_parameters(design.smc_key)
+    instance("plant", plant, Plant)
+    instance("smc", smc, SlidingModeParams)
     if np.ndim(smc.presliding_velocity) != 0:
-        raise ValueError("the stored SMC must have a scalar presliding_velocity")
-    ref = filtered_random(reference)
+        raise ValueError("smc must have a scalar presliding_velocity (the sweep sets one per run)")
+    ref = filtered_random(reference, seeds=design.reference_seeds, period=period)
     designed = ub.design_v1(law, ref.position, ref.period, ref.velocity, ref.acceleration,
                             method=design.design_method)
     factors = np.array(design.v1_factors)
@@ -630,66 +558,128 @@ def closed_loop_v1_sweep(law: ub.V1Law, design: V1DesignParams | None = None,
     v1 = designed[:, None] * factors[None, :]
     runs = np.repeat(np.arange(n_seed), n_fac)            # seed-major: run = seed * n_fac + factor
     params = dataclasses.replace(smc, presliding_velocity=v1.ravel())
-    result = simulate(Plant(1.0, AsperityModel.plant()), SlidingMode(params), ref.take(runs))
-    T = result.period
-    shape = (n_seed, n_fac)
-    rms = rms_error(result.error, T, reference.transient).reshape(shape)
-    mx = max_error(result.error, T, reference.transient).reshape(shape)
-    tv = total_variation_rate(result.control, T, reference.transient).reshape(shape)
-    velocity_error = result.velocity - result.reference_velocity
-    ve = rms_error(velocity_error, T, reference.transient).reshape(shape)
-    start = int(np.ceil(reference.transient / T - 1e-9))
+    result = simulate(plant, SlidingMode(params), ref.take(runs), substeps=substeps,
+                      record=("reference_velocity", "velocity", "feedback_velocity", "control"))
+    T, transient, shape = result.period, reference.transient, (n_seed, n_fac)
+    start = int(np.ceil(transient / T - 1e-9))
     presliding = np.abs(result.feedback_velocity[:, start:]) < params.presliding_velocity[:, None]
-    fraction = presliding.mean(axis=1).reshape(shape)
-    optimum = float(factors[np.argmin(rms.mean(axis=0))])
-    seed_opt = factors[np.argmin(rms, axis=1)]
-    out = ClosedLoopV1Sweep(seeds=np.array(reference.seeds), factors=factors, designed_v1=designed, v1=v1,
-                            rms_error=rms, max_error=mx, control_tv=tv,
-                            velocity_error_rms=ve, presliding_fraction=fraction, optimum_factor=optimum,
-                            seed_optimum_factor=seed_opt, design_method=design.design_method, source=source,
-                            smc=smc)
-    if csv_path is not None:
-        write_sweep_csv(out, csv_path)
-    return out
+    return ClosedLoopV1Sweep(
+        seeds=np.array(design.reference_seeds), factors=factors, designed_v1=designed, v1=v1,
+        rms_error=rms_error(result.error, T, transient).reshape(shape),
+        max_error=max_error(result.error, T, transient).reshape(shape),
+        control_tv=total_variation_rate(result.control, T, transient).reshape(shape),
+        velocity_error_rms=rms_error(result.velocity - result.reference_velocity, T, transient).reshape(shape),
+        presliding_fraction=presliding.mean(axis=1).reshape(shape))
 
 
-def write_sweep_csv(sweep: ClosedLoopV1Sweep, path=SWEEP_CSV):
-    """One row per run (seed, factor): v1 and the error / control measures, SI units in the column names."""
-    n_seed, n_fac = sweep.rms_error.shape
-    df = pd.DataFrame({
-        "seed": np.repeat(sweep.seeds, n_fac),
-        "v1_factor": np.tile(sweep.factors, n_seed),
-        "designed_v1_m_per_s": np.repeat(sweep.designed_v1, n_fac),
-        "v1_m_per_s": sweep.v1.ravel(),
-        "rms_error_m": sweep.rms_error.ravel(),
-        "max_error_m": sweep.max_error.ravel(),
-        "control_tv_N_per_s": sweep.control_tv.ravel(),
-        "velocity_error_rms_m_per_s": sweep.velocity_error_rms.ravel(),
-        "presliding_fraction": sweep.presliding_fraction.ravel(),
-    })
-    path = data_path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    df.to_csv(path, index=False, float_format="%.6e")
-    return path
+def book_plant(config) -> Plant:
+    """The book's plant: the 1 kg mass (``setup.json``) on the asperity surface (``plant_asperity.json``)."""
+    return Plant(config.setup.plant_mass, AsperityModel(config.plant))
 
 
-def plot_closed_loop_v1_sweep(sweep: ClosedLoopV1Sweep) -> None:
-    """RMS tracking error against ``v1 / designed v1``: each seed (thin) and the mean over seeds (thick)."""
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9.0, 3.6))
-    for i in range(sweep.seeds.size):
-        ax1.plot(sweep.factors, sweep.rms_error[i] * UM, color="0.7", lw=0.6)
-    ax1.plot(sweep.factors, sweep.rms_error.mean(axis=0) * UM, "o-", color="C0", lw=1.6, label="mean over seeds")
-    ax1.axvline(1.0, color="C3", ls="--", lw=1.0, label=f"design ({sweep.design_method})")
-    ax1.axvline(sweep.optimum_factor, color="C2", ls=":", lw=1.4, label="optimum of the mean")
-    ax1.set_xlabel("v1 / designed v1")
-    ax1.set_ylabel("RMS tracking error (um)")
-    ax1.set_title("SMC error vs v1")
-    ax1.legend(fontsize=7)
-    ax2.plot(sweep.factors, sweep.control_tv.mean(axis=0) / 1e3, "s-", color="C1", label="mean over seeds")
-    ax2.axvline(1.0, color="C3", ls="--", lw=1.0)
-    ax2.set_xlabel("v1 / designed v1")
-    ax2.set_ylabel("control total variation (kN/s)")
-    ax2.set_title("control activity vs v1")
-    ax2.legend(fontsize=7)
-    fig.tight_layout()
-    plotting.show(fig)
+def tuned_smc(config, key: str) -> SlidingModeParams:
+    """The tuned switching SMC (chapter 3's ``controllers_tuned.json``, entry ``key``)."""
+    smc = config.results.tuned(key)
+    if not isinstance(smc, SlidingModeParams):
+        raise ValueError(f"controllers_tuned.json entry {key!r} is a {type(smc).__name__}, not SlidingMode parameters")
+    return smc
+
+
+# TODO(merge): needs=["tuning", "v1_law"] once chapter 3's step `tuning` is in the graph; until then the
+# tuned SMC is read from the store's controllers_tuned.json.
+@pipeline.step("v1_closed_loop", needs=["v1_law"], produces=[
+    pipeline.Product(SWEEP, rtol=1e-6, why="switching law: a last-bit sign flip can move a run's error"),
+    pipeline.Product(CALIBRATION, rtol=1e-6, why="ratios of the switching law's errors (see v1_sweep.csv)")])
+def produce_v1_closed_loop(config) -> None:
+    """The tuned SMC over switching speeds around the designed v1, and the calibration factor."""
+    design = settings(config)
+    sweep = closed_loop_v1_sweep(book_plant(config), tuned_smc(config, design.smc_key), config.results.v1_law(),
+                                 design, config.reference, config.setup.control_period, config.setup.substeps)
+    config.results.write_csv(SWEEP, sweep.to_table())
+    config.results.write_params(CALIBRATION, sweep.calibration(design.design_method), description=(
+        "Closed-loop calibration of the v1 design rule (pipeline step v1_closed_loop, "
+        "frictionlib.experiments.v1_design): the SMC's switching speed is factor * design_v1(v1_law, reference, "
+        "design_method); factor = the swept factor with the least mean RMS error over the reference seeds of "
+        "data/v1_design.json (per-run results in v1_sweep.csv); rms_ratio = paired ratio of the RMS error at "
+        "factor to that at the design (factor 1), with its 95 % interval."))
+
+
+# ---------------------------------------------------------------------------------------------
+# reading the products back (what the chapter shows)
+
+@dataclass(frozen=True, eq=False)
+class V1Results:
+    """The products of the two steps, read from the store (see :func:`load_results`)."""
+
+    design: V1DesignParams
+    law: ub.V1Law
+    sinusoids: pd.DataFrame
+    fits: dict
+    tolerance_scan: pd.DataFrame
+    presliding: dict
+    reference_design: pd.DataFrame
+    closed_loop: ClosedLoopV1Sweep | None
+    calibration: ub.V1Calibration | None
+
+    def runs(self, plant: str = "plant") -> pd.DataFrame:
+        """The sinusoid runs of one plant (``"plant"`` or ``"no_ageing"``)."""
+        return self.sinusoids[self.sinusoids["plant"] == one_of("plant", plant, PLANTS)].reset_index(drop=True)
+
+    def v1(self, amplitude: float, frequency: float, plant: str = "plant") -> float:
+        runs = self.runs(plant)
+        return float(runs["v1_m_per_s"].iloc[_run_index(runs["amplitude_m"], runs["frequency_Hz"], amplitude,
+                                                          frequency)])
+
+    def row(self, which: str, plant: str = "plant") -> pd.DataFrame:
+        """The frequency row (``which="frequency"``, at ``row_amplitude``) or the amplitude row, sorted."""
+        runs = self.runs(plant)
+        if one_of("which", which, ("frequency", "amplitude")) == "frequency":
+            keep = np.isclose(runs["amplitude_m"], self.design.row_amplitude, rtol=1e-12, atol=0)
+            return runs[keep].sort_values("frequency_Hz")
+        keep = np.isclose(runs["frequency_Hz"], self.design.row_frequency, rtol=1e-12, atol=0)
+        return runs[keep].sort_values("amplitude_m")
+
+
+def load_results(config, closed_loop: bool = True) -> V1Results:
+    """The chapter's products from ``config.results`` (a missing one names its step and ``make results``)."""
+    store = config.results
+    fits = {name: LawFits.from_dict(d, source=f"{FITS}[{name!r}]") for name, d in store.read_json(FITS).items()}
+    sweep = ClosedLoopV1Sweep.from_table(store.read_csv(SWEEP)) if closed_loop else None
+    return V1Results(design=settings(config), law=store.v1_law(), sinusoids=store.read_csv(SINUSOIDS), fits=fits,
+                     tolerance_scan=store.read_csv(TOLERANCE_SCAN), presliding=store.read_json(PRESLIDING),
+                     reference_design=store.read_csv(REFERENCE_DESIGN), closed_loop=sweep,
+                     calibration=store.v1_calibration() if closed_loop else None)
+
+
+@dataclass(frozen=True, eq=False)
+class PanelLoops:
+    """The loops of the paper's Figure 5 panels, run live (the chapter's one computation).
+
+    ``rows``: per row (frequency row, then amplitude row) the panels' run indices;
+    ``velocity``/``friction`` (P, n) of the last ``periods_shown`` periods;
+    ``amplitude``, ``frequency``, ``v1`` (P,) with ``v1`` read from the stored sweep.
+    """
+
+    amplitude: np.ndarray
+    frequency: np.ndarray
+    v1: np.ndarray
+    velocity: np.ndarray
+    friction: np.ndarray
+    rows: tuple
+    sliding: fp.SteadySliding
+    tolerance: float
+
+
+def panel_loops(config, results: V1Results, periods_shown: int = 2) -> PanelLoops:
+    """Drive the plant along the Figure 5 panels' sinusoids (the same runs the sweep measured)."""
+    d = results.design
+    pairs = [(d.row_amplitude, f) for f in d.panel_frequencies] + [(a, d.row_frequency) for a in d.panel_amplitudes]
+    amplitude, frequency = (np.array(v) for v in zip(*pairs))
+    velocity, friction, _ = drive_sinusoids(config.plant, amplitude, frequency, d)
+    n_show = positive_int("periods_shown", periods_shown) * d.samples_per_period
+    n_f = len(d.panel_frequencies)
+    return PanelLoops(amplitude=amplitude, frequency=frequency,
+                      v1=np.array([results.v1(a, f) for a, f in pairs]),
+                      velocity=velocity[:, -n_show:], friction=friction[:, -n_show:],
+                      rows=(tuple(range(n_f)), tuple(range(n_f, len(pairs)))),
+                      sliding=sliding_curve(config.plant, grid_max_speed(d), d), tolerance=d.tolerance)
