@@ -231,6 +231,15 @@ class V1LineFit(ParameterSet):
         if not self.with_intercept and self.intercept != 0.0:
             raise ValueError("intercept must be 0 when with_intercept is False")
 
+    def interval(self, confidence: float = CONFIDENCE) -> tuple[float, float]:
+        """The Student-t interval ``(low, high)`` of the slope (OLS standard error, ``n_points - k`` degrees of
+        freedom, ``k`` = 1 or 2 with the intercept; see :meth:`V1Law.interval` for what it measures)."""
+        k = 2 if self.with_intercept else 1
+        if self.n_points <= k:
+            raise ValueError(f"the line was not fitted to more than {k} points (n_points = {self.n_points})")
+        t = float(scipy.stats.t.ppf(0.5 + fraction("confidence", confidence) / 2, self.n_points - k))
+        return self.slope - t * self.slope_se, self.slope + t * self.slope_se
+
     def regressor(self, x) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         return np.sqrt(x) if self.variable == "amplitude" else x
