@@ -299,3 +299,92 @@ def test_design_checks(call, name):
     x, _, _ = _sinusoids([1e-3, 2e-3], [1.0, 2.0])
     with pytest.raises(ValueError, match=name):
         call(x, V1Law(kappa=0.03))
+
+
+# ---------------------------------------------------------------------------------------------
+# intervals of the fitted laws, the book's tolerance, the presliding range, the calibration
+
+def test_law_intervals_cover_the_true_exponents_at_their_stated_rate():
+    # 400 noisy grids from a known power law: the 95 % interval must hold the truth about 95 % of the time
+    rng = np.random.default_rng(20251215)
+    A, f = (g.ravel() for g in np.meshgrid(np.array([0.5, 1.0, 2.0, 4.0]) * 1e-3, np.array([1.0, 2.0, 3.0, 5.0])))
+    truth = {"kappa": 0.03, "frequency_exponent": 0.95, "amplitude_exponent": 0.48}
+    exact = truth["kappa"] * f ** truth["frequency_exponent"] * A ** truth["amplitude_exponent"]
+    hits = {name: 0 for name in truth}
+    line_hits, n = 0, 400
+    for _ in range(n):
+        law = ub.fit_v1_law(A, f, exact * np.exp(rng.normal(0, 0.05, exact.size)), form="power")
+        for name, value in truth.items():
+            low, high = law.interval(name)
+            hits[name] += low <= value <= high
+        row = f[A == 1e-3]
+        line = ub.fit_v1_frequency(row, 4e-4 * row + rng.normal(0, 2e-5, row.size))
+        low, high = line.interval()
+        line_hits += low <= 4e-4 <= high
+    # binomial(400, 0.95): standard deviation 1.1 %, so 90-99 % is a 4.5-sigma window
+    for name, count in {**hits, "line slope": line_hits}.items():
+        assert 0.90 < count / n < 0.99, (name, count / n)
+
+
+def test_law_interval_is_the_t_interval_and_refuses_fixed_exponents():
+    import scipy.stats
+
+    A = np.array([0.5, 1.0, 2.0, 4.0, 1.0]) * 1e-3
+    f = np.array([1.0, 2.0, 4.0, 3.0, 5.0])
+    v1 = 0.03 * f * np.sqrt(A) * np.array([1.01, 0.98, 1.02, 0.99, 1.0])
+    law = ub.fit_v1_law(A, f, v1)
+    t = scipy.stats.t.ppf(0.975, law.n_points - 1)
+    assert law.interval("kappa") == pytest.approx((law.kappa - t * law.kappa_se, law.kappa + t * law.kappa_se))
+    assert law.interval("kappa", confidence=0.5)[1] < law.interval("kappa")[1]
+    with pytest.raises(ValueError, match="fixed"):
+        law.interval("frequency_exponent")
+    with pytest.raises(ValueError, match="parameter"):
+        law.interval("lambda")
+    with pytest.raises(ValueError, match="confidence"):
+        law.interval("kappa", confidence=1.5)
+    with pytest.raises(ValueError, match="not fitted"):
+        V1Law(kappa=0.03).interval("kappa")
+
+
+def test_the_tolerance_is_read_from_the_chapter_settings():
+    from frictionlib.config import BookConfig
+
+    config = BookConfig.load()
+    assert ub.v1_tolerance(config) == config.sections["v1_design"]["tolerance"]
+
+    class Bad:
+        def section(self, name, key=None):
+            return {"tolerance": -0.4}[key]
+
+    with pytest.raises(ValueError, match="tolerance"):
+        ub.v1_tolerance(Bad())
+
+
+def test_presliding_range_is_where_the_virgin_curve_reaches_its_capacity():
+    from frictionlib.config import BookConfig
+    from frictionlib.friction.asperity import AsperityModel
+
+    plant = BookConfig.load().plant
+    x = ub.presliding_range(plant)
+    model = AsperityModel(plant)
+    capacity = model.virgin_static_force()[0]
+    below, at = model.virgin_curve(np.array([x * (1 - 1e-6), x]))[0]
+    assert below < capacity and at == pytest.approx(capacity, rel=1e-12)
+    # the largest aged elastic limit: between the fresh limits' range times the ageing factor
+    factor = plant.aging_factor(plant.initial_age)
+    assert plant.yield_deflection_min * factor < x <= plant.yield_deflection_max * factor
+    with pytest.raises(TypeError, match="plant"):
+        ub.presliding_range({"seed": 1})
+
+
+def test_calibration_checks_and_switching_speed():
+    cal = ub.V1Calibration(factor=1.5, n_seeds=10, rms_ratio=0.5, rms_ratio_low=0.4, rms_ratio_high=0.6)
+    law = V1Law(kappa=0.04)
+    t = np.arange(0, 2.0, 1e-3)
+    x = 1e-3 * np.sin(2 * np.pi * 1.5 * t)
+    np.testing.assert_allclose(cal.switching_speed(law, x, 1e-3), 1.5 * ub.design_v1(law, x, 1e-3))
+    for change, name in [(dict(factor=0.0), "factor"), (dict(design_method="spectral"), "design_method"),
+                         (dict(n_seeds=0), "n_seeds"), (dict(rms_ratio=0.7), "interval"),
+                         (dict(criterion=""), "criterion")]:
+        with pytest.raises(ValueError, match=name):
+            ub.V1Calibration(**{**cal.to_dict(), **change})

@@ -135,7 +135,7 @@ class V1Results:
                 "a_min": min(d.amplitudes) * MM, "a_max": max(d.amplitudes) * MM,
                 "n_runs": len(d.frequencies) * len(d.amplitudes), "samples_per_period": d.samples_per_period,
                 "row_amplitude": d.row_amplitude * MM, "row_frequency": d.row_frequency,
-                "monotonic": int(self.scorecard.loc["fig5.monotonic", "value"]),
+                "monotonic": "yes" if self.scorecard.loc["fig5.monotonic", "value"] == 1.0 else "no",
                 "spread_below": 100 * float(below["max_branch_spread"].min()),
                 "spread_above": 100 * float(above["max_branch_spread"].max()),
                 "tol_worst": float(worst["tolerance_N"]), "r2_worst": float(worst["r_squared_kinematic"]),
