@@ -51,6 +51,7 @@ from typing import Callable, Sequence
 STEP_MODULES = (
     "frictionlib.experiments.gms_identification",
     "frictionlib.experiments.v1_design",
+    "frictionlib.experiments.boundary_layer",
 )
 
 
