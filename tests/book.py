@@ -21,7 +21,7 @@ ROOT = Path(__file__).resolve().parent.parent
 CHAPTERS = ROOT / "chapters"
 
 #: chapters that follow the reader conventions; grows to all chapters (see the module docstring)
-CONVERTED = ["01_derivation", "04_v1_design"]
+CONVERTED = ["01_derivation", "04_v1_design", "06_boundary_layer"]
 
 #: a line a figure fingerprint prints (frictionlib.plotting.figure_fingerprint)
 FINGERPRINT_LINE = re.compile(r"^\[.*\] .*: (x\(n=\d+ |x=\[|image: n=)")

@@ -228,7 +228,7 @@ def test_closed_loop_sweep_contract_and_calibration(produced):
     ratio = loop.rms_error[:, loop.optimum_index] / loop.rms_error[:, loop.design_index]
     assert cal.rms_ratio == pytest.approx(ratio.mean())
     table = results.closed_loop.table()
-    assert table["best for seeds"].sum() == 2 and table["RMS / RMS at design"][loop.design_index] == 1.0
+    assert table["seeds best"].sum() == 2 and table["RMS / RMS at design"][loop.design_index] == 1.0
     assert set(results.closed_loop_numbers()) >= {"optimum", "ratio", "ratio_low", "ratio_high"}
 
 

@@ -528,13 +528,14 @@ class ClosedLoopV1Sweep:
         for j, f in enumerate(self.factors):
             mean, low, high = interval(self.rms_error[:, j] * UM)
             ratio = self.ratio_to(self.design_index, of=j)[0]
-            rows.append({"$v_1$ / design": f, "$v_1$ (mm/s)": self.v1[:, j].mean() * MM, "RMS error (µm)": mean,
-                         "± 95 %": (high - low) / 2, "RMS / RMS at design": ratio,
+            rows.append({"$v_1$ / design": f, "$v_1$ (mm/s)": self.v1[:, j].mean() * MM,
+                         "RMS error (µm)": f"{mean:#.3g}".rstrip(".") + f" ± {(high - low) / 2:.2g}",
+                         "RMS / RMS at design": ratio,
                          "max error (µm)": self.max_error[:, j].mean() * UM,
                          "velocity error (mm/s)": self.velocity_error_rms[:, j].mean() * MM,
                          "presliding share": self.presliding_fraction[:, j].mean(),
-                         "best for seeds": int(np.sum(np.isclose(best, f)))})
-        return pd.DataFrame(rows)
+                         "seeds best": int(np.sum(np.isclose(best, f)))})
+        return pd.DataFrame(rows).astype({"RMS error (µm)": object})
 
 
 def closed_loop_v1_sweep(plant: Plant, smc: SlidingModeParams, law: ub.V1Law, design: V1DesignParams,
