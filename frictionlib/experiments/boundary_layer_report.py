@@ -265,6 +265,7 @@ class BoundaryLayerResults:
                 "stable_lo": float(stable["max_error_over_bound"].min()),
                 "stable_hi": float(stable["max_error_over_bound"].max()),
                 "outside_max_pct": 100 * float(past["fraction_error_outside_bound"].max()),
+                # the widest layer whose bound the plant breaches (NaN if none does)
                 "breach_until": MM * float(mean.index[mean["max_error_over_bound"] > 1.0].max())}
 
 
