@@ -15,11 +15,16 @@ holds one call per experiment and no simulation logic. Modules:
 - :mod:`frictionlib.experiments.tracking`: chapter 3, tuning of P/PD, P(D)+FF and
   SMC, the paper's Table 2 and Figure 7, the step-size check.
 - :mod:`frictionlib.experiments.v1_design`: chapter 4, the band ``v1`` of
-  sinusoidal motions (the paper's Figures 5 and 6), its law, and the v1 sweep.
+  sinusoidal motions (the paper's Figures 5 and 6), its law, the design for the
+  reference and the closed-loop sweep (pipeline steps ``v1_law``, ``v1_closed_loop``);
+  :mod:`~frictionlib.experiments.v1_report` reads them back for the chapter
+  (drawing: :mod:`frictionlib.figures.v1_design`).
 - :mod:`frictionlib.experiments.noise_robustness`: chapter 5, the input
   disturbance (the paper's Table 3 and Figure 8), velocity estimators, Monte Carlo.
 - :mod:`frictionlib.experiments.boundary_layer`: chapter 6, the boundary-layer
-  width sweep against chattering (the paper's Figure 9) and the error bound.
+  width sweep against chattering (the paper's Figure 9) and the error bound
+  (pipeline step ``boundary_layer``); :mod:`~frictionlib.experiments.boundary_layer_report`
+  reads it back for the chapter (drawing: :mod:`frictionlib.figures.boundary_layer`).
 - :mod:`frictionlib.experiments.identification`: chapter 7, identifying
   ``F_s, f_p, f_s`` and the ``v1`` law from simulated measurements.
 - :mod:`frictionlib.experiments.adaptive_smc`: chapter 8, the adaptive SMC on
