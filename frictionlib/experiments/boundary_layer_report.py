@@ -17,6 +17,7 @@ import pandas as pd
 from ..stats import interval, paired_ratio
 from ..units import MM, UM
 from ..validation import one_of, positive
+from .v1_design import plus_minus
 from .boundary_layer import (BOUND, COMPARISON, CONDITIONS, SCORECARD, SWEEP,
                              BoundaryLayerSettings, Figure9Result, _scalar, after, paper_boundary_layer,
                              paper_thickness, recommended_boundary_layer, regime_velocity, sampling_step,
@@ -27,11 +28,6 @@ SHORT_LABELS = {"true_state": "true state", "kalman": "noisy, Kalman"}
 #: the per-width means of these columns appear in the chapter: column -> (header, display scale)
 _SHOWN = {"rms_error_m": ("RMS error (µm)", UM), "max_error_m": ("max error (µm)", UM),
           "control_tv_N_per_s": ("control TV (N/s)", 1.0), "control_hf_power_N2": ("power > $f_c$ (N²)", 1.0)}
-
-
-def _pm(mean: float, low: float, high: float) -> str:
-    """``mean ± half-width`` with three significant figures for the mean."""
-    return f"{mean:#.3g}".rstrip(".") + f" ± {(high - low) / 2:.2g}"
 
 
 def pareto_mask(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -124,8 +120,8 @@ class BoundaryLayerResults:
             cells = {"law": label}
             for col, short in (("rms_error_m", "RMS"), ("max_error_m", "max")):
                 cells[f"paper {short} (µm)"] = UM * paper[key][f"{short.lower()}_error_mm"] / MM if key else np.nan
-                cells[f"ours {short} (µm)"] = _pm(*interval(UM * runs[col].to_numpy()))
-            cells["ours TV (N/s)"] = _pm(*interval(runs["control_tv_N_per_s"].to_numpy()))
+                cells[f"ours {short} (µm)"] = plus_minus(*interval(UM * runs[col].to_numpy()))
+            cells["ours TV (N/s)"] = plus_minus(*interval(runs["control_tv_N_per_s"].to_numpy()))
             rows.append(cells)
         for law, label, key in (("paper", "paper's layer / switching", "boundary_layer"),
                                 ("recommended", "recommended / switching", None)):
@@ -134,8 +130,8 @@ class BoundaryLayerResults:
             for col, short in (("rms_error_m", "RMS"), ("max_error_m", "max")):
                 name = f"{short.lower()}_error_mm"
                 cells[f"paper {short} (µm)"] = paper[key][name] / paper["switching"][name] if key else np.nan
-                cells[f"ours {short} (µm)"] = _pm(*paired_ratio(runs[col].to_numpy(), sw[col].to_numpy()))
-            cells["ours TV (N/s)"] = _pm(*paired_ratio(runs["control_tv_N_per_s"].to_numpy(),
+                cells[f"ours {short} (µm)"] = plus_minus(*paired_ratio(runs[col].to_numpy(), sw[col].to_numpy()))
+            cells["ours TV (N/s)"] = plus_minus(*paired_ratio(runs["control_tv_N_per_s"].to_numpy(),
                                                        sw["control_tv_N_per_s"].to_numpy()))
             rows.append(cells)
         return pd.DataFrame(rows).astype({"law": object, "ours RMS (µm)": object, "ours max (µm)": object,

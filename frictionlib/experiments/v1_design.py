@@ -445,6 +445,12 @@ def produce_v1_law(config) -> None:
 # ---------------------------------------------------------------------------------------------
 # 5. the closed loop: the SMC around the designed v1
 
+def plus_minus(mean: float, low: float, high: float) -> str:
+    """A table cell ``mean ± half-width`` (three significant figures for the mean, two for the half-width;
+    non-breaking spaces, so a narrow column does not split it)."""
+    return f"{mean:#.3g}".rstrip(".") + f"\u00a0±\u00a0{(high - low) / 2:.2g}"
+
+
 @dataclass(frozen=True, eq=False)
 class ClosedLoopV1Sweep:
     """SMC on the plant following the random reference, switching speed = ``factor * designed v1`` per seed.
@@ -529,11 +535,11 @@ class ClosedLoopV1Sweep:
             mean, low, high = interval(self.rms_error[:, j] * UM)
             ratio = self.ratio_to(self.design_index, of=j)[0]
             rows.append({"$v_1$ / design": f, "$v_1$ (mm/s)": self.v1[:, j].mean() * MM,
-                         "RMS error (µm)": f"{mean:#.3g}".rstrip(".") + f" ± {(high - low) / 2:.2g}",
+                         "RMS error (µm)": plus_minus(mean, low, high),
                          "RMS / RMS at design": ratio,
                          "max error (µm)": self.max_error[:, j].mean() * UM,
                          "velocity error (mm/s)": self.velocity_error_rms[:, j].mean() * MM,
-                         "presliding share": self.presliding_fraction[:, j].mean(),
+                         "presliding (%)": 100 * self.presliding_fraction[:, j].mean(),
                          "seeds best": int(np.sum(np.isclose(best, f)))})
         return pd.DataFrame(rows).astype({"RMS error (µm)": object})
 
