@@ -114,8 +114,8 @@ class BoundaryLayerResults:
         seeds), the control's total variation (N/s), and the paired ratios to the switching law."""
         paper, sw = self.paper, self.law_runs("switching")
         rows = []
-        for law, label, key in (("switching", "switching sign(s)", "switching"),
-                                ("paper", "paper's layer", "boundary_layer"), ("recommended", "recommended layer", None)):
+        for law, label, key in (("switching", "sign(s)", "switching"), ("paper", "paper's layer", "boundary_layer"),
+                                ("recommended", "$\\Phi = \\delta_s$", None)):
             runs = self.law_runs(law)
             cells = {"law": label}
             for col, short in (("rms_error_m", "RMS"), ("max_error_m", "max")):
@@ -123,8 +123,8 @@ class BoundaryLayerResults:
                 cells[f"ours {short} (µm)"] = plus_minus(*interval(UM * runs[col].to_numpy()))
             cells["ours TV (N/s)"] = plus_minus(*interval(runs["control_tv_N_per_s"].to_numpy()))
             rows.append(cells)
-        for law, label, key in (("paper", "paper's layer / switching", "boundary_layer"),
-                                ("recommended", "recommended / switching", None)):
+        for law, label, key in (("paper", "paper's / sign(s)", "boundary_layer"),
+                                ("recommended", "$\\delta_s$ / sign(s)", None)):
             runs = self.law_runs(law)
             cells = {"law": label}
             for col, short in (("rms_error_m", "RMS"), ("max_error_m", "max")):

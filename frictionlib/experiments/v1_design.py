@@ -527,15 +527,14 @@ class ClosedLoopV1Sweep:
                    designed_v1=ordered["designed_v1_m_per_s"].to_numpy(float).reshape(shape)[:, 0], **fields)
 
     def table(self) -> pd.DataFrame:
-        """Per factor, for the reader: switching speed, RMS error with its 95 % interval, the paired ratio to
-        the design, maximum error, velocity error, presliding share and the seeds whose best factor it is."""
+        """Per factor, for the reader: RMS error with its 95 % interval, the paired ratio to the design,
+        maximum error, velocity error, presliding share and the seeds whose best factor it is."""
         rows = []
         best = self.seed_optimum_factor
         for j, f in enumerate(self.factors):
             mean, low, high = interval(self.rms_error[:, j] * UM)
             ratio = self.ratio_to(self.design_index, of=j)[0]
-            rows.append({"$v_1$ / design": f, "$v_1$ (mm/s)": self.v1[:, j].mean() * MM,
-                         "RMS error (µm)": plus_minus(mean, low, high),
+            rows.append({"$v_1$ / design": f, "RMS error (µm)": plus_minus(mean, low, high),
                          "RMS / RMS at design": ratio,
                          "max error (µm)": self.max_error[:, j].mean() * UM,
                          "velocity error (mm/s)": self.velocity_error_rms[:, j].mean() * MM,
