@@ -18,6 +18,7 @@ is :mod:`frictionlib.figures.style`).
 from __future__ import annotations
 
 import re
+import sys
 
 import numpy as np
 
@@ -240,4 +241,4 @@ def glue(name: str, value, sig: int = SIG_FIGS) -> None:
     from myst_nb import glue as myst_glue
 
     myst_glue(name, shown, display=False)
-    print(f"glue {name} = {shown!r}")
+    sys.stdout.write(f"glue {name} = {shown!r}\n")   # one write (see frictionlib.plotting.show)

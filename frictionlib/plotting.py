@@ -12,6 +12,8 @@ figure there, and the figure would appear twice.
 """
 from __future__ import annotations
 
+import sys
+
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.collections import Collection, PolyCollection
@@ -64,7 +66,9 @@ def show(fig=None) -> None:
     fig = fig or plt.gcf()
     if style.is_styled(fig):
         style.check(fig)
-    print("\n".join(figure_fingerprint(fig)))
+    # one write, text and newline together: print() writes them apart, and a kernel that flushes its
+    # output between the two stores an extra "\n" stream output (the notebook then differs run to run)
+    sys.stdout.write("\n".join(figure_fingerprint(fig)) + "\n")
     # Display explicitly and close, so the figure appears exactly once whatever
     # backend the kernel runs (nbval counts the outputs of each cell).
     try:
