@@ -66,9 +66,9 @@ def show(fig=None) -> None:
     fig = fig or plt.gcf()
     if style.is_styled(fig):
         style.check(fig)
-    # one write, text and newline together: print() writes them apart, and a kernel that flushes its
-    # output between the two stores an extra "\n" stream output (the notebook then differs run to run)
+    # one write, text and newline together, flushed before the figure (see frictionlib.display.glue)
     sys.stdout.write("\n".join(figure_fingerprint(fig)) + "\n")
+    sys.stdout.flush()
     # Display explicitly and close, so the figure appears exactly once whatever
     # backend the kernel runs (nbval counts the outputs of each cell).
     try:

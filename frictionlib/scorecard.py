@@ -24,10 +24,11 @@ Verdict rules (``rule``), with ``tolerance`` from the claims file (0.3):
 - ``value``: ``reproduces`` if the paper's value lies inside our interval or
   within the tolerance of ours (``|ours/paper - 1| <= tolerance``), ``partly``
   within a factor of 2, else ``does not``;
-- ``ordering``: the claim is an ordering, ours must exceed 1: ``does not`` if
-  our mean is at most 1; if it exceeds 1 with its interval, ``reproduces`` when
-  the ratio also meets the ``value`` rule and ``partly`` when only the ordering
-  holds; ``partly`` if the mean exceeds 1 but the interval reaches 1;
+- ``ordering``: the claim is an ordering, ours must exceed 1. If our whole
+  interval exceeds 1, ``reproduces`` when the ratio also meets the ``value``
+  rule and ``partly`` when only the ordering holds. If our interval reaches 1
+  (the ordering is not settled), ``partly`` when the paper's ratio still meets
+  the ``value`` rule, else ``does not``; ``does not`` if our mean is at most 1;
 - ``below_one``: the claim is a reduction, ours must be below 1: ``reproduces``
   if the whole interval is below 1, ``partly`` if only the mean is, else ``does not``.
 """
@@ -117,10 +118,11 @@ def verdict(rule: str, ours: Quantity | None, paper: float, tolerance: float) ->
             return VERDICTS[0]
         return VERDICTS[1] if 0.5 <= ours.value / paper <= 2.0 else VERDICTS[2]
     # ordering
+    if ours.has_interval and ours.low <= 1.0:
+        # our interval does not settle the ordering: consistent with the paper's ratio at best
+        return VERDICTS[1] if close() else VERDICTS[2]
     if ours.value <= 1.0:
         return VERDICTS[2]
-    if ours.has_interval and ours.low <= 1.0:
-        return VERDICTS[1]
     return VERDICTS[0] if close() else VERDICTS[1]
 
 
@@ -225,3 +227,69 @@ def summary(table: pd.DataFrame) -> dict[str, int]:
     counts = {v: int((table["verdict"] == v).sum()) for v in VERDICTS}
     counts["not evaluated"] = int((table["verdict"] == "").sum())
     return counts
+
+
+# ---------------------------------------------------------------------------------------------
+# what the scorecard page shows
+
+def _number(x: float, sig: int = 3) -> str:
+    from .display import round_sig
+
+    if not math.isfinite(x):
+        return ""
+    v = round_sig(x, sig)
+    return f"{v:.{sig}g}"
+
+
+def _with_unit(text: str, unit: str) -> str:
+    return f"{text} {unit}" if text and unit else text
+
+
+def _ours_text(row) -> str:
+    if row["rule"] == "check":
+        return "" if not math.isfinite(row["ours"]) else ("yes" if row["ours"] == 1.0 else "no")
+    text = _number(row["ours"])
+    if text and math.isfinite(row["low"]) and math.isfinite(row["high"]):
+        text += f" [{_number(row['low'], 2)}, {_number(row['high'], 2)}]"
+    return _with_unit(text, row["unit"])
+
+
+def _evidence(label: str) -> str:
+    return f"{{ref}}`{label}`"
+
+
+def reader_tables(table: pd.DataFrame) -> dict[str, pd.DataFrame]:
+    """The three tables of the scorecard page, from :func:`build`'s table.
+
+    ``verdicts``: artefact, claim, the paper's number, ours with its interval,
+    ours over the paper's, the verdict and the link to the evidence (the
+    ``Evidence`` column is MyST markup, for ``display.table(..., markup=("Evidence",))``);
+    ``why``: the mechanism behind each verdict; ``beyond``: each verdict on the
+    plant whose friction was identified from real measurements and its share
+    among the plausible setups of the study (rows only where either exists).
+    """
+    verdicts = pd.DataFrame({
+        "Paper's": table["artefact"],
+        "Claim": table["claim"],
+        "Paper": [_with_unit(_number(p), u) if math.isfinite(p) else "" for p, u in zip(table["paper"], table["unit"])],
+        "Ours [95 % interval]": [_ours_text(r) for _, r in table.iterrows()],
+        "Ours / paper": [_number(x) for x in table["ratio"]],
+        "Verdict": table["verdict"],
+        "Evidence": [_evidence(s) for s in table["section"]],
+    })
+    why = pd.DataFrame({"Paper's": table["artefact"], "Claim": table["claim"], "Verdict": table["verdict"],
+                        "Why": table["mechanism"]})
+    why = why[why["Why"] != ""].reset_index(drop=True)
+    beyond = table[table["real_verdict"].astype(str).ne("") | table["share"].notna()]
+    beyond = pd.DataFrame({
+        "Claim": beyond["claim"],
+        "Book's plant": beyond["verdict"],
+        "Real friction": [_with_unit(_number(v), u) if math.isfinite(v) else "" for v, u in
+                          zip(beyond["real"].astype(float), beyond["unit"])],
+        "Verdict there": beyond["real_verdict"],
+        "Plausible setups where it holds": [
+            "" if not math.isfinite(s) else f"{_number(100 * s, 2)} % [{_number(100 * lo, 2)}, {_number(100 * hi, 2)}]"
+            for s, lo, hi in zip(beyond["share"].astype(float), beyond["share_low"].astype(float),
+                                 beyond["share_high"].astype(float))],
+    }).reset_index(drop=True)
+    return {"verdicts": verdicts, "why": why, "beyond": beyond}

@@ -204,7 +204,7 @@ def test_settings_validation_names_the_parameter(config, field, value):
 # ----------------------------------------------------------------------------- the step and the chapter's side
 
 SMALL = dict(reference_seeds=[1, 2], comparison_seeds=[1, 2, 3], duration=1.5, transient=0.5,
-             width_min=1e-3, width_max=1e-2, points_per_decade=1, figure_seed=1, bound_check_duration=1.0)
+             width_min=1e-3, width_max=1e-2, points_per_decade=1, figure_seed=1, bound_check_duration=1.5)
 
 
 @pytest.fixture(scope="module")

@@ -23,7 +23,8 @@ T = 0.3
     ("value", Quantity(5.0), 1.0, "does not"),
     ("ordering", Quantity(4.0, 3.5, 4.5), 4.4, "reproduces"),
     ("ordering", Quantity(11.0, 10.0, 12.0), 4.4, "partly"),   # ordering holds, ratio does not
-    ("ordering", Quantity(1.2, 0.9, 1.5), 4.4, "partly"),      # interval reaches 1
+    ("ordering", Quantity(1.2, 0.9, 1.5), 4.4, "does not"),    # interval reaches 1, paper's ratio far outside
+    ("ordering", Quantity(1.2, 0.9, 1.5), 1.4, "partly"),      # interval reaches 1, paper's ratio inside it
     ("ordering", Quantity(0.8, 0.7, 0.9), 4.4, "does not"),
     ("below_one", Quantity(0.5, 0.4, 0.6), math.nan, "reproduces"),
     ("below_one", Quantity(0.9, 0.8, 1.1), math.nan, "partly"),

@@ -302,7 +302,7 @@ def test_design_checks(call, name):
 
 
 # ---------------------------------------------------------------------------------------------
-# intervals of the fitted laws, the book's tolerance, the presliding range, the calibration
+# intervals of the fitted laws, the book's tolerance, the calibration
 
 def test_law_intervals_cover_the_true_exponents_at_their_stated_rate():
     # 400 noisy grids from a known power law: the 95 % interval must hold the truth about 95 % of the time
@@ -358,23 +358,6 @@ def test_the_tolerance_is_read_from_the_chapter_settings():
 
     with pytest.raises(ValueError, match="tolerance"):
         ub.v1_tolerance(Bad())
-
-
-def test_presliding_range_is_where_the_virgin_curve_reaches_its_capacity():
-    from frictionlib.config import BookConfig
-    from frictionlib.friction.asperity import AsperityModel
-
-    plant = BookConfig.load().plant
-    x = ub.presliding_range(plant)
-    model = AsperityModel(plant)
-    capacity = model.virgin_static_force()[0]
-    below, at = model.virgin_curve(np.array([x * (1 - 1e-6), x]))[0]
-    assert below < capacity and at == pytest.approx(capacity, rel=1e-12)
-    # the largest aged elastic limit: between the fresh limits' range times the ageing factor
-    factor = plant.aging_factor(plant.initial_age)
-    assert plant.yield_deflection_min * factor < x <= plant.yield_deflection_max * factor
-    with pytest.raises(TypeError, match="plant"):
-        ub.presliding_range({"seed": 1})
 
 
 def test_calibration_checks_and_switching_speed():

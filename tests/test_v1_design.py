@@ -56,7 +56,12 @@ def no_ageing(config, design):
 
 @pytest.fixture(scope="module")
 def produced(config):
-    """The v1_law step run on the small settings into a temporary store, and a small closed loop beside it."""
+    """The v1_law step run on the small settings into a temporary store, and a small closed loop beside it
+    (chapter 2's presliding range, which the chapter quotes, copied from the book's store)."""
+    import shutil
+
+    config.results.folder.mkdir(parents=True, exist_ok=True)
+    shutil.copy(BookConfig.load().results.path("presliding_range.json"), config.results.path("presliding_range.json"))
     vd.produce_v1_law(config)
     design = vd.settings(config)
     smc = config.controllers["SMC"]
@@ -134,7 +139,7 @@ def test_law_distance_against_the_virgin_curve(config, laws, design):
     cmp = vd.presliding_comparison(config.plant, laws.law, design.tolerance)
     assert cmp["law_distance_m"] == pytest.approx(laws.law.presliding_distance)
     assert cmp["masing_distance_m"] == pytest.approx(2 * cmp["virgin_distance_m"])
-    assert cmp["virgin_distance_m"] < cmp["law_distance_m"] < cmp["presliding_range_m"]
+    assert cmp["virgin_distance_m"] < cmp["law_distance_m"] < cmp["full_yield_m"]
     assert 0.45 < cmp["law_distance_m"] / cmp["masing_distance_m"] < 0.65
     # the virgin curve really reaches V_max - tol/2 there (independent evaluation)
     from frictionlib.friction.asperity import AsperityModel
@@ -144,6 +149,20 @@ def test_law_distance_against_the_virgin_curve(config, laws, design):
     assert v[0] < cmp["static_force_N"] - design.tolerance / 2 <= v[1]
     with pytest.raises(ValueError, match="tolerance"):
         vd.presliding_comparison(config.plant, laws.law, 4.0)
+
+
+def test_full_yield_distance_is_where_the_virgin_curve_reaches_its_capacity(config):
+    from frictionlib.friction.asperity import AsperityModel
+
+    x = vd.full_yield_distance(config.plant)
+    model = AsperityModel(config.plant)
+    capacity = model.virgin_static_force()[0]
+    below, at = model.virgin_curve(np.array([x * (1 - 1e-6), x]))[0]
+    assert below < capacity and at == pytest.approx(capacity, rel=1e-12)
+    factor = config.plant.aging_factor(config.plant.initial_age)
+    assert config.plant.yield_deflection_min * factor < x <= config.plant.yield_deflection_max * factor
+    with pytest.raises(TypeError, match="plant"):
+        vd.full_yield_distance({"seed": 1})
 
 
 def test_tolerance_scan_reproduces_the_sweep_at_its_own_tolerance(sweep, laws, design):
@@ -185,7 +204,7 @@ def test_the_v1_law_step_writes_what_the_chapter_reads(config, design, produced)
     assert p["low"] < p["value"] < p["high"] and p["value"] == pytest.approx(results.fits["plant"].power.frequency_exponent)
     # the chapter's tables have one row per tolerance / fit / distance / quantity
     assert len(results.tolerance_table()) == len(design.tolerance_scan)
-    assert len(results.fits_table()) == 5 and len(results.presliding_table()) == 6
+    assert len(results.fits_table()) == 5 and len(results.presliding_table()) == 7
     assert len(results.design_summary()) == 5
 
 

@@ -343,6 +343,21 @@ def tolerance_scan(sweep: SinusoidSweep) -> pd.DataFrame:
 # ---------------------------------------------------------------------------------------------
 # 3. the law's coefficient against the plant's virgin curve
 
+def full_yield_distance(plant: AsperityParams) -> float:
+    """The displacement from rest at which every junction of the virgin surface has yielded [m].
+
+    The virgin curve is ``sum_i k_i min(x, lim_i)`` with ``lim_i`` the junctions' elastic limits aged to
+    ``initial_age`` (:meth:`~frictionlib.friction.asperity.AsperityModel.virgin_curve`); it reaches the
+    static capacity at ``x = max_i lim_i``. (Not the book's presliding range, which chapter 2 measures
+    after a reversal in sliding: :meth:`frictionlib.results.ResultStore.presliding_range`.)
+    """
+    instance("plant", plant, AsperityParams)
+    model = AsperityModel(plant)
+    virgin = model.state_dict(model.initial_state(1))
+    limit = virgin["yield_deflection"][0] * float(plant.aging_factor(plant.initial_age))
+    return float(np.max(np.where(virgin["stiffness"][0] > 0, limit, 0.0)))
+
+
 def presliding_comparison(plant: AsperityParams, law: ub.V1Law, tolerance: float,
                           resolution: float = 1e-8) -> dict:
     """The fitted law's presliding distance against the plant's virgin curve ``V(x)`` [m, N].
@@ -351,20 +366,19 @@ def presliding_comparison(plant: AsperityParams, law: ub.V1Law, tolerance: float
     ``V = V_max - tolerance/2`` (``V_max`` = ``static_force``, the virgin capacity);
     ``masing_distance``: twice that, the distance a reversal from ``-V_max`` needs to come
     within ``tolerance`` of ``+V_max`` by Masing's rule (a reversal branch is the virgin curve
-    stretched by two); ``presliding_range``: :func:`frictionlib.uncertainty_band.presliding_range`,
-    where every junction has yielded.
+    stretched by two); ``full_yield``: :func:`full_yield_distance`, where every junction has yielded.
     """
     model = AsperityModel(plant)
     cap = float(model.virgin_static_force()[0])
     tolerance = positive("tolerance", tolerance)
     if tolerance / 2 >= cap:
         raise ValueError(f"tolerance {tolerance} N is not below twice the virgin capacity {cap} N")
-    full = ub.presliding_range(plant)
+    full = full_yield_distance(plant)
     x = np.arange(0.0, full + positive("resolution", resolution), resolution)
     virgin = model.virgin_curve(x)[0]
     x_tol = float(x[np.argmax(virgin >= cap - tolerance / 2)])
     return {"tolerance_N": tolerance, "static_force_N": cap, "law_distance_m": law.presliding_distance,
-            "virgin_distance_m": x_tol, "masing_distance_m": 2 * x_tol, "presliding_range_m": full}
+            "virgin_distance_m": x_tol, "masing_distance_m": 2 * x_tol, "full_yield_m": full}
 
 
 # ---------------------------------------------------------------------------------------------

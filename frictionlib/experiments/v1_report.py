@@ -24,6 +24,10 @@ from .v1_design import (FITS, PLANTS, PRESLIDING, REFERENCE_DESIGN, SCORECARD, S
                         settings, sliding_curve)
 
 
+#: chapter 2's product with the book's presliding range (ResultStore.presliding_range reads its distance)
+PRESLIDING_RANGE = "presliding_range.json"
+
+
 @dataclass(frozen=True, eq=False)
 class V1Results:
     """The products of the two steps, read from the store (see :func:`load_results`)."""
@@ -38,6 +42,7 @@ class V1Results:
     closed_loop: ClosedLoopV1Sweep | None
     calibration: ub.V1Calibration | None
     scorecard: pd.DataFrame
+    presliding_range: dict   # chapter 2's presliding_range.json (the book's presliding range and its scan)
 
     def runs(self, plant: str = "plant") -> pd.DataFrame:
         """The sinusoid runs of one plant (``"plant"`` or ``"no_ageing"``)."""
@@ -94,12 +99,15 @@ class V1Results:
                   ("run_max", "sweep runs (exact kinematics), largest"),
                   ("virgin_distance_m", "virgin curve within half the tolerance of $V_{max}$"),
                   ("masing_distance_m", "twice that (Masing's rule for a reversal)"),
-                  ("presliding_range_m", "presliding range (every junction yielded)")]
+                  ("full_yield_m", "virgin curve, every junction yielded"),
+                  ("range_m", "presliding range (chapter 2)")]
         out = {"presliding distance": [text for _, text in labels]}
         for name, head in (("plant", "plant"), ("no_ageing", "no ageing")):
             values = dict(self.presliding[name])
             d = self.runs(name)["presliding_distance_m"]
-            values.update(run_min=float(d.min()), run_max=float(d.max()))
+            # chapter 2 measures the presliding range of the book's plant only
+            values.update(run_min=float(d.min()), run_max=float(d.max()),
+                          range_m=self.presliding_range["distance"] if name == "plant" else np.nan)
             col = np.array([values[key] for key, _ in labels])
             out[f"{head} (µm)"] = col * UM
             out[f"{head}: law / this"] = values["law_distance_m"] / col
@@ -166,7 +174,10 @@ class V1Results:
         a_lo, a_hi = _bracket(self.design.amplitudes, self.reference_design["amplitude_m"].mean())
         f_lo, f_hi = _bracket(self.design.frequencies, self.reference_design["frequency_rms_Hz"].mean())
         near = res[res["amplitude_m"].between(a_lo, a_hi) & res["frequency_Hz"].between(f_lo, f_hi)]
-        return {"d_law": p["law_distance_m"] * UM, "presliding_range": p["presliding_range_m"] * UM,
+        scan = self.presliding_range
+        return {"d_law": p["law_distance_m"] * UM, "presliding_range": scan["distance"] * UM,
+                "range_speed": scan["speed"] * MM, "range_scan_min": min(scan["distances"]) * UM,
+                "range_scan_max": max(scan["distances"]) * UM, "full_yield": p["full_yield_m"] * UM,
                 "d_virgin": p["virgin_distance_m"] * UM, "d_masing": p["masing_distance_m"] * UM,
                 "masing_ratio": p["law_distance_m"] / p["masing_distance_m"],
                 "masing_ratio0": p0["law_distance_m"] / p0["masing_distance_m"],
@@ -225,8 +236,9 @@ def load_results(config, closed_loop: bool = True) -> V1Results:
     return V1Results(design=settings(config), law=store.v1_law(), sinusoids=store.read_csv(SINUSOIDS), fits=fits,
                      tolerance_scan=store.read_csv(TOLERANCE_SCAN), presliding=store.read_json(PRESLIDING),
                      reference_design=store.read_csv(REFERENCE_DESIGN), closed_loop=sweep,
-                     calibration=store.v1_calibration() if closed_loop else None,
-                     scorecard=store.read_csv(SCORECARD).set_index("quantity"))
+                     calibration=store.v1_calibration_record() if closed_loop else None,
+                     scorecard=store.read_csv(SCORECARD).set_index("quantity"),
+                     presliding_range={**store.read_json(PRESLIDING_RANGE), "distance": store.presliding_range()})
 
 
 @dataclass(frozen=True, eq=False)

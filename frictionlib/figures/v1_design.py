@@ -77,8 +77,8 @@ def law_deviations(results) -> None:
 
     Left: ``v1 / (kappa f sqrt(A)) - 1`` against frequency, one line per amplitude for the plant
     (solid, coloured) and for the plant without ageing (grey, dotted). Right: each run's presliding
-    distance against the time the motion takes from the turning point to it, with the law's ``d``
-    and the plant's presliding range.
+    distance against the time the motion takes from the turning point to it, with the law's ``d``,
+    the plant's presliding range (chapter 2) and the virgin curve's full-yield distance.
     """
     fig, (ax1, ax2) = style.figure(1, 2, aspect=0.5)
     amplitudes = sorted(results.design.amplitudes)
@@ -103,7 +103,8 @@ def law_deviations(results) -> None:
                      mfc="none" if name == "no_ageing" else color, label=label)
     p = results.presliding["plant"]
     ax2.axhline(p["law_distance_m"] * UM, color="C0", ls="--", lw=1.0, label="law's $d$")
-    ax2.axhline(p["presliding_range_m"] * UM, color="k", ls="-.", lw=1.0, label="presliding range")
+    ax2.axhline(results.presliding_range["distance"] * UM, color="C3", ls="-.", lw=1.0, label="presliding range")
+    ax2.axhline(p["full_yield_m"] * UM, color="k", ls=":", lw=1.0, label="virgin curve, all yielded")
     ax2.set_xlabel("time from the turning point (ms)")
     ax2.set_ylabel("presliding distance $d$ (µm)")
     ax2.set_title("distance against dwell")
