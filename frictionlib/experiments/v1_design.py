@@ -623,28 +623,3 @@ def produce_v1_closed_loop(config) -> None:
         "data/v1_design.json (per-run results in v1_sweep.csv); rms_ratio = paired ratio of the RMS error at "
         "factor to that at the design (factor 1), with its 95 % interval."))
 
-
-# ---------------------------------------------------------------------------------------------
-# transition: the old names other chapters' code still calls (to go when they take the configuration)
-
-#: the law's file name (the product of the step ``v1_law``; ``config.results.v1_law()`` reads it)
-LAW_FILE = LAW
-
-
-def load_params() -> V1DesignParams:
-    """Deprecated: the settings of the package data's ``v1_design.json``; use :func:`settings` (config)."""
-    return V1DesignParams.load(SECTION + ".json")
-
-
-def load_law(name: str = LAW_FILE) -> ub.V1Law:
-    """Deprecated: ``data/<name>``; use ``config.results.v1_law()`` (the step ``v1_law``'s product)."""
-    return ub.V1Law.load(name)
-
-
-def load_smc_parameters(key: str | None = None) -> tuple[SlidingModeParams, str]:
-    """Deprecated: the tuned SMC set ``key`` from the book's result store (no fallback to the starting
-    sets: a missing ``controllers_tuned.json`` is an error naming it); use :func:`tuned_smc`."""
-    from ..config import BookConfig
-
-    key = load_params().smc_key if key is None else key
-    return tuned_smc(BookConfig.load(), key), "controllers_tuned.json"
