@@ -52,8 +52,10 @@ STEP_MODULES = (
     "frictionlib.experiments.derivation",
     "frictionlib.experiments.gms_identification",
     "frictionlib.experiments.friction_phenomena",
+    "frictionlib.experiments.v1_design",
     "frictionlib.experiments.identification",
     "frictionlib.experiments.noise_robustness",
+    "frictionlib.experiments.boundary_layer",
     "frictionlib.experiments.adaptive_smc",
     "frictionlib.experiments.real_friction",
 )

@@ -116,6 +116,14 @@ class ResultStore:
         from .uncertainty_band import V1Law
         return self.read_params("v1_law.json", V1Law)
 
+    def v1_calibration_record(self):
+        """The whole closed-loop calibration record of chapter 4 (step ``v1_closed_loop``):
+        :class:`~frictionlib.uncertainty_band.V1Calibration` (the factor, the design method it applies
+        to, the seeds, and the paired RMS ratio to the design with its interval); :meth:`v1_calibration`
+        gives the factor alone."""
+        from .uncertainty_band import V1Calibration
+        return self.read_params("v1_calibration.json", V1Calibration)
+
     def tuned_controllers(self) -> dict:
         """The tuned controller parameter sets (chapter 3), ``{name: ParameterSet}``."""
         from .controllers import load_parameter_sets
