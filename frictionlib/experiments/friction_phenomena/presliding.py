@@ -20,7 +20,7 @@ import pandas as pd
 
 from ...friction.asperity import AsperityModel, AsperityParams
 from ...params import ParameterSet
-from ...uncertainty_band import PreslidingRange, measure_v1, presliding_range
+from ...uncertainty_band import PreslidingRange, measure_v1, presliding_range, v1_tolerance  # noqa: F401
 from ...units import MM, UM
 from ...validation import as_finite_array, positive, positive_int
 from .common import check_plant, piecewise_path, population_seeds
@@ -84,9 +84,6 @@ class Figure2Settings(ParameterSet):
         object.__setattr__(self, "surfaces", positive_int("surfaces", self.surfaces))
 
 
-def v1_tolerance(config) -> float:
-    """The tolerance [N] of the book's one definition of ``v1``: ``data/v1_design.json`` (chapter 4)."""
-    return positive("tolerance", config.section("v1_design", key="tolerance"))
 
 
 # ---------------------------------------------------------------------------
