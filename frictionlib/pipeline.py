@@ -53,8 +53,10 @@ STEP_MODULES = (
     "frictionlib.experiments.gms_identification",
     "frictionlib.experiments.friction_phenomena",
     "frictionlib.experiments.tracking.steps",
+    "frictionlib.experiments.v1_design",
     "frictionlib.experiments.identification",
     "frictionlib.experiments.noise_robustness",
+    "frictionlib.experiments.boundary_layer",
     "frictionlib.experiments.adaptive_smc",
     "frictionlib.experiments.real_friction",
 )

@@ -1,6 +1,6 @@
 """The pipeline steps of chapter 3: ``tuning`` and ``table2`` (and the products they write).
 
-``tuning`` (needs ``gms_identified`` and the v1 law of chapter 4):
+``tuning`` (needs ``gms_identified`` and ``v1_law``, chapter 4's design law):
 
 - ``controllers_tuned.json``: the tuned parameter sets, the registry's JSON
   (``name -> {"type": ..., params}``), read by chapters 4-9 through
@@ -47,10 +47,10 @@ def tracking_loop(config, substeps: int | None = None) -> TrackingLoop:
     return TrackingLoop.from_config(config, GMS(config.results.identified_gms()), substeps=substeps)
 
 
-@pipeline.step("tuning", needs=["gms_identified"],
+@pipeline.step("tuning", needs=["gms_identified", "v1_law"],
                produces=[TUNED, "tuning_trace.csv", "tuning_gain_lines.csv", "tuning_smc_sweeps.csv", SMC_VARIABLES])
 def produce_tuning(config) -> None:
-    """The tuned gains of every scheme and the SMC variables (chapter 3); also reads the v1 law (chapter 4)."""
+    """The tuned gains of every scheme and the SMC variables (chapter 3), from the identified GMS and the v1 law."""
     loop = tracking_loop(config)
     protocol = TuningProtocol.from_config(config)
     seeds = loop.design_seeds
