@@ -85,12 +85,19 @@ class SMCVariables:
 
     def params(self, mass: float, bandwidth, reaching_rate, boundary_layer=None) -> SlidingModeParams:
         """The SMC parameter set with these friction variables (``bandwidth``/``reaching_rate`` may be (B,) arrays)."""
-        return SlidingModeParams(mass=mass, bandwidth=bandwidth, reaching_rate=reaching_rate,
-                                 static_friction=self.static_friction,
-                                 presliding_uncertainty=self.presliding_uncertainty,
-                                 sliding_uncertainty=self.sliding_uncertainty,
-                                 presliding_velocity=self.presliding_velocity,
-                                 boundary_layer=boundary_layer, regime_velocity="measured")
+        return sliding_mode_params(self, mass, bandwidth, reaching_rate, boundary_layer)
+
+
+def sliding_mode_params(variables, mass: float, bandwidth, reaching_rate, boundary_layer=None) -> SlidingModeParams:
+    """The SMC parameter set of the chapter's design from any object holding the four friction variables
+    (``static_friction``, ``sliding_uncertainty``, ``presliding_uncertainty``, ``presliding_velocity``):
+    the regime decided by the measured velocity, as in the paper."""
+    return SlidingModeParams(mass=mass, bandwidth=bandwidth, reaching_rate=reaching_rate,
+                             static_friction=variables.static_friction,
+                             presliding_uncertainty=variables.presliding_uncertainty,
+                             sliding_uncertainty=variables.sliding_uncertainty,
+                             presliding_velocity=variables.presliding_velocity,
+                             boundary_layer=boundary_layer, regime_velocity="measured")
 
 
 def sliding_speeds(law: V1Law, reference: Reference, transient: float, points: int) -> tuple[np.ndarray, float, float]:
