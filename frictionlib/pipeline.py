@@ -52,6 +52,7 @@ STEP_MODULES = (
     "frictionlib.experiments.derivation",
     "frictionlib.experiments.gms_identification",
     "frictionlib.experiments.friction_phenomena",
+    "frictionlib.experiments.tracking.steps",
     "frictionlib.experiments.v1_design",
     "frictionlib.experiments.identification",
     "frictionlib.experiments.noise_robustness",
