@@ -21,9 +21,12 @@ Running it (``make results`` calls the first line)::
     python -m frictionlib.pipeline --list              # the steps in order
 
 "From scratch" means: all steps run in dependency order into an empty
-temporary folder, so no step can read a stale product; only when every step
-has succeeded are the products moved into the results folder (files of the
-folder that no step produces, e.g. the study store, are left alone).
+temporary folder, so no step can read a stale product, and each step runs in
+a folder of its own holding only the products of the steps it needs (directly
+or through them), so a step that reads a product it does not declare fails at
+once; only when every step has succeeded are the products moved into the
+results folder (files of the folder that no step produces, e.g. the study
+store, are left alone).
 Independent steps run in parallel worker processes (``--workers``, default 2,
 the cores of the project's machine); every step is deterministic, so the
 order of completion changes nothing.
@@ -166,18 +169,46 @@ def order(names: Sequence[str] | None = None) -> list[str]:
 # ---------------------------------------------------------------------------------------------
 # running
 
-def _run_one(name: str, inputs: str, results: str, external: str) -> tuple[str, float]:
-    """Run one step in this process (also the worker entry point): the configuration is rebuilt from its folders."""
+def upstream(name: str) -> list[str]:
+    """Every step ``name`` needs, directly or through its needs (dependency order)."""
+    return [n for n in order([name]) if n != name]
+
+
+def _run_one(name: str, inputs: str, results: str, external: str, isolated: bool = False) -> tuple[str, float]:
+    """Run one step in this process (also the worker entry point): the configuration is rebuilt from its folders.
+
+    isolated : run the step in a folder of its own that holds only the products of the steps it
+        needs (directly or not), then move its products into ``results``; a step that reads a
+        product it does not declare a need for fails at once, whatever the order of the run.
+    """
     from .config import BookConfig
 
     collect()
-    config = BookConfig.load(inputs, results, external)
-    started = time.perf_counter()
-    STEPS[name].run(config)
-    missing = [p.name for p in STEPS[name].products if not config.results.exists(p.name)]
-    if missing:
-        raise RuntimeError(f"pipeline step {name!r} did not write its product(s) {missing}")
-    return name, time.perf_counter() - started
+    folder = Path(results)
+    if isolated:
+        folder = Path(tempfile.mkdtemp(prefix=f".step-{name}-", dir=results))
+        for need in upstream(name):
+            for p in STEPS[need].products:
+                source, dest = Path(results) / p.name, folder / p.name
+                dest.parent.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(source, dest)
+    try:
+        config = BookConfig.load(inputs, folder, external)
+        started = time.perf_counter()
+        STEPS[name].run(config)
+        seconds = time.perf_counter() - started
+        missing = [p.name for p in STEPS[name].products if not config.results.exists(p.name)]
+        if missing:
+            raise RuntimeError(f"pipeline step {name!r} did not write its product(s) {missing}")
+        if isolated:
+            for p in STEPS[name].products:
+                dest = Path(results) / p.name
+                dest.parent.mkdir(parents=True, exist_ok=True)
+                shutil.move(str(folder / p.name), dest)
+    finally:
+        if isolated:
+            shutil.rmtree(folder, ignore_errors=True)
+    return name, seconds
 
 
 def run(config, steps: Sequence[str] | None = None, workers: int = 2, fresh: bool = True,
@@ -205,7 +236,7 @@ def run(config, steps: Sequence[str] | None = None, workers: int = 2, fresh: boo
         scratch = target
     folders = (str(config.inputs), str(scratch), str(config.external))
     try:
-        _execute(names, folders, workers, log)
+        _execute(names, folders, workers, log, isolated=fresh)
         if fresh:
             for n in names:
                 for p in STEPS[n].products:
@@ -218,12 +249,12 @@ def run(config, steps: Sequence[str] | None = None, workers: int = 2, fresh: boo
     return names
 
 
-def _execute(names: list[str], folders: tuple[str, str, str], workers: int, log) -> None:
+def _execute(names: list[str], folders: tuple[str, str, str], workers: int, log, isolated: bool = False) -> None:
     pending = list(names)
     done: set[str] = set()
     if workers == 1:
         for n in pending:
-            _, seconds = _run_one(n, *folders)
+            _, seconds = _run_one(n, *folders, isolated)
             print(f"pipeline: {n} done ({seconds:.1f} s)", file=log)
         return
     with ProcessPoolExecutor(max_workers=workers) as pool:
@@ -232,7 +263,7 @@ def _execute(names: list[str], folders: tuple[str, str, str], workers: int, log)
             ready = [n for n in pending if all(m in done or m not in names for m in STEPS[n].needs)]
             for n in ready[: max(0, workers - len(running))]:
                 pending.remove(n)
-                running[pool.submit(_run_one, n, *folders)] = n
+                running[pool.submit(_run_one, n, *folders, isolated)] = n
             if not running:
                 raise RuntimeError(f"pipeline cannot schedule {pending}")
             finished, _ = wait(running, return_when=FIRST_COMPLETED)

@@ -275,22 +275,22 @@ def test_per_run_arrays_must_agree_with_each_other_and_the_batch():
 def test_feedforward_with_the_plants_own_asperity_model_beats_a_gms_estimate(random_ref):
     """The issue's check on the book's plant: the plant's own model as estimate (no mismatch) vs a GMS.
 
-    The GMS is the one identified from the plant (data/gms_identified.json); the 8-element test GMS
-    stands in if that file does not exist. PD feedback (Kd = 200) so the feedback loop is stable.
-    The identified GMS is closer to the plant than the stand-in (measured ratio ~0.10), hence 0.2.
+    The GMS is the one identified from the plant (the stored product of the pipeline step
+    ``gms_identified``). PD feedback (Kd = 200) so the feedback loop is stable. Measured ratio ~0.10.
     """
+    from frictionlib.config import BookConfig
     from frictionlib.friction.asperity import AsperityModel
 
-    plant = Plant(1.0, AsperityModel.plant())
+    config = BookConfig.load()
+    plant = Plant(1.0, AsperityModel(config.plant))
     ref = random_ref.take(0)
     gains = PFeedforwardParams(proportional_gain=2e4, derivative_gain=200.0, mass=1.0)
-    identified = data_path("gms_identified.json").exists()
-    estimate = GMS(GMSParams.load("gms_identified.json")) if identified else _test_gms()
-    own = simulate(plant, PFeedforward(gains, AsperityModel.plant()), ref)
+    estimate = GMS(config.results.identified_gms())
+    own = simulate(plant, PFeedforward(gains, AsperityModel(config.plant)), ref)
     other = simulate(plant, PFeedforward(gains, estimate), ref)
     rms_own = rms_error(own.error, T, transient=0.5)
     rms_other = rms_error(other.error, T, transient=0.5)
-    assert rms_own[0] < (0.2 if identified else 0.1) * rms_other[0]
+    assert rms_own[0] < 0.2 * rms_other[0]
 
 
 # ----------------------------------------------------------------------------- registry, bad input

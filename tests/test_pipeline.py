@@ -138,3 +138,15 @@ def test_the_book_pipeline_is_a_valid_graph():
     for name in order:
         for need in steps[name].needs:
             assert order.index(need) < order.index(name)
+
+
+def test_a_step_reading_an_undeclared_product_fails_from_scratch(toy, tmp_path):
+    pipeline.STEPS.pop("c")
+
+    @pipeline.step("c", produces=["c.json"], needs=["a"])      # reads b.csv without needing "b"
+    def sloppy(config):
+        total = config.results.read_csv("b.csv")["y"].sum()
+        config.results.write_json("c.json", {"total": total})
+
+    with pytest.raises(FileNotFoundError, match="b.csv"):
+        pipeline.run(_config(tmp_path), workers=1)

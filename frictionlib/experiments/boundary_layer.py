@@ -373,15 +373,13 @@ def scorecard_rows(comparison: pd.DataFrame) -> list[tuple]:
                                                   sw["control_tv_N_per_s"].to_numpy()))]
 
 
-# TODO(merge): needs=["tuning"] once chapter 3's step `tuning` is in the graph; until then the tuned SMC is
-# read from the store's controllers_tuned.json.
 _WHY = "switching law: a last-bit sign flip can move a run's error and chattering measures"
 
 
 @pipeline.step("boundary_layer", produces=[
     pipeline.Product(SWEEP, rtol=1e-6, why=_WHY), pipeline.Product(COMPARISON, rtol=1e-6, why=_WHY),
     pipeline.Product(BOUND, rtol=1e-6, why="sampled layers below delta/2 chatter like the switching law"),
-    pipeline.Product(SCORECARD, rtol=1e-6, why=_WHY)])
+    pipeline.Product(SCORECARD, rtol=1e-6, why=_WHY)], needs=["tuning"])
 def produce_boundary_layer(config) -> None:
     """The width sweep (true state, noisy + Kalman), the comparison at the paper's width, the error bound."""
     from ..scorecard import quantity_table

@@ -605,9 +605,7 @@ def tuned_smc(config, key: str) -> SlidingModeParams:
     return smc
 
 
-# TODO(merge): needs=["tuning", "v1_law"] once chapter 3's step `tuning` is in the graph; until then the
-# tuned SMC is read from the store's controllers_tuned.json.
-@pipeline.step("v1_closed_loop", needs=["v1_law"], produces=[
+@pipeline.step("v1_closed_loop", needs=["v1_law", "tuning"], produces=[
     pipeline.Product(SWEEP, rtol=1e-6, why="switching law: a last-bit sign flip can move a run's error"),
     pipeline.Product(CALIBRATION, rtol=1e-6, why="ratios of the switching law's errors (see v1_sweep.csv)")])
 def produce_v1_closed_loop(config) -> None:

@@ -219,7 +219,7 @@ def scorecard_rows(ratios: pd.DataFrame) -> list:
     return [(q, *allr.loc[key, ["rms_ratio", "rms_low", "rms_high"]].tolist()) for q, key in picks.items()]
 
 
-@pipeline.step("adaptive_smc", needs=["gms_identified", "identification"], produces=[
+@pipeline.step("adaptive_smc", needs=["gms_identified", "identification", "tuning", "v1_law", "v1_closed_loop"], produces=[
     pipeline.Product(RUNS, rtol=1e-6, why=SWITCHING), pipeline.Product(FAMILIES, rtol=1e-6, why=SWITCHING),
     pipeline.Product(RATIOS, rtol=1e-6, why=SWITCHING),
     pipeline.Product("scorecard_adaptive.csv", rtol=1e-6, why=SWITCHING)])

@@ -69,7 +69,7 @@ def paired_ratios(runs: pd.DataFrame, versus: str = st.MODEL) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-@pipeline.step("identification", produces=PRODUCTS)
+@pipeline.step("identification", produces=PRODUCTS, needs=["tuning", "v1_law"])
 def produce_identification(config) -> None:
     """Chapter 7: the SMC variables identified from simulated measurements, checked and run in closed loop."""
     settings = load_settings(config)

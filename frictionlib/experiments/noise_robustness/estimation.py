@@ -171,7 +171,7 @@ def velocity_traces(loop: NoiseLoop) -> VelocityTraces:
 # the pipeline step
 
 @pipeline.step("noise_estimators", produces=[Product(ESTIMATORS_FILE, rtol=1e-3, why=SWITCHING)],
-               needs=["gms_identified"])
+               needs=["gms_identified", "tuning"])
 def produce_estimator_comparison(config) -> None:
     """Velocity estimators under measurement noise (chapter 5); needs the tuned sets of chapter 3 too."""
     loop = noise_loop(config, config.results.tuned_controllers(), config.results.identified_gms())

@@ -175,14 +175,14 @@ def _sweep_loop(config) -> NoiseLoop:
     return noise_loop(config, config.results.tuned_controllers(), config.results.identified_gms()).sweep_loop()
 
 
-@pipeline.step("noise_sweeps", produces=[Product(SWEEP_FILE, rtol=1e-3, why=SWITCHING)], needs=["gms_identified"])
+@pipeline.step("noise_sweeps", produces=[Product(SWEEP_FILE, rtol=1e-3, why=SWITCHING)], needs=["gms_identified", "tuning"])
 def produce_disturbance_sweep(config) -> None:
     """Both schemes over the disturbance levels and bandwidths (chapter 5); needs the tuned sets of chapter 3 too."""
     config.results.write_csv(SWEEP_FILE, disturbance_sweep(_sweep_loop(config)))
 
 
 @pipeline.step("noise_gain_margin", produces=[Product(GAIN_MARGIN_FILE, rtol=1e-3, why=SWITCHING)],
-               needs=["gms_identified"])
+               needs=["gms_identified", "tuning"])
 def produce_gain_margin(config) -> None:
     """The SMC's switching gain against the disturbance (chapter 5); needs the tuned sets of chapter 3 too."""
     config.results.write_csv(GAIN_MARGIN_FILE, gain_margin_sweep(_sweep_loop(config)))

@@ -297,14 +297,14 @@ def _write_scheme_runs(config, scheme: str) -> None:
 
 
 @pipeline.step("table3_runs_pff", produces=[Product("table3_runs_pff.csv", rtol=1e-3, why=SWITCHING)],
-               needs=["gms_identified"])
+               needs=["gms_identified", "tuning"])
 def produce_pff_runs(config) -> None:
     """The P+FF runs of the paper's Table 3 on every Monte Carlo pair (chapter 5; needs chapter 3's tuned sets too)."""
     _write_scheme_runs(config, "P+FF")
 
 
 @pipeline.step("table3_runs_smc", produces=[Product("table3_runs_smc.csv", rtol=1e-3, why=SWITCHING)],
-               needs=["gms_identified"])
+               needs=["gms_identified", "tuning"])
 def produce_smc_runs(config) -> None:
     """The SMC runs of the paper's Table 3 on every Monte Carlo pair (chapter 5; needs chapter 3's tuned sets too)."""
     _write_scheme_runs(config, "SMC")

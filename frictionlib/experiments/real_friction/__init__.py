@@ -55,3 +55,4 @@ from .tables import (asymmetry_display, band_display, drive_band_display, elemen
                      table2_display, table3_display, validation_display, verdict_display, with_interval,
                      COMPARISON_CLAIMS)
 from . import identification  # noqa: F401,E402  (declares the pipeline step)
+from . import loop  # noqa: F401,E402  (declares the pipeline step real_friction: the paper's comparison on real friction)
