@@ -82,14 +82,10 @@ def _column(x) -> np.ndarray:
     return np.array([[float(x)]])
 
 
-class CoulombViscous(FrictionModel):
-    """Coulomb + viscous friction as a (stateless) model."""
+class _Memoryless(FrictionModel):
+    """What the memoryless maps share: stored kernel parameters, no presliding spring, a dummy state."""
 
-    kernel = _coulomb_viscous_kernel
-
-    def __init__(self, params: CoulombViscousParams):
-        self.params = params
-        self._params_tuple = (_column(params.Fc), _column(params.sigma2))
+    _params_tuple: tuple
 
     def params_tuple(self):
         return self._params_tuple
@@ -102,7 +98,17 @@ class CoulombViscous(FrictionModel):
         return (np.zeros(batch),)
 
 
-class StaticStribeck(FrictionModel):
+class CoulombViscous(_Memoryless):
+    """Coulomb + viscous friction as a (stateless) model."""
+
+    kernel = _coulomb_viscous_kernel
+
+    def __init__(self, params: CoulombViscousParams):
+        self.params = params
+        self._params_tuple = (_column(params.Fc), _column(params.sigma2))
+
+
+class StaticStribeck(_Memoryless):
     """Static Stribeck map as a (stateless) model."""
 
     kernel = _stribeck_kernel
@@ -112,12 +118,3 @@ class StaticStribeck(FrictionModel):
         self._params_tuple = tuple(_column(x) for x in (params.Fc, params.Fs, params.Vs, params.delta,
                                                          params.sigma2))
 
-    def params_tuple(self):
-        return self._params_tuple
-
-    def presliding_stiffness(self) -> np.ndarray:
-        """0: a memoryless map has no presliding spring."""
-        return np.zeros(1)
-
-    def initial_state(self, batch: int = 1):
-        return (np.zeros(batch),)
