@@ -211,3 +211,73 @@ def test_the_boundary_layer_ratio_pairs_the_seeds():
     assert table.loc["rms", "layer"] == pytest.approx(6e-5)
     with pytest.raises(ValueError, match="same seeds"):
         real_plant.boundary_layer_summary(runs[runs["seed"] != 3].iloc[1:])
+
+
+def test_the_feedforward_summary_pairs_each_model_with_its_own_and_the_smc_per_seed():
+    seeds = np.arange(1, 7)
+    own = 3e-5 * (1 + 0.1 * seeds)
+    check = pd.DataFrame({"model": [real_plant.FEEDFORWARD_MODELS[0]] * 6 + [real_plant.FEEDFORWARD_MODELS[1]] * 6,
+                          "seed": np.tile(seeds, 2), "rms": np.r_[own, 0.5 * own], "max": np.r_[4 * own, 2 * own]})
+    runs = pd.DataFrame({"scheme": ["SMC"] * 6 + ["P"] * 6, "seed": np.tile(seeds, 2),
+                         "rms": np.r_[own / 4, own], "max": np.r_[own, own]})
+    table = real_plant.feedforward_summary(check, runs).set_index("model")
+    perfect = table.loc[real_plant.FEEDFORWARD_MODELS[1]]
+    assert perfect["over_own"] == pytest.approx(0.5) and perfect["over_own_high"] == pytest.approx(0.5)
+    assert perfect["over_smc"] == pytest.approx(2.0)
+    assert table.loc[real_plant.FEEDFORWARD_MODELS[0], "over_smc"] == pytest.approx(4.0)
+    assert perfect["rms"] == pytest.approx(np.mean(0.5 * own)) and perfect["rms_low"] < perfect["rms"]
+    with pytest.raises(ValueError, match="lack the SMC on the seed"):
+        real_plant.feedforward_summary(check, runs[runs["seed"] != 4])
+
+
+def _table2(scale, paper):
+    keys = ("P", "P_feedforward", "SMC")
+    rms = np.array([5.0, 2.0, 1.0]) * scale
+    t = pd.DataFrame({"scheme": keys, "rms": rms, "rms_low": 0.9 * rms, "rms_high": 1.1 * rms,
+                      "ratio_rms": rms / rms[-1], "ratio_rms_low": 0.9 * rms / rms[-1],
+                      "ratio_rms_high": 1.1 * rms / rms[-1]})
+    t["paper_rms"] = [paper * 4.4, paper * 1.04, paper] if paper else np.nan
+    t["paper_ratio_rms"] = [4.4, 1.04, 1.0] if paper else np.nan
+    return t
+
+
+def test_table2_comparison_sets_the_real_plant_beside_the_book_and_the_paper():
+    table = rf.table2_comparison(_table2(1e-5, 1.4e-5), _table2(3e-6, None), "rms").set_index("scheme")
+    assert table.loc["P", "real friction (µm)"] == "50 [45, 55]"
+    assert table.loc["P", "book's plant (µm)"] == pytest.approx(15.0)
+    assert table.loc["P+FF", "paper (µm)"] == pytest.approx(1.04 * 14)
+    assert table.loc["P+FF", "real / SMC"] == "2 [1.8, 2.2]" and table.loc["SMC", "real / SMC"] == "1"
+    assert table.loc["P", "paper / SMC"] == pytest.approx(4.4)
+    with pytest.raises(ValueError, match="measure"):
+        rf.table2_comparison(_table2(1e-5, 1.4e-5), _table2(3e-6, None), "mean")
+    with pytest.raises(ValueError, match="lacks the scheme"):
+        rf.table2_comparison(_table2(1e-5, 1.4e-5), _table2(3e-6, None).iloc[:2], "rms")
+
+
+def _card():
+    ids = ("t3_ff", "t3_smc", "bl_costs", "bl_costs_max")
+    return pd.DataFrame({"id": ids, "artefact": "Table 3", "claim": ["a", "b", "c", "d"], "unit": "",
+                         "paper": [4.6, 1.0, 2.1, 1.9], "ours": [1.02, 1.01, 2.07, 0.81],
+                         "verdict": ["does not", "reproduces", "reproduces", "does not"],
+                         "real": [1.08, 1.06, 0.9, 0.22],
+                         "real_verdict": ["does not", "reproduces", "does not", "does not"]})
+
+
+def test_the_noise_and_layer_tables_take_the_book_and_the_paper_from_the_scorecard():
+    t3 = real_plant.table3_summary(_table3_runs(3.0, 1.5))
+    table = rf.table3_display(t3, _card()).set_index("scheme")
+    assert table.loc["P+FF", "book's plant"] == 1.02 and table.loc["SMC", "paper"] == 1.0
+    assert table.loc["P+FF", "noise-free (µm)"] == pytest.approx(20.0)
+    assert table.loc["SMC", "real: disturbed / noise-free"].startswith("1.53 [")
+    layer = pd.DataFrame({"measure": ["rms", "max"], "layer": [2e-5, 1e-5], "layer_low": [1.9e-5, 0.9e-5],
+                          "layer_high": [2.1e-5, 1.1e-5], "switching": [1e-5, 5e-5], "ratio": [2.0, 0.2],
+                          "ratio_low": [1.9, 0.19], "ratio_high": [2.1, 0.21]})
+    shown = rf.layer_display(layer, _card()).set_index("error")
+    assert shown.loc["maximum", "book's plant"] == 0.81 and shown.loc["RMS", "paper"] == 2.1
+    assert shown.loc["RMS", "layer (µm)"] == "20 [19, 21]"
+    assert list(rf.verdict_changes(_card(), _card()["id"])["id"]) == ["bl_costs"]
+    with pytest.raises(KeyError, match="no claim"):
+        rf.table3_display(t3, _card().iloc[1:])
+    no_real = _card().assign(real=np.nan)
+    with pytest.raises(ValueError, match="scorecard_real.csv"):
+        rf.verdict_display(no_real, no_real["id"])

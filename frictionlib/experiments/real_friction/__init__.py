@@ -52,7 +52,7 @@ from .tribometer import (MODELS_FILE, StoredModel, TribometerIdentification, ele
                          record_summary, stored_model, tribometer_file, tribometer_record, v1_design_table)
 from .tables import (asymmetry_display, band_display, drive_band_display, elements_display,  # noqa: F401
                      gms_display, phenomena_display, smc_variable_display, start_stop_display,
-                     table2_display, table3_display, validation_display, verdict_display, with_interval,
-                     COMPARISON_CLAIMS)
+                     layer_display, table2_comparison, table3_display, validation_display, verdict_changes,
+                     verdict_display, with_interval, COMPARISON_CLAIMS)
 from . import identification  # noqa: F401,E402  (declares the pipeline step)
 from . import loop  # noqa: F401,E402  (declares the pipeline step real_friction: the paper's comparison on real friction)

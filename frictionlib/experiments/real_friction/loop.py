@@ -203,6 +203,35 @@ def feedforward_check(loop, tuned: dict, seeds) -> pd.DataFrame:
     return pd.DataFrame(rows).astype({"model": object})
 
 
+FEEDFORWARD_MODELS = ("feedforward's GMS", "the plant's GMS")
+
+
+def feedforward_summary(check: pd.DataFrame, runs: pd.DataFrame) -> pd.DataFrame:
+    """:func:`feedforward_check` summarised: per model (its own GMS, the plant's) the mean RMS and maximum error
+    with their intervals, the per-seed ratio of the RMS error to the P+FF's with its own model and to the
+    switching SMC's on the same seed (``runs``: the Table 2 runs, ``real_table2_runs.csv``), each with its
+    interval. Errors in m."""
+    smc = runs[runs["scheme"] == "SMC"].set_index("seed")["rms"]
+    own = check[check["model"] == FEEDFORWARD_MODELS[0]].set_index("seed")["rms"]
+    rows = []
+    for model in FEEDFORWARD_MODELS:
+        c = check[check["model"] == model].set_index("seed")
+        if len(c) < 2:
+            raise ValueError(f"the feedforward check has {len(c)} run(s) with {model!r}; an interval needs 2")
+        missing = sorted(set(c.index) - set(smc.index))
+        if missing:
+            raise ValueError(f"the Table 2 runs lack the SMC on the seed(s) {missing} of the feedforward check")
+        row = {"model": model, "seeds": len(c)}
+        for measure in ("rms", "max"):
+            row[measure], row[f"{measure}_low"], row[f"{measure}_high"] = stats.interval(c[measure].to_numpy())
+        row["over_own"], row["over_own_low"], row["over_own_high"] = stats.paired_ratio(
+            c["rms"].to_numpy(), own.loc[c.index].to_numpy())
+        row["over_smc"], row["over_smc_low"], row["over_smc_high"] = stats.paired_ratio(
+            c["rms"].to_numpy(), smc.loc[c.index].to_numpy())
+        rows.append(row)
+    return pd.DataFrame(rows).astype({"model": object})
+
+
 @dataclass(frozen=True, eq=False)
 class ErrorTraces:
     """One reference run with every scheme on the real plant: time ``t`` (n,), the reference position (n,) and

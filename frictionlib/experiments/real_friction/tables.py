@@ -140,51 +140,106 @@ def start_stop_display(attempts: pd.DataFrame, kinds: dict) -> pd.DataFrame:
 #: the claims of the scorecard the chapter restates on the real plant (ids of data/scorecard.json)
 COMPARISON_CLAIMS = ("t2_p_rms", "t2_p_max", "t2_ff_rms", "t2_ff_max", "t2_smc_rms", "t2_smc_max", "t2_p_worst",
                      "t2_ff_equal", "t3_ff", "t3_smc", "smc_robust", "bl_rms", "bl_max", "bl_costs", "bl_costs_max")
+#: the claims behind the noise and layer ratios of the real plant's tables (scorecard ids)
+TABLE3_CLAIMS = {"P_feedforward": "t3_ff", "SMC": "t3_smc"}
+LAYER_CLAIMS = {"rms": "bl_costs", "max": "bl_costs_max"}
 
 
 def _number(x, sig: int = 3) -> str:
     return f"{x:.{sig}g}" if np.isfinite(x) else ""
 
 
+def _claims(card: pd.DataFrame, ids) -> pd.DataFrame:
+    """The scorecard rows ``ids`` (in that order); a missing id is an error naming it."""
+    t = card.set_index("id")
+    missing = [i for i in ids if i not in t.index]
+    if missing:
+        raise KeyError(f"the scorecard has no claim(s) {missing}")
+    return t.loc[list(ids)]
+
+
 def verdict_display(card: pd.DataFrame, claims=COMPARISON_CLAIMS) -> pd.DataFrame:
     """The scorecard's rows of ``claims``: the paper's number, the book's with its verdict, the real plant's with
     its verdict (from :func:`frictionlib.scorecard.build`; numbers in each claim's unit)."""
-    t = card.set_index("id").loc[list(claims)].reset_index(drop=True)
+    t = _claims(card, claims)
+    if t["real"].isna().any():
+        raise ValueError(f"claim(s) {list(t.index[t['real'].isna()])} have no real-friction value: "
+                         "the results lack scorecard_real.csv (pipeline step real_friction)")
     unit = lambda u: f" {u}" if u else ""  # noqa: E731
     return _text(pd.DataFrame({
-        "the paper's": [f"{a}: {c}" for a, c in zip(t["artefact"], t["claim"])],
+        "the paper's claim": [f"{a}: {c}" for a, c in zip(t["artefact"], t["claim"])],
         "paper": [_number(p) + unit(u) if np.isfinite(p) else "" for p, u in zip(t["paper"], t["unit"])],
         "book's plant": [_number(v) for v in t["ours"].astype(float)],
-        "verdict": t["verdict"].fillna(""),
+        "verdict": list(t["verdict"].fillna("")),
         "real friction": [_number(v) for v in t["real"].astype(float)],
-        "verdict ": t["real_verdict"].fillna("")}))
+        "verdict there": list(t["real_verdict"].fillna(""))}))
 
 
-def table2_display(table2: pd.DataFrame) -> pd.DataFrame:
-    """The real plant's Table 2 in µm, every scheme, means and ratios to the SMC with their intervals."""
+def verdict_changes(card: pd.DataFrame, claims=COMPARISON_CLAIMS) -> pd.DataFrame:
+    """The claims of ``claims`` whose verdict on the real plant differs from the book plant's: id, claim, both
+    verdicts (empty when the two plants agree on every claim)."""
+    t = _claims(card, claims)
+    changed = t[t["verdict"].fillna("") != t["real_verdict"].fillna("")]
+    return pd.DataFrame({"id": list(changed.index), "claim": list(changed["claim"]),
+                         "book": list(changed["verdict"]), "real": list(changed["real_verdict"])})
+
+
+def table2_comparison(real: pd.DataFrame, book: pd.DataFrame, measure: str) -> pd.DataFrame:
+    """The paper's Table 2 for one ``measure`` (``"rms"`` or ``"max"``) on the real plant beside the book plant's
+    and the paper's: per scheme the mean error (µm) and the ratio to the SMC, the real plant's with their
+    intervals. ``real`` and ``book`` are two Table 2 summaries (``real_table2.csv``, ``table2.csv``), whose
+    ``paper_*`` columns carry the paper's numbers (NaN for the schemes the paper does not have)."""
     from ..tracking.loop import LABELS
 
+    if measure not in ("rms", "max"):
+        raise ValueError(f"measure must be 'rms' or 'max', got {measure!r}")
+    r, b = real.set_index("scheme"), book.set_index("scheme")
+    missing = [k for k in r.index if k not in b.index]
+    if missing:
+        raise ValueError(f"the book's Table 2 lacks the scheme(s) {missing} of the real plant's")
+    ratio = f"ratio_{measure}"
     return _text(pd.DataFrame({
-        "scheme": [LABELS[k] for k in table2["scheme"]],
-        "RMS (µm)": [with_interval(v * UM, lo * UM, hi * UM) for v, lo, hi in
-                     zip(table2["rms"], table2["rms_low"], table2["rms_high"])],
-        "max (µm)": [with_interval(v * UM, lo * UM, hi * UM) for v, lo, hi in
-                     zip(table2["max"], table2["max_low"], table2["max_high"])],
-        "RMS / SMC": [with_interval(v, lo, hi) for v, lo, hi in
-                      zip(table2["ratio_rms"], table2["ratio_rms_low"], table2["ratio_rms_high"])],
-        "paper RMS (µm)": table2["paper_rms"] * UM,
-        "paper RMS / SMC": table2["paper_ratio_rms"]}))
+        "scheme": [LABELS[k] for k in r.index],
+        "real friction (µm)": [with_interval(r.loc[k, measure] * UM, r.loc[k, f"{measure}_low"] * UM,
+                                             r.loc[k, f"{measure}_high"] * UM) for k in r.index],
+        "book's plant (µm)": [b.loc[k, measure] * UM for k in r.index],
+        "paper (µm)": [r.loc[k, f"paper_{measure}"] * UM for k in r.index],
+        "real / SMC": [with_interval(r.loc[k, ratio], r.loc[k, f"{ratio}_low"], r.loc[k, f"{ratio}_high"])
+                       if k != "SMC" else "1" for k in r.index],
+        "book / SMC": [b.loc[k, ratio] for k in r.index],
+        "paper / SMC": [r.loc[k, f"paper_{ratio}"] for k in r.index]}))
 
 
-def table3_display(table3: pd.DataFrame, paper: dict) -> pd.DataFrame:
-    """The real plant's Table 3 (RMS) in µm: noise-free, disturbed, their ratio, and the paper's ratio."""
+def table3_display(table3: pd.DataFrame, card: pd.DataFrame) -> pd.DataFrame:
+    """The real plant's Table 3 (RMS) in µm: noise-free, disturbed, their ratio with its interval, beside the
+    book plant's and the paper's ratios (the scorecard's ``t3_ff``/``t3_smc``, from
+    :func:`frictionlib.scorecard.build`)."""
+    claims = _claims(card, TABLE3_CLAIMS.values())
     rows = []
     t = table3.set_index(["scheme", "measure"])
-    for key, label in (("P_feedforward", "P+FF"), ("SMC", "SMC")):
+    for key, claim in TABLE3_CLAIMS.items():
         r = t.loc[(key, "rms")]
-        rows.append({"scheme": label, "noise-free RMS (µm)": r["noise_free"] * UM,
-                     "disturbed RMS (µm)": with_interval(r["disturbed"] * UM, r["disturbed_low"] * UM,
-                                                         r["disturbed_high"] * UM),
-                     "disturbed / noise-free": with_interval(r["ratio"], r["ratio_low"], r["ratio_high"]),
-                     "paper": paper["table3"][label]["rms_error_mm"] / paper["table2"][label]["rms_error_mm"]})
+        rows.append({"scheme": "P+FF" if key == "P_feedforward" else key,
+                     "noise-free (µm)": r["noise_free"] * UM,
+                     "disturbed (µm)": with_interval(r["disturbed"] * UM, r["disturbed_low"] * UM,
+                                                     r["disturbed_high"] * UM),
+                     "real: disturbed / noise-free": with_interval(r["ratio"], r["ratio_low"], r["ratio_high"]),
+                     "book's plant": claims.loc[claim, "ours"], "paper": claims.loc[claim, "paper"]})
+    return _text(pd.DataFrame(rows))
+
+
+def layer_display(layer: pd.DataFrame, card: pd.DataFrame) -> pd.DataFrame:
+    """The SMC with the paper's layer on the real plant against the switching SMC (``real_boundary_layer.csv``):
+    per measure the two errors (µm), the layer's with its interval, and the paired ratio with its interval,
+    beside the book plant's and the paper's ratios (the scorecard's ``bl_costs``/``bl_costs_max``)."""
+    claims = _claims(card, LAYER_CLAIMS.values())
+    t = layer.set_index("measure")
+    rows = []
+    for measure, claim in LAYER_CLAIMS.items():
+        r = t.loc[measure]
+        rows.append({"error": "RMS" if measure == "rms" else "maximum",
+                     "switching (µm)": r["switching"] * UM,
+                     "layer (µm)": with_interval(r["layer"] * UM, r["layer_low"] * UM, r["layer_high"] * UM),
+                     "real: layer / switching": with_interval(r["ratio"], r["ratio_low"], r["ratio_high"]),
+                     "book's plant": claims.loc[claim, "ours"], "paper": claims.loc[claim, "paper"]})
     return _text(pd.DataFrame(rows))
