@@ -37,9 +37,10 @@ Every interval is the Student-t 95 % interval of :mod:`frictionlib.stats`.
 
 This module runs on chapter 3's package ``frictionlib.experiments.tracking``
 (``loop.TrackingLoop``, ``tuning.tune_all``, ``table2.run_schemes``/``summary``),
-imported where it is used: until that package is on the branch, the module is
-not imported by :mod:`frictionlib.experiments.real_friction` and its step is not
-registered; its pure parts (the summaries, the SMC design) are tested without it.
+imported where it is used. Chapter 9 reads the step's products and shows them with
+:mod:`.tables` (:func:`~.tables.table2_comparison`, :func:`~.tables.table3_display`,
+:func:`~.tables.layer_display`, :func:`~.tables.verdict_display`) and
+:func:`feedforward_summary`; it reruns only :func:`error_traces` for its figure.
 """
 from __future__ import annotations
 
