@@ -37,9 +37,10 @@ Every interval is the Student-t 95 % interval of :mod:`frictionlib.stats`.
 
 This module runs on chapter 3's package ``frictionlib.experiments.tracking``
 (``loop.TrackingLoop``, ``tuning.tune_all``, ``table2.run_schemes``/``summary``),
-imported where it is used: until that package is on the branch, the module is
-not imported by :mod:`frictionlib.experiments.real_friction` and its step is not
-registered; its pure parts (the summaries, the SMC design) are tested without it.
+imported where it is used. Chapter 9 reads the step's products and shows them with
+:mod:`.tables` (:func:`~.tables.table2_comparison`, :func:`~.tables.table3_display`,
+:func:`~.tables.layer_display`, :func:`~.tables.verdict_display`) and
+:func:`feedforward_summary`; it reruns only :func:`error_traces` for its figure.
 """
 from __future__ import annotations
 
@@ -200,6 +201,35 @@ def feedforward_check(loop, tuned: dict, seeds) -> pd.DataFrame:
         result, diverged = the_loop.run(the_loop.controller(tuned["P_feedforward"]), reference)
         rms, mx = the_loop.errors(result, diverged)
         rows += [{"model": model, "seed": s, "rms": r, "max": m} for s, r, m in zip(seeds, rms, mx)]
+    return pd.DataFrame(rows).astype({"model": object})
+
+
+FEEDFORWARD_MODELS = ("feedforward's GMS", "the plant's GMS")
+
+
+def feedforward_summary(check: pd.DataFrame, runs: pd.DataFrame) -> pd.DataFrame:
+    """:func:`feedforward_check` summarised: per model (its own GMS, the plant's) the mean RMS and maximum error
+    with their intervals, the per-seed ratio of the RMS error to the P+FF's with its own model and to the
+    switching SMC's on the same seed (``runs``: the Table 2 runs, ``real_table2_runs.csv``), each with its
+    interval. Errors in m."""
+    smc = runs[runs["scheme"] == "SMC"].set_index("seed")["rms"]
+    own = check[check["model"] == FEEDFORWARD_MODELS[0]].set_index("seed")["rms"]
+    rows = []
+    for model in FEEDFORWARD_MODELS:
+        c = check[check["model"] == model].set_index("seed")
+        if len(c) < 2:
+            raise ValueError(f"the feedforward check has {len(c)} run(s) with {model!r}; an interval needs 2")
+        missing = sorted(set(c.index) - set(smc.index))
+        if missing:
+            raise ValueError(f"the Table 2 runs lack the SMC on the seed(s) {missing} of the feedforward check")
+        row = {"model": model, "seeds": len(c)}
+        for measure in ("rms", "max"):
+            row[measure], row[f"{measure}_low"], row[f"{measure}_high"] = stats.interval(c[measure].to_numpy())
+        row["over_own"], row["over_own_low"], row["over_own_high"] = stats.paired_ratio(
+            c["rms"].to_numpy(), own.loc[c.index].to_numpy())
+        row["over_smc"], row["over_smc_low"], row["over_smc_high"] = stats.paired_ratio(
+            c["rms"].to_numpy(), smc.loc[c.index].to_numpy())
+        rows.append(row)
     return pd.DataFrame(rows).astype({"model": object})
 
 
