@@ -1,15 +1,21 @@
 format: jb-book
 root: intro
-# per-chapter numbers: Figure 3.2, Table 3.1, eq. (3.4); the paper's numbers are written "the paper's Figure 7"
-options:
-  numbered: true
-chapters:
-  - file: chapters/01_derivation
-  - file: chapters/02_friction_models
-  - file: chapters/03_smc_tuning
-  - file: chapters/04_v1_design
-  - file: chapters/05_noise_robustness
-  - file: chapters/06_boundary_layer
-  - file: chapters/07_identification
-  - file: chapters/08_adaptive_smc
-  - file: chapters/09_real_friction
+# Two parts: the scorecard at a glance (unnumbered), then the numbered chapters. Per-chapter numbers
+# (Figure 3.2, Table 3.1, eq. (3.4)) come from `numbered: true` on the chapters part; the paper's
+# numbers are written "the paper's Figure 7".
+parts:
+  - caption: At a glance
+    chapters:
+      - file: chapters/scorecard
+  - caption: Chapters
+    numbered: true
+    chapters:
+      - file: chapters/01_derivation
+      - file: chapters/02_friction_models
+      - file: chapters/03_smc_tuning
+      - file: chapters/04_v1_design
+      - file: chapters/05_noise_robustness
+      - file: chapters/06_boundary_layer
+      - file: chapters/07_identification
+      - file: chapters/08_adaptive_smc
+      - file: chapters/09_real_friction

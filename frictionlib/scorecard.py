@@ -42,6 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from .display import EMPTY_CELL
 from .validation import fraction
 
 VERDICTS = ("reproduces", "partly", "does not")
@@ -245,28 +246,68 @@ def _with_unit(text: str, unit: str) -> str:
     return f"{text} {unit}" if text and unit else text
 
 
+def _interval_text(low: float, high: float) -> str:
+    """``[low, high]`` at the fewest significant figures (2 to 4) that tell the two bounds apart."""
+    for sig in (2, 3, 4):
+        a, b = _number(low, sig), _number(high, sig)
+        if a != b:
+            break
+    return f"[{a}, {b}]"
+
+
+def _value_text(rule: str, value: float, low: float, high: float, unit: str) -> str:
+    """A quantity as the reader reads it: a check as yes/no, a number with its interval and unit."""
+    if not math.isfinite(value):
+        return ""
+    if rule == "check":
+        return "yes" if value == 1.0 else "no"
+    text = _number(value)
+    if math.isfinite(low) and math.isfinite(high):
+        text += " " + _interval_text(low, high)
+    return _with_unit(text, unit)
+
+
 def _ours_text(row) -> str:
-    if row["rule"] == "check":
-        return "" if not math.isfinite(row["ours"]) else ("yes" if row["ours"] == 1.0 else "no")
-    text = _number(row["ours"])
-    if text and math.isfinite(row["low"]) and math.isfinite(row["high"]):
-        text += f" [{_number(row['low'], 2)}, {_number(row['high'], 2)}]"
-    return _with_unit(text, row["unit"])
+    return _value_text(row["rule"], row["ours"], row["low"], row["high"], row["unit"])
 
 
 def _evidence(label: str) -> str:
     return f"{{ref}}`{label}`"
 
 
+#: what a cell of the ``beyond`` table says while the results do not hold its column yet
+NOT_YET = {"real": "not yet: chapter 9's closed-loop step provides it",
+           "share": "not yet: chapter 10, the study, provides it"}
+
+
+def present(table: pd.DataFrame) -> dict[str, bool]:
+    """Which optional columns of :func:`build`'s table the results hold for at least one claim."""
+    return {"real": bool(table["real"].notna().any()), "share": bool(table["share"].notna().any())}
+
+
+def _share_text(s: float, lo: float, hi: float) -> str:
+    if not math.isfinite(s):
+        return ""
+    text = f"{_number(100 * s, 2)} %"
+    if math.isfinite(lo) and math.isfinite(hi):
+        text += " " + _interval_text(100 * lo, 100 * hi)
+    return text
+
+
 def reader_tables(table: pd.DataFrame) -> dict[str, pd.DataFrame]:
     """The three tables of the scorecard page, from :func:`build`'s table.
 
-    ``verdicts``: artefact, claim, the paper's number, ours with its interval,
-    ours over the paper's, the verdict and the link to the evidence (the
-    ``Evidence`` column is MyST markup, for ``display.table(..., markup=("Evidence",))``);
-    ``why``: the mechanism behind each verdict; ``beyond``: each verdict on the
-    plant whose friction was identified from real measurements and its share
-    among the plausible setups of the study (rows only where either exists).
+    ``verdicts``: one row per claim: the artefact, the claim, the paper's
+    number, ours with its 95 % interval, ours over the paper's and the verdict;
+    ``why``: the same rows with the mechanism behind each verdict and the link
+    to the section with the evidence (the ``Evidence`` column is MyST markup,
+    for ``display.table(..., markup=("Evidence",))``); the two are split so
+    that each fits the text column. ``beyond``: the verdict on the plant whose
+    friction was identified from real measurements and the share of the
+    plausible setups of the study in which the verdict holds, in rows only
+    where either exists; a column the results do not hold for any claim says
+    which chapter provides it (:data:`NOT_YET`), and while neither exists the
+    table is one row saying so.
     """
     verdicts = pd.DataFrame({
         "Paper's": table["artefact"],
@@ -275,21 +316,26 @@ def reader_tables(table: pd.DataFrame) -> dict[str, pd.DataFrame]:
         "Ours [95 % interval]": [_ours_text(r) for _, r in table.iterrows()],
         "Ours / paper": [_number(x) for x in table["ratio"]],
         "Verdict": table["verdict"],
-        "Evidence": [_evidence(s) for s in table["section"]],
-    })
-    why = pd.DataFrame({"Paper's": table["artefact"], "Claim": table["claim"], "Verdict": table["verdict"],
-                        "Why": table["mechanism"]})
-    why = why[why["Why"] != ""].reset_index(drop=True)
-    beyond = table[table["real_verdict"].astype(str).ne("") | table["share"].notna()]
+    }).replace("", EMPTY_CELL)
+    why = pd.DataFrame({"Paper's": table["artefact"], "Claim": table["claim"], "Why": table["mechanism"],
+                        "Evidence": [_evidence(s) for s in table["section"]]})
+    has = present(table)
+    rows = table[table["real"].notna() | table["share"].notna()]
+    if rows.empty:
+        beyond = pd.DataFrame({"Claim": ["every claim"], "Real friction": [NOT_YET["real"]],
+                               "Plausible setups where it holds": [NOT_YET["share"]]})
+        return {"verdicts": verdicts, "why": why, "beyond": beyond}
+    real = [_value_text(r["rule"], float(r["real"]), math.nan, math.nan, r["unit"]) if has["real"] else NOT_YET["real"]
+            for _, r in rows.iterrows()]
+    shares = [_share_text(*map(float, (r["share"], r["share_low"], r["share_high"]))) if has["share"]
+              else NOT_YET["share"] for _, r in rows.iterrows()]
     beyond = pd.DataFrame({
-        "Claim": beyond["claim"],
-        "Book's plant": beyond["verdict"],
-        "Real friction": [_with_unit(_number(v), u) if math.isfinite(v) else "" for v, u in
-                          zip(beyond["real"].astype(float), beyond["unit"])],
-        "Verdict there": beyond["real_verdict"],
-        "Plausible setups where it holds": [
-            "" if not math.isfinite(s) else f"{_number(100 * s, 2)} % [{_number(100 * lo, 2)}, {_number(100 * hi, 2)}]"
-            for s, lo, hi in zip(beyond["share"].astype(float), beyond["share_low"].astype(float),
-                                 beyond["share_high"].astype(float))],
-    }).reset_index(drop=True)
+        "Paper's": rows["artefact"].to_numpy(),
+        "Claim": rows["claim"].to_numpy(),
+        "Verdict here": rows["verdict"].to_numpy(),
+        "Real friction": real,
+        "Verdict there": rows["real_verdict"].to_numpy() if has["real"] else [""] * len(rows),
+        "Plausible setups where it holds": shares,
+    })
     return {"verdicts": verdicts, "why": why, "beyond": beyond}
+

@@ -21,13 +21,28 @@ ROOT = Path(__file__).resolve().parent.parent
 CHAPTERS = ROOT / "chapters"
 
 #: chapters that follow the reader conventions; grows to all chapters (see the module docstring)
-CONVERTED = ["01_derivation", "02_friction_models", "03_smc_tuning", "04_v1_design", "05_noise_robustness",
+CONVERTED = ["scorecard", "01_derivation", "02_friction_models", "03_smc_tuning", "04_v1_design", "05_noise_robustness",
              "06_boundary_layer", "07_identification", "08_adaptive_smc", "09_real_friction"]
 
 #: a line a figure fingerprint prints (frictionlib.plotting.figure_fingerprint)
 FINGERPRINT_LINE = re.compile(r"^\[.*\] .*: (x\(n=\d+ |x=\[|image: n=)")
 #: a check line frictionlib.display.glue prints
 GLUE_LINE = re.compile(r"^glue (?P<name>[A-Za-z][A-Za-z0-9_]*) = (?P<value>.*)$")
+
+
+#: a MyST target label line, ``(sec-figure7)=``
+LABEL_LINE = re.compile(r"^\((?P<label>[A-Za-z][\w-]*)\)=\s*$", re.M)
+
+
+def section_labels(nb: dict) -> set[str]:
+    """The target labels (``(label)=``) of a stored notebook's markdown cells."""
+    return {m["label"] for c in nb["cells"] if c["cell_type"] == "markdown"
+            for m in LABEL_LINE.finditer(text(c["source"]))}
+
+
+def chapter_names() -> list[str]:
+    """Every chapter of the book (the notebooks in chapters/)."""
+    return sorted(p.stem for p in CHAPTERS.glob("*.ipynb"))
 
 
 def notebook_path(name: str) -> Path:

@@ -5,6 +5,7 @@ import shutil
 
 import pytest
 
+import book
 from frictionlib import scorecard
 from frictionlib.config import BookConfig
 from frictionlib.params import PACKAGE_DATA
@@ -113,3 +114,45 @@ def test_quantity_table_refuses_bad_rows():
         quantity_table([("x", math.nan)])
     with pytest.raises(ValueError, match="name"):
         quantity_table([("", 1.0)])
+
+
+def test_every_claims_section_is_a_label_of_a_chapter():
+    labels = {name: book.section_labels(book.load(book.notebook_path(name))) for name in book.chapter_names()}
+    everywhere = set().union(*labels.values())
+    assert "sec-table2" in labels["03_smc_tuning"]          # the collector reads the labels it should
+    missing = {c["id"]: c["section"] for c in BookConfig.load().section("scorecard")["claims"]
+               if c["section"] not in everywhere}
+    assert not missing, f"claims whose evidence section is no label of any chapter: {missing}"
+
+
+def test_the_label_collector_sees_only_label_lines():
+    nb = {"cells": [{"cell_type": "markdown", "source": ["(sec-a)=\n", "# A\n", "text (sec-b)= inline\n"]},
+                    {"cell_type": "code", "source": "(sec-c)=\n", "outputs": []}]}
+    assert book.section_labels(nb) == {"sec-a"}
+
+
+def test_the_reader_tables_fit_the_claims_and_say_what_is_missing():
+    config = BookConfig.load()
+    table = scorecard.build(config)
+    tables = scorecard.reader_tables(table)
+    assert len(tables["verdicts"]) == len(tables["why"]) == len(table)
+    assert all(e == f"{{ref}}`{s}`" for e, s in zip(tables["why"]["Evidence"], table["section"]))
+    # neither the real plant nor the study yet: one row that names the chapters that provide them
+    bare = table.assign(real=math.nan, real_verdict="", share=math.nan, share_low=math.nan, share_high=math.nan)
+    beyond = scorecard.reader_tables(bare)["beyond"]
+    assert len(beyond) == 1 and "chapter 9" in beyond.iloc[0, 1] and "chapter 10" in beyond.iloc[0, 2]
+    # the real plant only: its rows, and the study's column still says where it comes from
+    one = bare.copy()
+    one.loc[one["id"] == "t2_p_rms", ["real", "real_verdict"]] = [0.05, "reproduces"]
+    beyond = scorecard.reader_tables(one)["beyond"]
+    assert list(beyond["Claim"]) == list(one.loc[one["id"] == "t2_p_rms", "claim"])
+    assert beyond["Real friction"].iloc[0] == "0.05 mm" and beyond["Verdict there"].iloc[0] == "reproduces"
+    assert "chapter 10" in beyond["Plausible setups where it holds"].iloc[0]
+    one.loc[one["id"] == "t2_p_rms", ["share", "share_low", "share_high"]] = [0.8, 0.7, 0.9]
+    beyond = scorecard.reader_tables(one)["beyond"]
+    assert beyond["Plausible setups where it holds"].iloc[0] == "80 % [70, 90]"
+
+
+def test_an_interval_shows_the_digits_that_tell_its_bounds_apart():
+    assert scorecard._interval_text(0.040689, 0.041153) == "[0.0407, 0.0412]"
+    assert scorecard._interval_text(10.5, 12.4) == "[10, 12]"
