@@ -112,10 +112,12 @@ _HEADER_SPELLINGS = [
 ]
 #: what an empty (NaN) cell shows
 EMPTY_CELL = "–"
+#: the class of a table shown without its number (_assets/frictionlib.css hides it)
+UNNUMBERED_CLASS = "frictionlib-unnumbered"
 
 
 def table(df, sig: int = SIG_FIGS, *, name: str | None = None, caption: str | None = None,
-          index: bool | None = None, markup: tuple = ()):
+          index: bool | None = None, markup: tuple = (), numbered: bool = True):
     """Show ``df`` as a numbered, captioned table, floats rounded to ``sig`` significant figures.
 
     ``name`` (``tab-...``) is the label ``{numref}`name``` cites; ``caption`` is
@@ -125,8 +127,12 @@ def table(df, sig: int = SIG_FIGS, *, name: str | None = None, caption: str | No
     symbols (``$\\lambda$`` or λ) and superscripts; ASCII spellings (``um``,
     ``lambda``, ``m/s^2``) raise ValueError. ``markup`` names columns whose
     cells are MyST markup kept as written (cross-references such as
-    ``{ref}`text <sec-label>```); every other cell is escaped. Displays the
-    table and returns None.
+    ``{ref}`text <sec-label>```); every other cell is escaped.
+    ``numbered=False`` hides the table's number, for the pages outside the
+    numbered chapters (the scorecard, the landing page), where Sphinx would
+    number it "Table 2" and the reader would take it for the paper's; cite it
+    there with a text of its own, ``{ref}`the verdicts <tab-...>```.
+    Displays the table and returns None.
 
     Without ``name`` and ``caption`` (chapters not yet converted) it returns the
     rounded DataFrame, for the notebook to display as before.
@@ -146,7 +152,7 @@ def table(df, sig: int = SIG_FIGS, *, name: str | None = None, caption: str | No
     keep = {header.index(c) for c in markup}
     from IPython.display import display
 
-    display({"text/markdown": _list_table(name, caption, header, rows, keep),
+    display({"text/markdown": _list_table(name, caption, header, rows, keep, numbered),
              "text/plain": _plain_table(name, caption, header, rows)}, raw=True)
 
 
@@ -207,9 +213,11 @@ def _escape(text: str) -> str:
     return "".join(out) or " "
 
 
-def _list_table(name: str, caption: str, header: list[str], rows: list[list[str]], keep=frozenset()) -> str:
+def _list_table(name: str, caption: str, header: list[str], rows: list[list[str]], keep=frozenset(),
+                numbered: bool = True) -> str:
+    classes = "frictionlib-table" + ("" if numbered else " " + UNNUMBERED_CLASS)
     lines = [f"```{{list-table}} {caption.strip()}", f":name: {name}", ":header-rows: 1",
-             ":widths: auto", ":class: frictionlib-table", ""]
+             ":widths: auto", f":class: {classes}", ""]
     for i, row in enumerate([header, *rows]):
         for j, text in enumerate(row):
             cell = text if (i > 0 and j in keep) else _escape(text)

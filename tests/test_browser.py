@@ -87,7 +87,9 @@ const settle = async () => {
       drawn: parseFloat(i.style.width) || parseFloat(i.getAttribute('width')) || null,
       output: !!i.closest('.cell_output')}));
   const cells = [...art.querySelectorAll('td, th')].map(c => c.innerText);
-  const number = (el, sel) => { const n = el.querySelector(sel); return n ? n.innerText.trim() : null; };
+  // the number as shown: a hidden one (display: none) is no number, though innerText would still read it
+  const number = (el, sel) => { const n = el.querySelector(sel);
+      return n && n.getClientRects().length ? n.innerText.trim() : null; };
   const tables = [...art.querySelectorAll('table')].map(t => number(t, 'caption .caption-number'));
   const figures = [...art.querySelectorAll('figure')].map(f => number(f, 'figcaption .caption-number'));
   done({column: right - left, figureWidth, wide, images, cells, tables, figures,
@@ -237,8 +239,21 @@ def _numbers(s) -> list[str]:
          if not (n and re.match(r"^Figure \d+\.\d+", n))]
 
 
+def _unnumbered(s) -> list[str]:
+    return [f"a table shows the number {n!r} (a page outside the numbered chapters: it would read as "
+            "the paper's; display.table(..., numbered=False))" for n in s["tables"] if n] + \
+        [f"a figure on a page outside the numbered chapters ({n!r})" for n in s["figures"]]
+
+
+def _outside_the_chapters(page: str) -> bool:
+    """The landing page and the scorecard: Sphinx numbers their tables 1, 2, ... through the book's start."""
+    return page == "intro.html" or Path(page).stem == "scorecard"
+
+
 def test_every_table_and_figure_is_numbered_per_chapter(seen):
-    _assert_every_page(seen, _numbers, content=True)
+    problems = {page: (_unnumbered(s) if _outside_the_chapters(page) else _numbers(s))
+                for page, s in seen.items() if _content_checked(page)}
+    assert not any(problems.values()), _report(problems)
 
 
 def _figure_sizes(s) -> list[str]:

@@ -7,7 +7,9 @@
   than the figure column (frictionlib.figures.style);
 - tables: every table is a ``display.table(df, name=..., caption=...)`` output
   (a named ``{list-table}``), never a pandas HTML table;
-- every named figure and table is cited in the chapter with ``{numref}``.
+- every named figure and table is cited in the chapter with ``{numref}``; a table shown
+  without its number (``display.table(..., numbered=False)``, on the scorecard page) with
+  ``{ref}`text <tab-...>```.
 """
 from __future__ import annotations
 
@@ -18,6 +20,7 @@ import struct
 import pytest
 
 import book
+from frictionlib import display
 from frictionlib.figures import style
 
 NAME = re.compile(r"^:name: (\S+)$", re.M)
@@ -30,7 +33,7 @@ def _png_width(data: str) -> int:
 
 
 def convention_problems(nb: dict) -> list[str]:
-    problems, names = [], []
+    problems, names, unnumbered = [], [], []
     prose = "\n".join(book.text(c["source"]) for c in nb["cells"] if c["cell_type"] == "markdown")
     for index, cell in enumerate(nb["cells"]):
         if cell["cell_type"] != "code":
@@ -62,10 +65,14 @@ def convention_problems(nb: dict) -> list[str]:
                 problems.append(f"{where}: a pandas table; show it with display.table(df, name=..., caption=...)")
             markdown = book.text(data.get("text/markdown", ""))
             if markdown.startswith("```{list-table}"):
-                names += NAME.findall(markdown)
+                (unnumbered if display.UNNUMBERED_CLASS in markdown.split("\n\n", 1)[0] else names).extend(
+                    NAME.findall(markdown))
     for name in names:
         if f"{{numref}}`{name}`" not in prose and not re.search(r"\{numref\}`[^`<]*<" + re.escape(name) + ">`", prose):
             problems.append(f"{name} is never cited with {{numref}}")
+    for name in unnumbered:  # a table shown without its number is cited with a text of its own
+        if not re.search(r"\{(?:ref|numref)\}`[^`<]+<" + re.escape(name) + ">`", prose):
+            problems.append(f"{name} (shown without its number) is never cited with {{ref}}`text <{name}>`")
     return problems
 
 

@@ -1,4 +1,6 @@
 """display.table, display.glue and the figure style: what a chapter shows, and the errors for bad input."""
+from pathlib import Path
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -38,6 +40,15 @@ def test_table_is_a_named_captioned_list_table_with_the_same_cells_as_text():
     assert plain[0] == "tab-schemes: Tracking error of each scheme."
     assert plain[2].split() == ["P", "61.04", "3"] and plain[3].split() == ["SMC", "–", "12"]
     assert "NaN" not in md + data["text/plain"] and "..." not in md
+
+
+def test_an_unnumbered_table_carries_the_class_that_hides_its_number():
+    df = pd.DataFrame({"a": [1.0]})
+    assert ":class: frictionlib-table\n" in _shown(df, name="tab-a", caption="A.")["text/markdown"]
+    md = _shown(df, name="tab-a", caption="A.", numbered=False)["text/markdown"]
+    assert f":class: frictionlib-table {display.UNNUMBERED_CLASS}\n" in md
+    css = (Path(__file__).resolve().parent.parent / "_assets" / "frictionlib.css").read_text()
+    assert f"table.{display.UNNUMBERED_CLASS} caption .caption-number" in css
 
 
 def test_a_meaningful_index_becomes_the_first_column():
