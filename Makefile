@@ -13,6 +13,15 @@ MATHJAX_VERSION := 3.2.2
 MATHJAX_SHA256 := 1b9c0a1c44df864e915690558e72adb9cc5203360daefd385084ced3b6c64c09
 MATHJAX := _vendor/mathjax/tex-chtml.js
 HTML := _build/html
+# The same floating-point results on every x86_64 machine: NumPy's AVX-512 code paths off (they
+# round some functions differently from the AVX2 ones), OpenBLAS on one kernel family and one
+# thread (its kernels and thread splits differ by CPU). The pipeline's optimisers and the
+# friction-limited oscillations of the P loops amplify a last-bit difference into visible ones.
+export NPY_DISABLE_CPU_FEATURES := X86_V4 AVX512_ICL AVX512_SPR
+export OPENBLAS_NUM_THREADS := 1
+ifneq ($(shell grep -qw avx2 /proc/cpuinfo 2>/dev/null && echo yes),)
+export OPENBLAS_CORETYPE := Haswell
+endif
 
 .PHONY: book results test unit nbval html browser mathjax execute bench clean
 

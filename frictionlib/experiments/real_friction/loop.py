@@ -113,12 +113,9 @@ class RecordSMCDesign:
     presliding_velocity: float
 
     def params(self, mass: float, bandwidth, reaching_rate, boundary_layer=None) -> SlidingModeParams:
-        return SlidingModeParams(mass=mass, bandwidth=bandwidth, reaching_rate=reaching_rate,
-                                 static_friction=self.static_friction,
-                                 presliding_uncertainty=self.presliding_uncertainty,
-                                 sliding_uncertainty=self.sliding_uncertainty,
-                                 presliding_velocity=self.presliding_velocity,
-                                 boundary_layer=boundary_layer, regime_velocity="measured")
+        from ..tracking.smc_design import sliding_mode_params
+
+        return sliding_mode_params(self, mass, bandwidth, reaching_rate, boundary_layer)
 
     def to_dict(self) -> dict:
         return {k: float(getattr(self, k)) for k in self.__dataclass_fields__}
