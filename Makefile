@@ -14,7 +14,7 @@ MATHJAX_SHA256 := 1b9c0a1c44df864e915690558e72adb9cc5203360daefd385084ced3b6c64c
 MATHJAX := _vendor/mathjax/tex-chtml.js
 HTML := _build/html
 
-.PHONY: book results test unit nbval html browser mathjax execute bench clean
+.PHONY: book results test unit nbval html browser mathjax execute bench clean study
 
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -25,6 +25,11 @@ $(STAMP): pyproject.toml constraints.txt
 ## make results: produce every derived result of data/results/ from scratch, in dependency order
 results: $(STAMP)
 	$(BIN)/python -m frictionlib.pipeline
+
+## make study: the study of plausible setups (chapter 10) into data/study/ (a LocalCluster of 2 workers,
+## or the dask scheduler named by FRICTIONLIB_DASK_SCHEDULER); a rerun computes only what the store lacks
+study: $(STAMP)
+	$(BIN)/python -m frictionlib.study
 
 ## make book: the derived results from scratch, every chapter re-executed in a fresh kernel, the HTML
 book: $(STAMP)

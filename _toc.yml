@@ -13,3 +13,4 @@ chapters:
   - file: chapters/07_identification
   - file: chapters/08_adaptive_smc
   - file: chapters/09_real_friction
+  - file: chapters/10_study

@@ -38,6 +38,7 @@ import math
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -126,11 +127,18 @@ def verdict(rule: str, ours: Quantity | None, paper: float, tolerance: float) ->
     return VERDICTS[0] if close() else VERDICTS[1]
 
 
-def read_quantities(store) -> dict[str, Quantity]:
-    """Every ``scorecard_*.csv`` of a result store, as ``{quantity: Quantity}`` (a name twice is an error)."""
+def read_quantities(store, extra_tables=()) -> dict[str, Quantity]:
+    """Every ``scorecard_*.csv`` of a result store, as ``{quantity: Quantity}`` (a name twice is an error).
+
+    ``extra_tables``: paths of further quantity tables read the same way (an explicit input, e.g. the
+    study store's ``scorecard_study.csv`` named by ``study_table`` in ``data/scorecard.json``).
+    """
     out: dict[str, Quantity] = {}
-    for path in sorted(store.folder.glob(QUANTITY_TABLES)):
-        df = store.read_csv(path.name)
+    paths = [(p, None) for p in sorted(store.folder.glob(QUANTITY_TABLES))] + [(Path(p), True) for p in extra_tables]
+    for path, extra in paths:
+        if extra and not path.is_file():
+            raise FileNotFoundError(f"quantity table {path} does not exist (the study writes it: `make study`)")
+        df = pd.read_csv(path) if extra else store.read_csv(path.name)
         missing = [c for c in QUANTITY_COLUMNS if c not in df.columns]
         if missing:
             raise ValueError(f"{path}: missing column(s) {missing}")
@@ -184,6 +192,17 @@ def _scaled(q: Quantity | None, scale: float, rule: str) -> Quantity | None:
     return Quantity(q.value * scale, q.low * scale, q.high * scale)
 
 
+def claim_verdict(claim: Mapping, ours: Quantity | None, paper_numbers: Mapping, tolerance: float) -> str:
+    """The verdict on one claim of ``data/scorecard.json`` given our quantity (SI, unscaled) or None.
+
+    The one place a claim's rule, the paper's number and the claim's display scale meet: the scorecard
+    and the study of plausible setups (:mod:`frictionlib.study.claims`) both call it.
+    """
+    rule = claim["rule"]
+    scaled = _scaled(ours, float(claim.get("scale", 1.0)), rule)
+    return verdict(rule, scaled, paper_value(paper_numbers, claim["paper"]), tolerance)
+
+
 def build(config) -> pd.DataFrame:
     """The scorecard as a table: one row per claim of ``data/scorecard.json`` (see the module docstring).
 
@@ -193,7 +212,8 @@ def build(config) -> pd.DataFrame:
     """
     spec = config.section("scorecard")
     tolerance = fraction("tolerance", spec.get("tolerance"))
-    quantities = read_quantities(config.results)
+    extra = [config.inputs / spec["study_table"]] if spec.get("study_table") else []
+    quantities = read_quantities(config.results, extra)
     rows = []
     for claim in spec["claims"]:
         rule = claim["rule"]
@@ -208,7 +228,7 @@ def build(config) -> pd.DataFrame:
                "low": math.nan if ours is None else ours.low,
                "high": math.nan if ours is None else ours.high}
         row["ratio"] = row["ours"] / paper if (math.isfinite(paper) and paper != 0) else math.nan
-        row["verdict"] = verdict(rule, ours, paper, tolerance)
+        row["verdict"] = claim_verdict(claim, quantities.get(claim["ours"]), config.paper, tolerance)
         row["mechanism"] = fill(claim.get("mechanism", ""), quantities) if ours is not None else ""
         if real is not None:
             row.update(real=real.value, real_verdict=verdict(rule, real, paper, tolerance))

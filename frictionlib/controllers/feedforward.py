@@ -114,7 +114,8 @@ class PFeedforward(Controller):
             friction[:, :-1] = forces[:, :-1].reshape(batch, -1, n_sub).mean(axis=2)
             friction[:, -1] = forces[:, -1]
         self.friction_feedforward = friction
-        self.feedforward = self.params.mass * accel + friction
+        # the model mass is one value or one per run
+        self.feedforward = np.reshape(np.asarray(self.params.mass, dtype=float), (-1, 1)) * accel + friction
 
     def _control(self, k, x, v, reference):
         return pd_feedback(self.params, k, x, v, reference) + self.feedforward[:, k]

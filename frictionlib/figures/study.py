@@ -1,0 +1,85 @@
+"""Chapter 10's figures: the share of plausible setups in which each claim holds, the first-order sensitivity
+indices, and each claim's region in its two most decisive variables (from the products of ``make study``)."""
+from __future__ import annotations
+
+import numpy as np
+
+from ..plotting import show
+from ..study.analysis import VARIABLE_LABELS, claim_label
+from . import style
+
+
+def shares(share, book) -> None:
+    """Per claim, the share of setups where it holds with its 95 % interval; a star where it holds at the
+    book's own setup."""
+    fig, ax = style.figure(aspect=0.75)
+    y = np.arange(len(share))[::-1]
+    value = 100 * share["share"].to_numpy()
+    err = np.vstack([value - 100 * share["low"].to_numpy(), 100 * share["high"].to_numpy() - value])
+    ax.barh(y, value, color="C0", alpha=0.75, label="share of the sampled setups")
+    ax.errorbar(value, y, xerr=err, fmt="none", ecolor="k", elinewidth=1.0, capsize=2, label="95 % interval")
+    at_book = np.array([bool(book[f"holds.{c}"].iloc[0]) for c in share["claim"]])
+    ax.plot(np.full(at_book.sum(), 103.0), y[at_book], "*", color="C3", ms=8, ls="none",
+            label="holds at the book's setup")
+    ax.set_yticks(y)
+    ax.set_yticklabels([claim_label(c) for c in share["claim"]])
+    ax.set_xlim(0, 106)
+    ax.set_xlabel("setups where the claim holds (%)")
+    ax.legend(loc="lower right")
+    show(fig)
+
+
+def sensitivity(sens, names) -> None:
+    """First-order indices as a map: one row per claim, one column per setup variable."""
+    fig, ax = style.figure(aspect=0.95)
+    data = sens[list(names)].to_numpy(dtype=float)
+    image = ax.imshow(np.nan_to_num(data, nan=0.0), cmap="Blues", vmin=0.0, vmax=max(0.5, np.nanmax(data)),
+                      aspect="auto")
+    ax.set_xticks(np.arange(len(names)))
+    ax.set_xticklabels([VARIABLE_LABELS[n][0] for n in names], rotation=60, ha="right")
+    ax.set_yticks(np.arange(len(sens)))
+    ax.set_yticklabels([claim_label(c) for c in sens["claim"]])
+    ax.grid(False)
+    for (i, j), v in np.ndenumerate(data):
+        if np.isfinite(v) and v >= 0.1:
+            ax.text(j, i, f"{v:.2f}", ha="center", va="center", fontsize=9, color="w" if v > 0.35 else "k")
+    fig.colorbar(image, ax=ax, label="first-order index $S_i$", shrink=0.8)
+    show(fig)
+
+
+def _axis_values(table, name):
+    label, factor = VARIABLE_LABELS[name]
+    values = table[name]
+    if factor is None:
+        categories = sorted(values.unique())
+        return np.array([categories.index(v) for v in values], dtype=float), label, categories
+    return values.to_numpy(dtype=float) * factor, label, None
+
+
+def regions(table, panels) -> None:
+    """Each panel ``(claim id, x variable, y variable)``: the sampled setups in those two variables, filled where
+    the claim holds."""
+    rows = (len(panels) + 1) // 2
+    fig, axes = style.figure(rows, 2, aspect=0.42 * rows + 0.1)
+    axes = np.atleast_1d(axes).ravel()
+    for ax, (claim, xname, yname) in zip(axes, panels):
+        holds = table[f"holds.{claim}"].to_numpy(dtype=bool)
+        x, xlabel, xcat = _axis_values(table, xname)
+        y, ylabel, ycat = _axis_values(table, yname)
+        ax.scatter(x[~holds], y[~holds], s=6, color="0.7", label="does not hold")
+        ax.scatter(x[holds], y[holds], s=9, color="C3", label="holds")
+        for values, cat, setter, ticks in ((x, xcat, ax.set_xscale, ax.set_xticks),
+                                          (y, ycat, ax.set_yscale, ax.set_yticks)):
+            if cat is None and values.min() > 0:
+                setter("log")
+        if xcat is not None:
+            ax.set_xticks(range(len(xcat)), xcat)
+        if ycat is not None:
+            ax.set_yticks(range(len(ycat)), ycat)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        ax.set_title(claim_label(claim))
+    for ax in axes[len(panels):]:
+        ax.set_visible(False)
+    axes[0].legend(loc="best", markerscale=2)
+    show(fig)

@@ -1,0 +1,28 @@
+"""``python -m frictionlib.study``: the full study into ``data/study/`` (``make study``), with a progress bar."""
+from __future__ import annotations
+
+import argparse
+
+from ..config import BookConfig
+from .engine import SCHEDULER_ENV
+from .report import run_study
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m frictionlib.study", description=__doc__)
+    parser.add_argument("--out", default=None, help="the study folder (default: <inputs>/study)")
+    parser.add_argument("--scheduler", default=None,
+                        help=f"a dask scheduler address, or 'serial' (default: ${SCHEDULER_ENV}, else a LocalCluster)")
+    parser.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes (default 2)")
+    parser.add_argument("--setups", type=int, default=None, help="sample size (default: the space file's)")
+    parser.add_argument("--no-inverse", action="store_true", help="skip the inverse search")
+    args = parser.parse_args(argv)
+    config = BookConfig.load()
+    out = config.inputs / "study" if args.out is None else args.out
+    manifest = run_study(config, out, scheduler=args.scheduler, workers=args.workers, progress=True,
+                         n_setups=args.setups, inverse=not args.no_inverse)
+    print(f"study: {manifest['n_setups']} setups in {out}")
+
+
+if __name__ == "__main__":
+    main()
