@@ -16,7 +16,10 @@ built, never typed, from three sources:
   Optional extra columns come from ``scorecard_real.csv`` (the same claims on
   the plant whose friction was identified from real measurements, quantities
   prefixed ``real.``) and ``scorecard_study.csv`` (``share.<claim id>``: the
-  share of the plausible setups in which the verdict holds).
+  share of the plausible setups in which the verdict holds). The study's table
+  lives in the study store (``data/study/``, written by ``make study``), not in
+  the results folder: ``data/scorecard.json`` names it explicitly with
+  ``"study_table": "study/scorecard_study.csv"`` (relative to the inputs folder).
 
 Verdict rules (``rule``), with ``tolerance`` from the claims file (0.3):
 

@@ -30,7 +30,7 @@ RAW = json.loads((CONFIG.inputs / "study_space.json").read_text())
 
 def small_raw() -> dict:
     raw = copy.deepcopy(RAW)
-    raw["settings"].update(duration=1.5, transient=0.5, gain_grid_points=5, gain_grid_low=0.004,
+    raw["settings"].update(duration=1.2, transient=0.4, gain_grid_points=5, gain_grid_low=0.004,
                            tuning_seeds=[1], evaluation_seeds=[1, 2], disturbance_seeds=[70101, 70102],
                            max_chunk_setups=2)
     for v in raw["variables"]:
@@ -73,7 +73,7 @@ def test_killed_worker_loses_nothing(small, serial_store, tmp_path):
     space, base, setups = small
     store = StudyStore(tmp_path / "killed")
     killed = []
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster, \
             Client(cluster) as client:
         pids = client.run(os.getpid)
 

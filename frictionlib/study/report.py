@@ -137,7 +137,7 @@ def live_check(config, folder, count=None, seed=None) -> pd.DataFrame:
 
 
 def _flat(record: dict) -> np.ndarray:
-    values = [v for run in record["runs"].values() for m in ("rms", "max", "tv") for v in run[m]]
+    values = [v for name in sorted(record["runs"]) for m in ("rms", "max", "tv") for v in record["runs"][name][m]]
     values += [record["tuned"]["P"], record["tuned"]["P+FF"], record["v1"], record["static_friction"]]
     return np.array(values, dtype=float)
 
@@ -182,7 +182,7 @@ HEADLINE = ("t2_ff_equal", "t3_ff", "smc_robust", "bl_costs", "bl_costs_max", "t
 
 def chapter_numbers(config, study: StoredStudy) -> dict:
     """Every number of chapter 10's prose: ``{glue name: (value, significant figures)}``."""
-    from .analysis import VARIABLE_LABELS, decisive
+    from .analysis import VARIABLE_LABELS, claim_label, decisive
 
     s = study.space.settings
     tuned_book = study.book_record["tuned"]
@@ -219,7 +219,24 @@ def chapter_numbers(config, study: StoredStudy) -> dict:
     out["edge_pct"] = (100 * edge / study.manifest["n_setups"], 2)
     diverged = int(np.sum(~np.isfinite(study.table["objective"].to_numpy(dtype=float))))
     out["no_number_pct"] = (100 * diverged / study.manifest["n_setups"], 2)
+    from .analysis import TARGETS, paper_targets
+    targets = paper_targets(config.paper)
+    table2 = {q: targets[q] for q, _ in TARGETS[:6]}
+    misses = [inverse_objective(study.record(k), table2) for k in study.manifest["keys"]]
+    out["table2_within"] = (int(np.sum(np.asarray(misses) <= study.inverse["tolerance"])), None)
+    out["table2_best_miss_pct"] = (100 * float(np.min(misses)), 2)
+    sens = study.sensitivity.set_index("claim").astype(float)
+    top = sens.max(axis=1)
+    out["max_index"] = (float(top.max()), 2)
+    out["max_index_claim"] = (claim_label(str(top.idxmax())), None)
+    out["max_index_variable"] = (VARIABLE_LABELS[str(sens.loc[top.idxmax()].idxmax())][0], None)
     inv = study.inverse
+    worst = max(inv["numbers"], key=lambda n: abs(n["ours_m"] / n["paper_m"] - 1))
+    table_name, scheme, measure = worst["quantity"].split(".")
+    out["inverse_worst"] = (f"the {'RMS' if measure == 'rms' else 'maximum'} error of {scheme} "
+                            f"{'without' if table_name == 'table2' else 'with'} noise", None)
+    out["inverse_improved"] = ("improved on" if inv["best_objective"] < inv["best_sampled_objective"]
+                               else "did not improve on", None)
     out.update(inverse_miss_pct=(100 * inv["best_objective"], 2), tolerance_pct=(100 * inv["tolerance"], 2),
                inverse_evaluations=(inv["evaluations"], None), inverse_generations=(inv["generations"], None),
                sampled_miss_pct=(100 * inv["best_sampled_objective"], 2),
