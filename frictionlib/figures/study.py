@@ -47,39 +47,45 @@ def sensitivity(sens, names) -> None:
     show(fig)
 
 
-def _axis_values(table, name):
+def _cells(space, table, name, bins: int = 6):
+    """Each setup's cell along one variable (its category, grid value or one of ``bins`` log bins) and the
+    cells' tick labels in display units."""
+    v = space.variable(name)
     label, factor = VARIABLE_LABELS[name]
-    values = table[name]
-    if factor is None:
-        categories = sorted(values.unique())
-        return np.array([categories.index(v) for v in values], dtype=float), label, categories
-    return values.to_numpy(dtype=float) * factor, label, None
+    if v.kind != "log":
+        index = np.array([v.values.index(x) for x in table[name]])
+        ticks = [f"{x * factor:.3g}" if factor else str(x) for x in v.values]
+        return index, ticks, label
+    u = np.array([v.position(x) for x in table[name]])
+    index = np.minimum((u * bins).astype(int), bins - 1)
+    centres = [v.value((k + 0.5) / bins) * factor for k in range(bins)]
+    return index, [f"{c:.2g}" for c in centres], label
 
 
-def regions(table, panels) -> None:
-    """Each panel ``(claim id, x variable, y variable)``: the sampled setups in those two variables, filled where
-    the claim holds."""
+def regions(space, table, panels) -> None:
+    """Each panel ``(claim id, x variable, y variable)``: the share of the sampled setups in which the claim
+    holds, per cell of those two variables (log bins of a continuous variable, else its values)."""
     rows = (len(panels) + 1) // 2
-    fig, axes = style.figure(rows, 2, aspect=0.42 * rows + 0.1)
+    fig, axes = style.figure(rows, 2, aspect=0.5 * rows)
     axes = np.atleast_1d(axes).ravel()
     for ax, (claim, xname, yname) in zip(axes, panels):
-        holds = table[f"holds.{claim}"].to_numpy(dtype=bool)
-        x, xlabel, xcat = _axis_values(table, xname)
-        y, ylabel, ycat = _axis_values(table, yname)
-        ax.scatter(x[~holds], y[~holds], s=6, color="0.7", label="does not hold")
-        ax.scatter(x[holds], y[holds], s=9, color="C3", label="holds")
-        for values, cat, setter, ticks in ((x, xcat, ax.set_xscale, ax.set_xticks),
-                                          (y, ycat, ax.set_yscale, ax.set_yticks)):
-            if cat is None and values.min() > 0:
-                setter("log")
-        if xcat is not None:
-            ax.set_xticks(range(len(xcat)), xcat)
-        if ycat is not None:
-            ax.set_yticks(range(len(ycat)), ycat)
+        holds = table[f"holds.{claim}"].to_numpy(dtype=float)
+        xi, xticks, xlabel = _cells(space, table, xname)
+        yi, yticks, ylabel = _cells(space, table, yname)
+        share = np.full((len(yticks), len(xticks)), np.nan)
+        for j in range(len(yticks)):
+            for i in range(len(xticks)):
+                inside = (xi == i) & (yi == j)
+                if inside.any():
+                    share[j, i] = 100 * holds[inside].mean()
+        image = ax.imshow(share, origin="lower", cmap="Reds", vmin=0, vmax=100, aspect="auto")
+        ax.set_xticks(range(len(xticks)), xticks, rotation=45 if len(xticks) > 3 else 0)
+        ax.set_yticks(range(len(yticks)), yticks)
+        ax.grid(False)
         ax.set_xlabel(xlabel)
         ax.set_ylabel(ylabel)
         ax.set_title(claim_label(claim))
     for ax in axes[len(panels):]:
         ax.set_visible(False)
-    axes[0].legend(loc="best", markerscale=2)
+    fig.colorbar(image, ax=axes.tolist(), label="setups where it holds (%)", shrink=0.6)
     show(fig)

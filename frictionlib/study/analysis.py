@@ -22,6 +22,7 @@ import pandas as pd
 import scipy.optimize
 import scipy.stats
 
+from ..stats import CONFIDENCE
 from .claims import Claims, holds, verdicts
 from .evaluate import quantities
 
@@ -60,7 +61,7 @@ def setup_table(setups, records, claims: Claims, space, targets: dict) -> pd.Dat
     return pd.DataFrame(rows)
 
 
-def shares(table: pd.DataFrame, claims: Claims, confidence: float = 0.95) -> pd.DataFrame:
+def shares(table: pd.DataFrame, claims: Claims, confidence: float = CONFIDENCE) -> pd.DataFrame:
     """Per claim: ``claim, n, holds, share, low, high`` (Wilson interval)."""
     rows = []
     for c in claims.claims:
@@ -145,6 +146,15 @@ VARIABLE_LABELS = {
     "noise_bandwidth": ("noise bandwidth (Hz)", 1.0), "v1_factor": ("$v_1$ factor", 1.0),
     "friction_level": ("friction level factor", 1.0), "presliding_stiffness": ("stiffness factor", 1.0),
     "viscous": ("viscous factor", 1.0)}
+
+#: each variable in words, for prose (no math: a glued text is not typeset)
+VARIABLE_WORDS = {
+    "control_period": "the sampling period", "mass": "the mass", "reference_amplitude": "the reference's amplitude",
+    "reference_cutoff": "the reference's cutoff", "bandwidth_period": "the product λT",
+    "reaching_rate": "the reaching rate η", "feedforward_model": "the feedforward's model",
+    "noise_fraction": "the noise level", "noise_bandwidth": "the noise bandwidth",
+    "v1_factor": "the factor on the v₁ design", "friction_level": "the friction level",
+    "presliding_stiffness": "the presliding stiffness", "viscous": "the viscous term"}
 
 #: each claim in a few words (the scorecard's id -> label)
 CLAIM_LABELS = {

@@ -21,6 +21,7 @@ import numpy as np
 import pandas as pd
 
 from .. import scorecard
+from ..stats import CONFIDENCE
 from . import CODE_VERSION
 from .analysis import (inverse_objective, inverse_search, paper_targets, sensitivity, setup_table, shares)
 from .claims import study_claims
@@ -182,13 +183,13 @@ HEADLINE = ("t2_ff_equal", "t3_ff", "smc_robust", "bl_costs", "bl_costs_max", "t
 
 def chapter_numbers(config, study: StoredStudy) -> dict:
     """Every number of chapter 10's prose: ``{glue name: (value, significant figures)}``."""
-    from .analysis import VARIABLE_LABELS, claim_label, decisive
+    from .analysis import VARIABLE_WORDS, claim_label, decisive
 
     s = study.space.settings
     tuned_book = study.book_record["tuned"]
     ch3 = config.results.tuned_controllers()
     out = {"n_setups": (study.manifest["n_setups"], None), "n_variables": (study.space.dimension, None),
-           "n_claims": (len(study.claims.claims), None), "duration": (s["duration"], 3),
+           "n_claims": (len(study.claims.claims), None), "confidence_pct": (100 * CONFIDENCE, 3), "duration": (s["duration"], 3),
            "transient": (s["transient"], 3), "n_eval_seeds": (len(s["evaluation_seeds"]), None),
            "n_tuning_seeds": (len(s["tuning_seeds"]), None), "grid_points": (s["gain_grid_points"], None),
            "grid_ratio": (float(np.sqrt(study.base.gain_margin)), 3), "gain_margin": (study.base.gain_margin, 3),
@@ -207,8 +208,8 @@ def chapter_numbers(config, study: StoredStudy) -> dict:
     for c in HEADLINE:
         first, second = decisive(study.sensitivity, c)
         row = study.sensitivity.set_index("claim").loc[c]
-        out[f"decisive_{c}"] = (VARIABLE_LABELS[first][0], None)
-        out[f"decisive2_{c}"] = (VARIABLE_LABELS[second][0], None)
+        out[f"decisive_{c}"] = (VARIABLE_WORDS[first], None)
+        out[f"decisive2_{c}"] = (VARIABLE_WORDS[second], None)
         out[f"index_{c}"] = (float(row[first]), 2)
         out[f"index2_{c}"] = (float(row[second]), 2)
     edge = 0
@@ -229,7 +230,7 @@ def chapter_numbers(config, study: StoredStudy) -> dict:
     top = sens.max(axis=1)
     out["max_index"] = (float(top.max()), 2)
     out["max_index_claim"] = (claim_label(str(top.idxmax())), None)
-    out["max_index_variable"] = (VARIABLE_LABELS[str(sens.loc[top.idxmax()].idxmax())][0], None)
+    out["max_index_variable"] = (VARIABLE_WORDS[str(sens.loc[top.idxmax()].idxmax())], None)
     inv = study.inverse
     worst = max(inv["numbers"], key=lambda n: abs(n["ours_m"] / n["paper_m"] - 1))
     table_name, scheme, measure = worst["quantity"].split(".")
