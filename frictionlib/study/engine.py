@@ -59,6 +59,7 @@ def _evaluate(chunk, base):
 @contextlib.contextmanager
 def client_for(scheduler: str | None = None, workers: int = 2):
     """A dask client: on ``scheduler`` (or ``$FRICTIONLIB_DASK_SCHEDULER``), else on a new LocalCluster."""
+    import dask
     from dask.distributed import Client, LocalCluster
 
     address = scheduler or os.environ.get(SCHEDULER_ENV)
@@ -66,7 +67,11 @@ def client_for(scheduler: str | None = None, workers: int = 2):
         with Client(address) as client:
             yield client
         return
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster:
+    # dask sets MALLOC_TRIM_THRESHOLD_ in its workers, which turns off glibc's adaptive mmap threshold: every
+    # large array of a batched run is then a fresh mmap, and the workers spend a third of their time in
+    # page faults. The study's workers keep glibc's defaults (results are the same either way).
+    with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}), \
+            LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster:
         with Client(cluster) as client:
             yield client
 
