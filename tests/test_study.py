@@ -83,7 +83,7 @@ def test_killed_worker_loses_nothing(small, serial_store, tmp_path):
                 time.sleep(0.05)
             pid = next(iter(pids.values()))
             os.kill(pid, signal.SIGKILL)
-            killed.append(pid)
+            killed.append(len(store.keys()))
 
         killer = threading.Thread(target=kill_one)
         killer.start()
@@ -93,6 +93,7 @@ def test_killed_worker_loses_nothing(small, serial_store, tmp_path):
             pass
         killer.join()
     assert killed, "no worker was killed"
+    assert killed[0] < len(setups), "the worker was killed only after the study had finished"
     kept = store_text(store)
     assert kept, "nothing survived the killed worker"
     # the rerun resumes: it computes only what is missing, and the stored records are not touched
