@@ -23,7 +23,7 @@ ifneq ($(shell grep -qw avx2 /proc/cpuinfo 2>/dev/null && echo yes),)
 export OPENBLAS_CORETYPE := Haswell
 endif
 
-.PHONY: book results test unit nbval html browser mathjax execute bench clean
+.PHONY: book results test unit nbval html browser mathjax execute bench clean study
 
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -34,6 +34,11 @@ $(STAMP): pyproject.toml constraints.txt
 ## make results: produce every derived result of data/results/ from scratch, in dependency order
 results: $(STAMP)
 	$(BIN)/python -m frictionlib.pipeline
+
+## make study: the study of plausible setups (chapter 10) into data/study/ (a LocalCluster of 2 workers,
+## or the dask scheduler named by FRICTIONLIB_DASK_SCHEDULER); a rerun computes only what the store lacks
+study: $(STAMP)
+	$(BIN)/python -m frictionlib.study
 
 ## make book: the derived results from scratch, every chapter re-executed in a fresh kernel, the HTML
 book: $(STAMP)

@@ -19,3 +19,4 @@ parts:
       - file: chapters/07_identification
       - file: chapters/08_adaptive_smc
       - file: chapters/09_real_friction
+      - file: chapters/10_study
