@@ -40,9 +40,11 @@ results: $(STAMP)
 study: $(STAMP)
 	$(BIN)/python -m frictionlib.study
 
-## make book: the derived results from scratch, every chapter re-executed in a fresh kernel, the HTML
+## make book: the derived results from scratch, the study (computes only what its store lacks), every
+## chapter re-executed in a fresh kernel, the HTML
 book: $(STAMP)
 	$(MAKE) --no-print-directory results
+	$(MAKE) --no-print-directory study
 	for nb in $(CHAPTERS); do $(MAKE) --no-print-directory execute NB=$$nb; done
 	$(MAKE) --no-print-directory html
 

@@ -3,6 +3,7 @@ import json
 import math
 import shutil
 
+import numpy as np
 import pytest
 
 import book
@@ -92,7 +93,15 @@ def test_build_from_a_results_folder(tmp_path):
         ("table2.P.rms", 4.1e-5, 4.0e-5, 4.2e-5), ("table2.ratio.P/SMC.rms", 11.0, 10.5, 11.5)]))
     store.write_csv("scorecard_ch1.csv", quantity_table([("fig1.law_check", 1.0)]))
     store.write_csv("scorecard_real.csv", quantity_table([("real.table2.P.rms", 6.0e-5, 5.5e-5, 6.5e-5)]))
+    # the study's shares come from the table the claims file names (an explicit input), not from the store
+    with pytest.raises(FileNotFoundError, match="scorecard_study.csv does not exist"):
+        scorecard.build(config)
+    (inputs / "study").mkdir()
+    quantity_table([("share.t2_p_rms", 0.25, 0.2, 0.3)]).to_csv(inputs / spec["study_table"], index=False)
     table = scorecard.build(config).set_index("id")
+    assert table.loc["t2_p_rms", "share"] == pytest.approx(0.25)
+    assert table.loc["t2_p_rms", ["share_low", "share_high"]].tolist() == pytest.approx([0.2, 0.3])
+    assert np.isnan(table.loc["fig1", "share"])
     assert table.loc["t2_p_rms", "ours"] == pytest.approx(0.041)        # mm
     assert table.loc["t2_p_rms", "verdict"] == "partly"
     assert table.loc["t2_p_rms", "real"] == pytest.approx(0.060)
