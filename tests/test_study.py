@@ -196,3 +196,114 @@ def test_first_order_index_finds_the_deciding_variable():
     groups = np.minimum((u * 8).astype(int), 7)
     assert first_order(y, groups[:, 0]) > 0.95
     assert first_order(y, groups[:, 1]) < 0.02
+
+
+# ---------------------------------------------------------------------------------------------
+# the validation of the study's shortcuts (frictionlib.study.validation)
+
+def validation_raw(record: dict, plant: dict) -> dict:
+    raw = small_raw()
+    raw["settings"]["validation"] = {"seed": 3, "setups": 2, "record": record, "plant": plant}
+    return raw
+
+
+@pytest.fixture(scope="module")
+def validated(tmp_path_factory):
+    """The validation of 2 setups of the small space: the 'record' variant IS the study's (no override),
+    the asperity comparison on a 0.8 s record."""
+    from frictionlib.study import validation as va
+
+    space = sp.parse_space(validation_raw({}, {"duration": 0.8, "transient": 0.3}))
+    base = base_from_config(CONFIG, space)
+    setups = sp.sample(space, 8)
+    folder = tmp_path_factory.mktemp("validation")
+    first = engine.run_setups(setups[:1], base, StudyStore(folder), scheduler=engine.SERIAL)
+    claims = study_claims(CONFIG, first[0])
+    table = va.run_validation(space, base, setups, claims, folder, CONFIG.plant, scheduler=engine.SERIAL)
+    return space, base, setups, claims, folder, table
+
+
+def test_validation_writes_its_table_and_what_it_ran(validated):
+    import pandas as pd
+    from frictionlib.study import validation as va
+
+    space, base, setups, claims, folder, table = validated
+    stored = pd.read_csv(folder / "validation.csv")
+    assert list(stored.columns) == ["claim", "comparison", "n", "agree", "agreement", "low", "high",
+                                    "holds_shortcut", "holds_check"]
+    assert len(stored) == 2 * len(claims.ids)
+    assert set(stored["comparison"]) == {"record", "plant"}
+    assert (stored["n"] == 2).all()
+    assert ((stored["low"] <= stored["agreement"]) & (stored["agreement"] <= stored["high"])).all()
+    run = json.loads((folder / "validation.json").read_text())
+    chosen = va.choose(len(setups), va.validation_settings(space))
+    assert run["setups"] == chosen and len(set(chosen)) == 2
+    assert run["plant"] == {"study": "gms", "record": "gms", "plant_gms": "gms", "plant_asperity": "asperity"}
+    # four distinct computations but the unchanged 'record' variant, which is the study's own records
+    assert run["keys"]["record"] == run["keys"]["study"] == [setup_key(setups[i], base) for i in chosen]
+    assert len({k for name in ("study", "plant_gms", "plant_asperity") for k in run["keys"][name]}) == 6
+    assert all(StudyStore(folder / va.FOLDER).has(k) for k in run["keys"]["plant_asperity"])
+    assert run["settings"]["plant_asperity"]["duration"] == 0.8
+
+
+def test_validation_agrees_fully_with_itself_and_resumes(validated, monkeypatch):
+    from frictionlib.study import validation as va
+
+    space, base, setups, claims, folder, table = validated
+    same = table[table["comparison"] == "record"]
+    assert (same["agreement"] == 1.0).all() and (same["agree"] == same["n"]).all()
+    assert (same["holds_shortcut"] == same["holds_check"]).all()
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("a stored validation record was recomputed")
+
+    monkeypatch.setattr(engine, "evaluate_chunk", refuse)
+    again = va.run_validation(space, base, setups, claims, folder, CONFIG.plant, scheduler=engine.SERIAL)
+    assert again.equals(table)
+
+
+def test_asperity_plant_scales_like_the_gms_plant():
+    from frictionlib.friction.asperity import AsperityModel
+    from frictionlib.study.evaluate import AsperityStudyBase, asperity_params
+
+    space = sp.parse_space(validation_raw({}, {}))
+    base = base_from_config(CONFIG, space)
+    asp = AsperityStudyBase(**{f: getattr(base, f) for f in base.__dataclass_fields__}, asperity=CONFIG.plant)
+    setup = {**space.book_setup(), "friction_level": 1.7, "presliding_stiffness": 0.6, "viscous": 2.0}
+    one = AsperityModel(asperity_params(space.book_setup(), asp))
+    scaled_params = asperity_params(setup, asp)
+    scaled = AsperityModel(scaled_params)
+    assert np.allclose(scaled.virgin_static_force(), 1.7 * one.virgin_static_force(), rtol=1e-12)
+    assert np.allclose(scaled.virgin_stiffness(), 0.6 * one.virgin_stiffness(), rtol=1e-12)
+    assert scaled_params.sigma2 == pytest.approx(2.0 * CONFIG.plant.sigma2)
+    assert asperity_params(space.book_setup(), asp) == CONFIG.plant
+
+
+def test_validation_settings_do_not_change_the_study_records():
+    a = base_from_config(CONFIG, sp.parse_space(validation_raw({}, {})))
+    b = base_from_config(CONFIG, sp.parse_space(validation_raw({"duration": 10.0}, {"duration": 0.5})))
+    setup = sp.sample(sp.parse_space(small_raw()), 1)[0]
+    assert setup_key(setup, a) == setup_key(setup, b) == setup_key(setup, base_from_config(
+        CONFIG, sp.parse_space(small_raw())))
+
+
+@pytest.mark.parametrize("change, words", [
+    ({"setups": 0}, r"settings\.validation\.setups: must be an integer in \[1, n_setups"),
+    ({"seed": -1}, r"settings\.validation\.seed: must be a non-negative integer"),
+    ({"record": {"duration": -3.0}}, r"settings\.validation\.record\.duration: must be a positive number"),
+    ({"plant": {"duration": 0.2, "transient": 0.5}}, r"settings\.validation\.plant: transient .* shorter"),
+    ({"record": {"tuning_seeds": []}}, r"settings\.validation\.record\.tuning_seeds: must be a non-empty"),
+    ({"plant": {"mass": 2.0}}, r"settings\.validation\.plant: unknown key\(s\) \['mass'\]"),
+    ({"extra": 1}, r"settings\.validation has unknown entries \['extra'\]"),
+])
+def test_bad_validation_settings_rejected_naming_the_entry(change, words):
+    from frictionlib.study import validation as va
+
+    raw = validation_raw({}, {})
+    raw["settings"]["validation"].update(change)
+    with pytest.raises(ValueError, match=words):
+        va.validation_settings(sp.parse_space(raw))
+    raw = validation_raw({}, {})
+    del raw["settings"]["validation"]["plant"]
+    with pytest.raises(ValueError, match=r"settings\.validation lacks \['plant'\]"):
+        va.validation_settings(sp.parse_space(raw))

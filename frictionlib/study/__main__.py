@@ -16,11 +16,20 @@ def main(argv=None) -> None:
     parser.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes (default 2)")
     parser.add_argument("--setups", type=int, default=None, help="sample size (default: the space file's)")
     parser.add_argument("--no-inverse", action="store_true", help="skip the inverse search")
+    parser.add_argument("--no-validation", action="store_true",
+                        help="skip the validation of the shortcuts (validation.csv)")
+    parser.add_argument("--validation-only", action="store_true",
+                        help="only the validation, on the study already stored in --out")
     args = parser.parse_args(argv)
     config = BookConfig.load()
     out = config.inputs / "study" if args.out is None else args.out
+    if args.validation_only:
+        from .validation import validate_stored
+        print(validate_stored(config, out, scheduler=args.scheduler, workers=args.workers, progress=True))
+        return
     manifest = run_study(config, out, scheduler=args.scheduler, workers=args.workers, progress=True,
-                         n_setups=args.setups, inverse=not args.no_inverse)
+                         n_setups=args.setups, inverse=not args.no_inverse,
+                         validation=not args.no_validation)
     print(f"study: {manifest['n_setups']} setups in {out}")
 
 

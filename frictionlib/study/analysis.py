@@ -67,10 +67,15 @@ def shares(table: pd.DataFrame, claims: Claims, confidence: float = CONFIDENCE) 
     for c in claims.claims:
         y = table[f"holds.{c['id']}"].astype(bool)
         k, n = int(y.sum()), int(y.size)
-        ci = scipy.stats.binomtest(k, n).proportion_ci(confidence, method="wilson")
-        rows.append({"claim": c["id"], "n": n, "holds": k, "share": k / n, "low": float(ci.low),
-                     "high": float(ci.high)})
+        low, high = wilson(k, n, confidence)
+        rows.append({"claim": c["id"], "n": n, "holds": k, "share": k / n, "low": low, "high": high})
     return pd.DataFrame(rows)
+
+
+def wilson(k: int, n: int, confidence: float = CONFIDENCE) -> tuple[float, float]:
+    """The Wilson interval ``(low, high)`` of a binomial share ``k / n`` (``scipy.stats.binomtest``)."""
+    ci = scipy.stats.binomtest(int(k), int(n)).proportion_ci(confidence, method="wilson")
+    return float(ci.low), float(ci.high)
 
 
 def _groups(space, table: pd.DataFrame, name: str) -> np.ndarray:

@@ -39,6 +39,7 @@ from ..controllers import (PD, PDParams, PFeedforward, PFeedforwardParams, Slidi
 from ..controllers.stacked import run_bounds
 from ..disturbances import gaussian_input_disturbance
 from ..experiments.tracking.loop import error_measures, run_guarded
+from ..friction.asperity import AsperityModel, AsperityParams
 from ..friction.gms import GMS, GMSParams
 from ..metrics import total_variation_rate
 from ..plant import Plant
@@ -66,6 +67,24 @@ class StudyBase:
     settings: dict
 
 
+@dataclass(frozen=True)
+class AsperityStudyBase(StudyBase):
+    """A :class:`StudyBase` whose loops run on the asperity plant instead of the scaled GMS (the validation).
+
+    asperity : the book's asperity plant (chapter 2, ``data/plant_asperity.json``) before scaling. Each setup's
+    plant is it with the setup's factors applied (:func:`asperity_params`); every controller is designed
+    exactly as on the GMS plant (the SMC's variables and the feedforward's model from the scaled identified
+    GMS, the study's model of the plant), so only the simulated friction changes. A subclass, not a field
+    of :class:`StudyBase`, so the study's own record keys (a hash of the base) stay what they were.
+    """
+
+    asperity: AsperityParams | None = None
+
+
+#: settings of the space file that only the validation reads (kept out of the base: they do not change a record)
+VALIDATION_ONLY = ("validation",)
+
+
 def base_from_config(config, space) -> StudyBase:
     """The study's shared inputs from the book's configuration and the space's settings."""
     from ..experiments.tracking.loop import SETTINGS, LoopSettings
@@ -78,7 +97,7 @@ def base_from_config(config, space) -> StudyBase:
                      reference_order=config.reference.order, ramp_duration=config.reference.ramp_duration,
                      divergence_limit=config.section(SETTINGS, LoopSettings, key="loop").divergence_limit,
                      gain_margin=protocol.gain_margin, layer_thickness=protocol.layer_error_bound,
-                     settings=dict(space.settings))
+                     settings={k: v for k, v in space.settings.items() if k not in VALIDATION_ONLY})
 
 
 def substeps_for(period: float, plant_step: float) -> int:
@@ -96,6 +115,35 @@ def plant_params(setup: dict, base: StudyBase) -> GMSParams:
     g = base.gms
     return dataclasses.replace(g, k=g.k * setup["presliding_stiffness"], Fc=g.Fc * setup["friction_level"],
                                Fs=g.Fs * setup["friction_level"], sigma2=g.sigma2 * setup["viscous"])
+
+
+def asperity_params(setup: dict, base: AsperityStudyBase) -> AsperityParams:
+    """The setup's asperity plant: the book's with its junction stiffnesses times ``presliding_stiffness``,
+    every junction length (yield deflections, contact size, gap) times ``friction_level /
+    presliding_stiffness`` and the viscous term times ``viscous``.
+
+    Then the presliding stiffness scales by ``presliding_stiffness`` and the static and steady-sliding
+    levels by ``friction_level`` (force = stiffness x length in every junction), as the GMS factors scale
+    the GMS plant; unlike the GMS, the velocity of the Stribeck-like weakening moves with the lengths
+    (it is set by the contact lifetimes, length / speed).
+    """
+    a = base.asperity
+    stiffness, length = setup["presliding_stiffness"], setup["friction_level"] / setup["presliding_stiffness"]
+    return dataclasses.replace(a, stiffness_total=a.stiffness_total * stiffness,
+                               yield_deflection_min=a.yield_deflection_min * length,
+                               yield_deflection_max=a.yield_deflection_max * length,
+                               contact_size=a.contact_size * length, gap_mean=a.gap_mean * length,
+                               sigma2=a.sigma2 * setup["viscous"])
+
+
+def plant_friction(setups, base: StudyBase, owners):
+    """The friction of the batch's plant, run ``b`` on setup ``owners[b]``: the scaled GMS, or the
+    scaled asperity plant for an :class:`AsperityStudyBase`."""
+    if getattr(base, "asperity", None) is not None:
+        plants = [asperity_params(s, base) for s in setups]
+        return AsperityModel([plants[i] for i in owners])
+    plants = [plant_params(s, base) for s in setups]
+    return GMS([plants[i] for i in owners])
 
 
 def feedforward_params(setup: dict, base: StudyBase) -> GMSParams:
@@ -147,8 +195,7 @@ def _simulate(setups, base, parts, refs, layout, disturbance=None, record=()):
     """One guarded batched simulation of the stacked ``parts`` [(controller, runs)] on the per-run plant."""
     period = setups[0]["control_period"]
     owners = [i for i, _ in layout]
-    plants = [plant_params(s, base) for s in setups]
-    plant = Plant(np.array([setups[i]["mass"] for i in owners]), GMS([plants[i] for i in owners]))
+    plant = Plant(np.array([setups[i]["mass"] for i in owners]), plant_friction(setups, base, owners))
     controller = StackedController([c for c, _ in parts], [n for _, n in parts])
     result, diverged = run_guarded(plant, controller, _stack_refs(refs, layout), base.divergence_limit,
                                    substeps_for(period, base.settings["plant_step"]), record=record,

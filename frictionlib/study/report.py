@@ -8,7 +8,8 @@ inverse search, and writes into the study folder (``data/study/``):
 - ``scorecard_study.csv``: rows ``share.<claim id>, value, low, high`` (the scorecard's column);
 - ``shares.csv``, ``sensitivity.csv``: :func:`.analysis.shares`, :func:`.analysis.sensitivity`;
 - ``inverse.json``: the inverse search's best setup, its numbers beside the paper's, what it tried;
-- ``manifest.json``: the code version, the number of setups and the record key of each, in order.
+- ``manifest.json``: the code version, the number of setups and the record key of each, in order;
+- ``validation.csv``, ``validation.json``: how far the study's shortcuts can be trusted (:mod:`.validation`).
 
 Nothing here reads the clock: the products depend only on the inputs.
 """
@@ -38,8 +39,11 @@ def _write_json(path: Path, d) -> None:
 
 
 def run_study(config, folder, scheduler=None, workers: int = 2, progress: bool = False, n_setups=None,
-              inverse: bool = True) -> dict:
-    """The study of the module docstring into ``folder``; returns the manifest."""
+              inverse: bool = True, validation: bool = True) -> dict:
+    """The study of the module docstring into ``folder``; returns the manifest.
+
+    ``validation``: then also :func:`.validation.run_validation` (``validation.csv``, ``validation.json``).
+    """
     space = load_space(config.inputs / SPACE_FILE)
     base = base_from_config(config, space)
     store = StudyStore(folder)
@@ -64,6 +68,11 @@ def run_study(config, folder, scheduler=None, workers: int = 2, progress: bool =
                                                          for _, r in best.iterrows()])
             result, tried = inverse_search(space, evaluate_many, targets, start, inv)
             inverse_products = _inverse_products(space, base, store, targets, result, tried, table, inv)
+        if validation:
+            from .validation import run_validation
+            Path(folder).mkdir(parents=True, exist_ok=True)
+            run_validation(space, base, setups, claims, folder, config.plant, scheduler=scheduler,
+                           workers=workers, client=client, progress=progress)
     folder = Path(folder)
     table.to_csv(folder / "study.csv", index=False)
     book_row.to_csv(folder / "book.csv", index=False)
@@ -143,12 +152,19 @@ def _flat(record: dict) -> np.ndarray:
     return np.array(values, dtype=float)
 
 
+def stored_claims(config, manifest: dict):
+    """The claims a stored study evaluated (its manifest's), with the scorecard's paper numbers and tolerance."""
+    from .claims import Claims
+
+    spec = config.section("scorecard")
+    chosen = tuple(c for c in spec["claims"] if c["id"] in manifest["claims"])
+    return Claims(claims=chosen, paper=dict(config.paper), tolerance=float(spec["tolerance"]))
+
+
 class StoredStudy:
     """The products of a stored study, read for the chapter (nothing is computed here)."""
 
     def __init__(self, config, folder):
-        from .claims import Claims
-
         self.folder = Path(folder)
         manifest = self.folder / "manifest.json"
         if not manifest.is_file():
@@ -162,9 +178,7 @@ class StoredStudy:
         self.shares = pd.read_csv(self.folder / "shares.csv")
         self.sensitivity = pd.read_csv(self.folder / "sensitivity.csv")
         self.inverse = json.loads((self.folder / "inverse.json").read_text())
-        spec = config.section("scorecard")
-        chosen = tuple(c for c in spec["claims"] if c["id"] in self.manifest["claims"])
-        self.claims = Claims(claims=chosen, paper=dict(config.paper), tolerance=float(spec["tolerance"]))
+        self.claims = stored_claims(config, self.manifest)
         for v in self.space.variables:                       # the categories read back as written
             if v.kind == "choice":
                 self.table[v.name] = self.table[v.name].astype(str)
