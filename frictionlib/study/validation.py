@@ -205,3 +205,82 @@ def validate_stored(config, folder, scheduler=None, workers: int = 2, progress: 
             raise ValueError(f"setup {i}: its key is not the manifest's (the inputs changed: `make study`)")
     return run_validation(space, base, setups, stored_claims(config, manifest), folder, config.plant,
                           scheduler=scheduler, workers=workers, progress=progress)
+
+
+# ---------------------------------------------------------------------------------------------
+# what the reader reads (chapter 10)
+
+@dataclasses.dataclass(frozen=True)
+class StoredValidation:
+    """The validation's two products, read from a study folder (nothing is computed here)."""
+
+    table: pd.DataFrame
+    run: dict
+
+    @classmethod
+    def read(cls, folder) -> "StoredValidation":
+        folder = Path(folder)
+        path = folder / "validation.csv"
+        if not path.is_file():
+            raise FileNotFoundError(f"{path} does not exist: run `make study` "
+                                    "(or `python -m frictionlib.study --validation-only`)")
+        return cls(table=pd.read_csv(path), run=json.loads((folder / "validation.json").read_text()))
+
+    def comparison(self, name: str) -> pd.DataFrame:
+        return self.table[self.table["comparison"] == name].set_index("claim")
+
+
+def agreement_table(checked: StoredValidation) -> pd.DataFrame:
+    """The chapter's table: per claim and comparison, the agreement [%] with its interval, and in how many
+    of the validated setups the claim holds with the shortcut and without it."""
+    from .analysis import claim_label
+
+    record = checked.comparison("record")
+    plant = checked.comparison("plant").loc[record.index]
+
+    def agree(t):
+        return [f"{100 * a:.3g} ({100 * lo:.3g} – {100 * hi:.3g})" for a, lo, hi in
+                zip(t["agreement"], t["low"], t["high"])]
+
+    def counts(t):
+        return [f"{a} → {b}" for a, b in zip(t["holds_shortcut"], t["holds_check"])]
+
+    return pd.DataFrame({
+        "Claim": [claim_label(c) for c in record.index],
+        "Book's record: agree (%)": agree(record), "Holds: study → book's": counts(record),
+        "Asperity plant: agree (%)": agree(plant), "Holds: GMS → asperity": counts(plant),
+    })
+
+
+def chapter_numbers(checked: StoredValidation) -> dict:
+    """The numbers of chapter 10's section on the shortcuts: ``{glue name: (value, significant figures)}``."""
+    from .analysis import claim_label
+
+    run = checked.run
+    out = {"val_setups": (len(run["setups"]), None),
+           "val_duration": (run["settings"]["record"]["duration"], 3),
+           "val_transient": (run["settings"]["record"]["transient"], 3),
+           "val_tuning_seeds": (len(run["settings"]["record"]["tuning_seeds"]), None),
+           "val_plant_duration": (run["settings"]["plant_asperity"]["duration"], 3),
+           "val_plant_tuning_seeds": (len(run["settings"]["plant_asperity"]["tuning_seeds"]), None)}
+    for name in PAIRS:
+        t = checked.comparison(name)
+        worst = t["agreement"].idxmin()
+        out[f"val_{name}_mean"] = (100 * float(t["agreement"].mean()), 2)
+        out[f"val_{name}_worst"] = (100 * float(t.loc[worst, "agreement"]), 2)
+        out[f"val_{name}_worst_low"] = (100 * float(t.loc[worst, "low"]), 2)
+        out[f"val_{name}_worst_claim"] = (claim_label(str(worst)), None)
+        out[f"val_{name}_full"] = (int((t["agreement"] == 1.0).sum()), None)
+        out[f"val_{name}_disagree"] = (100 - 100 * float(t["agreement"].mean()), 2)
+        change = t["holds_check"] - t["holds_shortcut"]
+        out[f"val_{name}_more"] = (int((change > 0).sum()), None)
+        out[f"val_{name}_fewer"] = (int((change < 0).sum()), None)
+        shift = change.abs().idxmax()
+        out[f"val_{name}_shift_claim"] = (claim_label(str(shift)), None)
+        out[f"val_{name}_shift_from"] = (int(t.loc[shift, "holds_shortcut"]), None)
+        out[f"val_{name}_shift_to"] = (int(t.loc[shift, "holds_check"]), None)
+        for c in ("t2_ff_equal", "t3_ff", "bl_costs_max"):
+            if c in t.index:
+                out[f"val_{name}_{c}"] = (100 * float(t.loc[c, "agreement"]), 2)
+    out["val_claims"] = (int(checked.comparison("record").shape[0]), None)
+    return out
