@@ -239,7 +239,7 @@ def agreement_table(checked: StoredValidation) -> pd.DataFrame:
     plant = checked.comparison("plant").loc[record.index]
 
     def agree(t):
-        return [f"{100 * a:.3g} ({100 * lo:.3g} – {100 * hi:.3g})" for a, lo, hi in
+        return [f"{100 * a:.3g} ({100 * lo:.0f}–{100 * hi:.0f})" for a, lo, hi in
                 zip(t["agreement"], t["low"], t["high"])]
 
     def counts(t):
@@ -247,8 +247,8 @@ def agreement_table(checked: StoredValidation) -> pd.DataFrame:
 
     return pd.DataFrame({
         "Claim": [claim_label(c) for c in record.index],
-        "Book's record: agree (%)": agree(record), "Holds: study → book's": counts(record),
-        "Asperity plant: agree (%)": agree(plant), "Holds: GMS → asperity": counts(plant),
+        "Record: agree (%)": agree(record), "Holds: study → book": counts(record),
+        "Plant: agree (%)": agree(plant), "Holds: GMS → asperity": counts(plant),
     })
 
 
@@ -275,6 +275,9 @@ def chapter_numbers(checked: StoredValidation) -> dict:
         change = t["holds_check"] - t["holds_shortcut"]
         out[f"val_{name}_more"] = (int((change > 0).sum()), None)
         out[f"val_{name}_fewer"] = (int((change < 0).sum()), None)
+        more, fewer = int((change > 0).sum()), int((change < 0).sum())
+        out[f"val_{name}_lean"] = ("more often" if more > fewer else "less often" if more < fewer else
+                                   "as often", None)
         shift = change.abs().idxmax()
         out[f"val_{name}_shift_claim"] = (claim_label(str(shift)), None)
         out[f"val_{name}_shift_from"] = (int(t.loc[shift, "holds_shortcut"]), None)
