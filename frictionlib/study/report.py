@@ -68,11 +68,6 @@ def run_study(config, folder, scheduler=None, workers: int = 2, progress: bool =
                                                          for _, r in best.iterrows()])
             result, tried = inverse_search(space, evaluate_many, targets, start, inv)
             inverse_products = _inverse_products(space, base, store, targets, result, tried, table, inv)
-        if validation:
-            from .validation import run_validation
-            Path(folder).mkdir(parents=True, exist_ok=True)
-            run_validation(space, base, setups, claims, folder, config.plant, scheduler=scheduler,
-                           workers=workers, client=client, progress=progress)
     folder = Path(folder)
     table.to_csv(folder / "study.csv", index=False)
     book_row.to_csv(folder / "book.csv", index=False)
@@ -86,6 +81,11 @@ def run_study(config, folder, scheduler=None, workers: int = 2, progress: bool =
     manifest = {"code_version": CODE_VERSION, "n_setups": len(setups), "claims": list(claims.ids),
                 "keys": [setup_key(s, base) for s in setups], "book_key": setup_key(book, base)}
     _write_json(folder / "manifest.json", manifest)
+    if validation:          # after the study's products, so a failed validation loses none of them
+        from .validation import run_validation
+        with (client_for(scheduler, workers) if scheduler != SERIAL else _no_client()) as client:
+            run_validation(space, base, setups, claims, folder, config.plant, scheduler=scheduler,
+                           workers=workers, client=client, progress=progress)
     return manifest
 
 
