@@ -206,7 +206,7 @@ def setup_values_table(space, setups: dict) -> pd.DataFrame:
         for title, s in setups.items():
             row[title] = s[v.name] if factor is None else s[v.name] * factor
         low, high = (v.low, v.high) if v.kind == "log" else (None, None)
-        row["Range"] = (f"{low * factor:.3g} – {high * factor:.3g}" if low is not None else
-                        ", ".join(f"{x * factor:.3g}" if factor else str(x) for x in v.values))
+        row["Range"] = (f"{low * factor:.4g} – {high * factor:.4g}" if low is not None else
+                        ", ".join(f"{x * factor:.4g}" if factor else str(x) for x in v.values))
         rows.append(row)
     return pd.DataFrame(rows)
