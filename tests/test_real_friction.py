@@ -281,3 +281,17 @@ def test_the_noise_and_layer_tables_take_the_book_and_the_paper_from_the_scoreca
     no_real = _card().assign(real=np.nan)
     with pytest.raises(ValueError, match="scorecard_real.csv"):
         rf.verdict_display(no_real, no_real["id"])
+
+
+def test_error_traces_measure_after_the_transient():
+    from frictionlib.experiments.real_friction.loop import ErrorTraces
+
+    t = np.arange(11) * 0.1
+    error = np.where(t < 0.5 - 1e-12, 9.0, np.array([1.0, -3.0] * 6)[:11])     # large only in the transient
+    traces = ErrorTraces(t=t, reference=np.zeros_like(t), errors={"P": error})
+    rms, largest = traces.measures(0.1, 0.5)["P"]
+    kept = error[5:]
+    assert rms == pytest.approx(np.sqrt(np.mean(kept ** 2)))
+    assert largest == 3.0
+    with pytest.raises(ValueError, match="transient"):
+        traces.measures(0.1, 1.0)

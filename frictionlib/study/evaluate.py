@@ -30,6 +30,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -39,6 +40,7 @@ from ..controllers import (PD, PDParams, PFeedforward, PFeedforwardParams, Slidi
 from ..controllers.stacked import run_bounds
 from ..disturbances import gaussian_input_disturbance
 from ..experiments.tracking.loop import error_measures, run_guarded
+from ..experiments.tracking.smc_design import sliding_mode_params
 from ..friction.asperity import AsperityModel, AsperityParams
 from ..friction.gms import GMS, GMSParams
 from ..metrics import total_variation_rate
@@ -177,12 +179,12 @@ def smc_params(setup: dict, base: StudyBase, reference: Reference, boundary_laye
     window = reference.t >= base.settings["transient"]
     v_max = max(float(np.abs(reference.velocity[:, window]).max()), v1)
     force = plant.steady_sliding(np.geomspace(v1, v_max, 64))
+    variables = SimpleNamespace(static_friction=0.5 * (force.max() + force.min()),
+                                presliding_uncertainty=plant.Fs + plant.sigma2 * v1,
+                                sliding_uncertainty=max(0.5 * (force.max() - force.min()), 1e-9),
+                                presliding_velocity=v1)
     lam = setup["bandwidth_period"] / setup["control_period"]
-    return SlidingModeParams(mass=setup["mass"], bandwidth=lam, reaching_rate=setup["reaching_rate"],
-                             static_friction=0.5 * (force.max() + force.min()),
-                             presliding_uncertainty=plant.Fs + plant.sigma2 * v1,
-                             sliding_uncertainty=max(0.5 * (force.max() - force.min()), 1e-9),
-                             presliding_velocity=v1, boundary_layer=boundary_layer, regime_velocity="measured")
+    return sliding_mode_params(variables, setup["mass"], lam, setup["reaching_rate"], boundary_layer)
 
 
 def _stack_refs(refs, layout) -> Reference:

@@ -29,7 +29,7 @@ from .claims import study_claims
 from .engine import SERIAL, client_for, run_setups
 from .evaluate import base_from_config, evaluate_chunk, quantities
 from .space import load_space, sample
-from .store import StudyStore, setup_key
+from .store import MANIFEST, StudyStore, read_manifest, setup_key
 
 SPACE_FILE = "study_space.json"
 
@@ -80,7 +80,7 @@ def run_study(config, folder, scheduler=None, workers: int = 2, progress: bool =
         _write_json(folder / "inverse.json", inverse_products)
     manifest = {"code_version": CODE_VERSION, "n_setups": len(setups), "claims": list(claims.ids),
                 "keys": [setup_key(s, base) for s in setups], "book_key": setup_key(book, base)}
-    _write_json(folder / "manifest.json", manifest)
+    _write_json(folder / MANIFEST, manifest)
     if validation:          # after the study's products, so a failed validation loses none of them
         from .validation import run_validation
         with (client_for(scheduler, workers) if scheduler != SERIAL else _no_client()) as client:
@@ -121,7 +121,7 @@ def live_check(config, folder, count=None, seed=None) -> pd.DataFrame:
     space = load_space(config.inputs / SPACE_FILE)
     base = base_from_config(config, space)
     store = StudyStore(folder)
-    manifest = json.loads((Path(folder) / "manifest.json").read_text())
+    manifest = read_manifest(folder)
     count = int(space.settings["live_setups"] if count is None else count)
     rng = np.random.default_rng(int(space.settings["live_seed"] if seed is None else seed))
     setups = sample(space, manifest["n_setups"])
@@ -166,10 +166,7 @@ class StoredStudy:
 
     def __init__(self, config, folder):
         self.folder = Path(folder)
-        manifest = self.folder / "manifest.json"
-        if not manifest.is_file():
-            raise FileNotFoundError(f"{manifest} does not exist: run `make study`")
-        self.manifest = json.loads(manifest.read_text())
+        self.manifest = read_manifest(self.folder)
         self.space = load_space(config.inputs / SPACE_FILE)
         self.base = base_from_config(config, self.space)
         self.store = StudyStore(self.folder)

@@ -76,3 +76,15 @@ class StudyStore:
     def product(self, name: str) -> Path:
         """Path of a derived product of the study (a table the chapter reads)."""
         return self.folder / name
+
+
+#: the study folder's index: the code version, the number of setups and the record key of each (``report``)
+MANIFEST = "manifest.json"
+
+
+def read_manifest(folder) -> dict:
+    """The manifest of a stored study, or a clear error naming the file and the command that writes it."""
+    path = Path(folder) / MANIFEST
+    if not path.is_file():
+        raise FileNotFoundError(f"{path} does not exist: run `make study`")
+    return json.loads(path.read_text())

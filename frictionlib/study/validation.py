@@ -45,7 +45,7 @@ from .analysis import wilson
 from .claims import holds
 from .engine import run_setups
 from .evaluate import AsperityStudyBase, StudyBase
-from .store import StudyStore, setup_key
+from .store import StudyStore, read_manifest, setup_key
 
 #: the comparisons, in order: (name, what the shortcut is, what it is checked against)
 COMPARISONS = (("record", "the study's record and tuning seeds", "the book's record and tuning seeds"),
@@ -193,10 +193,7 @@ def validate_stored(config, folder, scheduler=None, workers: int = 2, progress: 
     from .space import load_space, sample
 
     folder = Path(folder)
-    manifest_path = folder / "manifest.json"
-    if not manifest_path.is_file():
-        raise FileNotFoundError(f"{manifest_path} does not exist: run `make study`")
-    manifest = json.loads(manifest_path.read_text())
+    manifest = read_manifest(folder)
     space = load_space(config.inputs / SPACE_FILE)
     base = base_from_config(config, space)
     setups = sample(space, manifest["n_setups"])

@@ -49,7 +49,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ... import pipeline, scorecard, stats
+from ... import metrics, pipeline, scorecard, stats
 from ...controllers import PFeedforward, SlidingModeParams
 from ...disturbances import disturbance_std_from_nominal_force, gaussian_input_disturbance
 from ...friction.gms import GMS, GMSParams
@@ -238,6 +238,11 @@ class ErrorTraces:
     t: np.ndarray
     reference: np.ndarray
     errors: dict
+
+    def measures(self, period: float, transient: float) -> dict[str, tuple[float, float]]:
+        """Scheme label -> (RMS, maximum) tracking error after ``transient`` [m] (:mod:`frictionlib.metrics`)."""
+        return {label: (float(metrics.rms_error(e, period, transient)), float(metrics.max_error(e, period, transient)))
+                for label, e in self.errors.items()}
 
 
 def error_traces(loop, tuned: dict, seed: int, schemes=("P", "P_feedforward", "SMC", "SMC_boundary_layer")
