@@ -224,7 +224,8 @@ def build(config) -> pd.DataFrame:
         paper = paper_value(config.paper, claim["paper"])
         scale = float(claim.get("scale", 1.0))
         ours = _scaled(quantities.get(claim["ours"]), scale, rule)
-        real = _scaled(quantities.get("real." + claim["ours"]), scale, rule)
+        real_quantity = quantities.get("real." + claim["ours"])
+        real = _scaled(real_quantity, scale, rule)
         share = quantities.get("share." + claim["id"])
         row = {"id": claim["id"], "artefact": claim["artefact"], "claim": claim["claim"],
                "unit": claim.get("unit", ""), "paper": paper, "section": claim["section"], "rule": rule,
@@ -235,7 +236,7 @@ def build(config) -> pd.DataFrame:
         row["verdict"] = claim_verdict(claim, quantities.get(claim["ours"]), config.paper, tolerance)
         row["mechanism"] = fill(claim.get("mechanism", ""), quantities) if ours is not None else ""
         if real is not None:
-            row.update(real=real.value, real_verdict=verdict(rule, real, paper, tolerance))
+            row.update(real=real.value, real_verdict=claim_verdict(claim, real_quantity, config.paper, tolerance))
         if share is not None:
             row.update(share=share.value, share_low=share.low, share_high=share.high)
         rows.append(row)
