@@ -33,12 +33,12 @@ $(STAMP): pyproject.toml constraints.txt
 
 ## make results: produce every derived result of data/results/ from scratch, in dependency order
 results: $(STAMP)
-	$(BIN)/python -m frictionlib.pipeline
+	$(BIN)/python -m frictionlib.book.pipeline
 
 ## make study: the study of plausible setups (chapter 10) into data/study/ (a LocalCluster of 2 workers,
 ## or the dask scheduler named by FRICTIONLIB_DASK_SCHEDULER); a rerun computes only what the store lacks
 study: $(STAMP)
-	$(BIN)/python -m frictionlib.study
+	$(BIN)/python -m frictionlib.book.ch10_study
 
 ## make book: the derived results from scratch, the study (computes only what its store lacks), every
 ## chapter re-executed in a fresh kernel, the HTML

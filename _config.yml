@@ -30,7 +30,7 @@ sphinx:
     numfig_format: {figure: "Figure %s", table: "Table %s", code-block: "Listing %s", section: "Section %s"}
     html_show_copyright: false
     suppress_warnings: ["mystnb.unknown_mime_type"]
-    # text/markdown outputs are parsed as MyST, so frictionlib.display.table can emit a
+    # text/markdown outputs are parsed as MyST, so frictionlib.book.display.table can emit a
     # numbered, captioned {list-table} directive that {numref} resolves
     nb_render_markdown_format: myst
     # MathJax from the build itself, never a CDN: `make mathjax` unpacks the pinned npm release

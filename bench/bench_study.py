@@ -1,4 +1,4 @@
-"""Setups per second of the study (frictionlib.study): serial against a LocalCluster of 1 and 2 workers.
+"""Setups per second of the study (frictionlib.book.ch10_study): serial against a LocalCluster of 1 and 2 workers.
 
 The first ``--setups`` setups of the study's Sobol sample (the full evaluation of each: the batched gain
 tuning and the comparisons of the paper's Tables 2 and 3 and the boundary layer), each engine into a
@@ -15,12 +15,12 @@ import argparse
 import tempfile
 import time
 
-from frictionlib.config import BookConfig
-from frictionlib.study import engine
-from frictionlib.study.evaluate import base_from_config, evaluate_chunk
-from frictionlib.study.report import SPACE_FILE
-from frictionlib.study.space import load_space, sample
-from frictionlib.study.store import StudyStore
+from frictionlib.book.config import BookConfig
+from frictionlib.book.ch10_study import engine
+from frictionlib.book.ch10_study.evaluate import base_from_config, evaluate_chunk
+from frictionlib.book.ch10_study.report import SPACE_FILE
+from frictionlib.book.ch10_study.space import load_space, sample
+from frictionlib.book.ch10_study.store import StudyStore
 
 
 def main() -> None:

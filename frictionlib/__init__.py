@@ -30,7 +30,7 @@ Layout (SI units everywhere inside; mm and um only in tables and axis labels):
   (``gms_fit``) and the SMC variables ``F_s, f_p, f_s, v1(A, f)`` to measured
   time series (``smc_variables``).
 - ``frictionlib.experiments``: one function per table or figure of the book.
-- ``frictionlib.plotting`` and ``frictionlib.display``: figure helpers that
+- ``frictionlib.book.plotting`` and ``frictionlib.book.display``: figure helpers that
   print text fingerprints (so nbval checks figures) and the print settings.
 - ``frictionlib.params`` and ``frictionlib.validation``: parameter sets loaded
   from ``data/`` and their checks.

@@ -5,7 +5,7 @@ field (see :mod:`frictionlib.validation`). :class:`ParameterSet` maps it to
 and from JSON. Files are always named explicitly: the book's input sets live
 in the package data folder ``frictionlib/data`` (the repository's ``data/``,
 shipped in the wheel and found with :mod:`importlib.resources`), and the
-book's configuration (:mod:`frictionlib.config`) is the one place that says
+book's configuration (:mod:`frictionlib.book.config`) is the one place that says
 which folder is read.
 
 :func:`read_json` is the one JSON reader: a missing file, a truncated or
@@ -25,7 +25,7 @@ import numpy as np
 PACKAGE_DATA = Path(str(importlib.resources.files("frictionlib") / "data"))
 
 # Deprecated aliases kept while the experiments move to the explicit configuration
-# (frictionlib.config.BookConfig); new code takes its folders from the configuration.
+# (frictionlib.book.config.BookConfig); new code takes its folders from the configuration.
 DATA_DIR = PACKAGE_DATA
 RESULTS_DIR = DATA_DIR / "results"
 

@@ -42,7 +42,7 @@ Presliding range (:func:`presliding_range`): the displacement a friction
 model needs after a reversal at constant speed until its force is back within
 the tolerance of its sliding level; the book states the plant's value once
 (chapter 2, the pipeline product ``presliding_range.json``, read with
-:meth:`frictionlib.results.ResultStore.presliding_range`).
+:meth:`frictionlib.book.results.ResultStore.presliding_range`).
 
 Design (:func:`design_v1`): an arbitrary reference is reduced to an
 equivalent sinusoid (amplitude ``A`` and frequency ``f``, see

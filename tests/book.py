@@ -24,9 +24,9 @@ CHAPTERS = ROOT / "chapters"
 CONVERTED = ["scorecard", "01_derivation", "02_friction_models", "03_smc_tuning", "04_v1_design", "05_noise_robustness",
              "06_boundary_layer", "07_identification", "08_adaptive_smc", "09_real_friction", "10_study"]
 
-#: a line a figure fingerprint prints (frictionlib.plotting.figure_fingerprint)
+#: a line a figure fingerprint prints (frictionlib.book.plotting.figure_fingerprint)
 FINGERPRINT_LINE = re.compile(r"^\[.*\] .*: (x\(n=\d+ |x=\[|image: n=)")
-#: a check line frictionlib.display.glue prints
+#: a check line frictionlib.book.display.glue prints
 GLUE_LINE = re.compile(r"^glue (?P<name>[A-Za-z][A-Za-z0-9_]*) = (?P<value>.*)$")
 
 

@@ -5,14 +5,14 @@ from __future__ import annotations
 import json
 import shutil
 
-from frictionlib.config import BookConfig
+from frictionlib.book.config import BookConfig
 from frictionlib.params import PACKAGE_DATA
 
 
 def copied_config(tmp_path, edit=None, products=()):
     """The book's input files copied to ``tmp_path/inputs`` (``edit(stem, dict)`` may change each, in place
     or by returning a new dict), ``tmp_path/results`` with copies of the named stored ``products``, and the
-    :class:`~frictionlib.config.BookConfig` that reads them."""
+    :class:`~frictionlib.book.config.BookConfig` that reads them."""
     folder, results = tmp_path / "inputs", tmp_path / "results"
     folder.mkdir()
     results.mkdir()

@@ -8,13 +8,12 @@ import numpy as np
 import pytest
 
 from frictionlib import uncertainty_band as ub
-from frictionlib.adaptive import (AdaptiveSlidingMode, AdaptiveSlidingModeParams, adaptive_presliding_velocity,
-                                  sliding_window_equivalent_sinusoid)
+from frictionlib.controllers.adaptive import AdaptiveSlidingMode, AdaptiveSlidingModeParams, adaptive_presliding_velocity, sliding_window_equivalent_sinusoid
 from frictionlib.controllers import SlidingMode, SlidingModeParams
-from frictionlib.experiments import adaptive_smc as chapter
+from frictionlib.book import ch08_adaptive_smc as chapter
 from frictionlib.friction import CoulombViscous, CoulombViscousParams
-from frictionlib.config import BookConfig
-from frictionlib.results import MissingResultError
+from frictionlib.book.config import BookConfig
+from frictionlib.book.results import MissingResultError
 from frictionlib.references import (FilteredRandomParams, Reference, filtered_random, point_to_point,
                                     sinusoid)
 from frictionlib.simulate import Plant, simulate

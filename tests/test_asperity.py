@@ -4,7 +4,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from frictionlib.config import BookConfig
+from frictionlib.book.config import BookConfig
 from frictionlib.friction import AsperityModel, AsperityParams
 
 

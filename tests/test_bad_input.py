@@ -25,7 +25,7 @@ from frictionlib import references as R
 from frictionlib import stability as S
 from frictionlib import stats
 from frictionlib import uncertainty_band as U
-from frictionlib.config import Setup
+from frictionlib.book.config import Setup
 from frictionlib.friction import (GMS, AsperityParams, CoulombViscousParams, GMSParams, LuGre, LuGreParams,
                                   StaticStribeck, StribeckParams)
 from frictionlib.plant import Plant, simulate_open_loop
@@ -245,7 +245,7 @@ def test_empty_signal_blames_the_signal_not_the_transient():
 
 
 def test_steady_sliding_estimate_refuses_nan():
-    from frictionlib.config import BookConfig
+    from frictionlib.book.config import BookConfig
 
     with pytest.raises(ValueError, match="v must be finite"):
         BookConfig.load().plant.steady_sliding_estimate(math.nan)

@@ -11,14 +11,14 @@ import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 
 from frictionlib import metrics  # noqa: E402
-from frictionlib.config import BookConfig  # noqa: E402
+from frictionlib.book.config import BookConfig  # noqa: E402
 from frictionlib.controllers import SlidingMode, SlidingModeParams  # noqa: E402
-from frictionlib.experiments import boundary_layer as bl  # noqa: E402
-from frictionlib.experiments import boundary_layer_report as br  # noqa: E402
+from frictionlib.book.ch06_boundary_layer import experiments as bl  # noqa: E402
+from frictionlib.book.ch06_boundary_layer import report as br  # noqa: E402
 from frictionlib.friction import CoulombViscous, CoulombViscousParams  # noqa: E402
 from frictionlib.friction.asperity import AsperityModel  # noqa: E402
 from frictionlib.references import Reference, filtered_random  # noqa: E402
-from frictionlib.results import MissingResultError  # noqa: E402
+from frictionlib.book.results import MissingResultError  # noqa: E402
 from frictionlib.simulate import Plant, simulate  # noqa: E402
 
 T = 1e-3
@@ -287,7 +287,7 @@ def test_live_figure9_breach_and_switching_band(produced):
 
 
 def test_figures_return_none_and_print_their_fingerprints(produced, capsys):
-    from frictionlib.figures import boundary_layer as draw
+    from frictionlib.book.ch06_boundary_layer import figures as draw
 
     config, results = produced
     fig9 = bl.figure9(config)

@@ -32,7 +32,7 @@ from urllib.parse import unquote, urlsplit
 import pytest
 
 from book import CONVERTED, ROOT
-from frictionlib.figures import style
+from frictionlib.book import style
 
 CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                   "--disable-background-networking", "--disable-component-update", "--disable-sync",
@@ -261,7 +261,7 @@ def _figure_sizes(s) -> list[str]:
     for i in (i for i in s["images"] if i["output"]):
         if i["drawn"] is None or abs(i["shown"] - float(i["drawn"])) > 1:
             found.append(f"{i['src']} drawn {i['drawn']} px wide, shown {i['shown']:.0f} px "
-                         "(make it with frictionlib.figures.style.figure)")
+                         "(make it with frictionlib.book.style.figure)")
         elif i["natural"] < 2 * i["shown"] - 2:
             found.append(f"{i['src']} stored {i['natural']} px for {i['shown']:.0f} px shown (not 2x)")
     return found
@@ -274,7 +274,7 @@ def test_figures_are_shown_at_their_drawn_size_and_stored_sharp(seen):
 def test_the_column_is_as_wide_as_the_figure_style_assumes(seen):
     for page, s in seen.items():
         assert abs(s["column"] - style.COLUMN_WIDTH_PX) <= 1, \
-            f"{page}: text column {s['column']} px, frictionlib.figures.style says {style.COLUMN_WIDTH_PX}"
+            f"{page}: text column {s['column']} px, frictionlib.book.style says {style.COLUMN_WIDTH_PX}"
         if s["figureWidth"] is not None:
             assert abs(s["figureWidth"] - style.FIGURE_WIDTH_PX) <= 1, \
                 f"{page}: figure column {s['figureWidth']} px, the style says {style.FIGURE_WIDTH_PX}"

@@ -4,7 +4,7 @@
   (nbval still compares the text); nothing is written to stderr;
 - figures: every image is a numbered, captioned figure (``mystnb.figure`` with
   ``name`` and ``caption``), stored at twice the size it is shown and no wider
-  than the figure column (frictionlib.figures.style);
+  than the figure column (frictionlib.book.style);
 - tables: every table is a ``display.table(df, name=..., caption=...)`` output
   (a named ``{list-table}``), never a pandas HTML table;
 - every named figure and table is cited in the chapter with ``{numref}``; a table shown
@@ -20,8 +20,8 @@ import struct
 import pytest
 
 import book
-from frictionlib import display
-from frictionlib.figures import style
+from frictionlib.book import display
+from frictionlib.book import style
 
 NAME = re.compile(r"^:name: (\S+)$", re.M)
 

@@ -4,11 +4,11 @@ import shutil
 
 import pytest
 
-from frictionlib.config import REQUIRED_INPUTS, BookConfig, Setup
+from frictionlib.book.config import REQUIRED_INPUTS, BookConfig, Setup
 from frictionlib.controllers import SlidingModeParams
 from frictionlib.friction.asperity import AsperityParams
 from frictionlib.params import PACKAGE_DATA
-from frictionlib.results import MissingResultError, ResultStore
+from frictionlib.book.results import MissingResultError, ResultStore
 
 
 def _copy_inputs(tmp_path):

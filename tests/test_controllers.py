@@ -278,7 +278,7 @@ def test_feedforward_with_the_plants_own_asperity_model_beats_a_gms_estimate(ran
     The GMS is the one identified from the plant (the stored product of the pipeline step
     ``gms_identified``). PD feedback (Kd = 200) so the feedback loop is stable. Measured ratio ~0.10.
     """
-    from frictionlib.config import BookConfig
+    from frictionlib.book.config import BookConfig
     from frictionlib.friction.asperity import AsperityModel
 
     config = BookConfig.load()

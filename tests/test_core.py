@@ -4,7 +4,8 @@ import json
 import numpy as np
 import pytest
 
-from frictionlib import display, validation
+from frictionlib.book import display
+from frictionlib import validation
 from frictionlib.friction import CoulombViscous, CoulombViscousParams, StaticStribeck, StribeckParams
 from frictionlib.plant import advance, simulate_open_loop
 

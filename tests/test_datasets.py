@@ -10,7 +10,7 @@ import pytest
 
 from frictionlib.datasets import (DRIVES, DataFileError, load_start_stop_run, load_steady_state_folder,
                                   load_steady_state_run, load_tribometer, read_epos)
-from frictionlib.config import BookConfig
+from frictionlib.book.config import BookConfig
 
 CONFIG = BookConfig.load()
 TRIBOMETER = CONFIG.external_path("tribometer", "test_data_2.txt")

@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from frictionlib.config import BookConfig
-from frictionlib.experiments import derivation
+from frictionlib.book.config import BookConfig
+from frictionlib.book.ch01_derivation import experiments as derivation
 
 
 @pytest.fixture(scope="module")

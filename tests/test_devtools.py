@@ -2,7 +2,7 @@
 import os
 import subprocess
 
-from frictionlib.devtools import tree_changes, tree_snapshot
+from conftest import tree_changes, tree_snapshot
 
 
 def _repo(tmp_path):

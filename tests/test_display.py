@@ -11,8 +11,9 @@ import pytest  # noqa: E402
 from IPython.core.interactiveshell import InteractiveShell  # noqa: E402
 from IPython.utils.capture import capture_output  # noqa: E402
 
-from frictionlib import display, plotting  # noqa: E402
-from frictionlib.figures import style  # noqa: E402
+from frictionlib.book import display  # noqa: E402
+from frictionlib.book import plotting
+from frictionlib.book import style  # noqa: E402
 
 
 @pytest.fixture(scope="module", autouse=True)

@@ -11,8 +11,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from frictionlib.config import BookConfig
-from frictionlib.experiments import friction_phenomena as fp
+from frictionlib.book.config import BookConfig
+from frictionlib.book.ch02_friction_models import phenomena as fp
 from frictionlib.friction import GMS, AsperityModel, AsperityParams, GMSParams
 from frictionlib.identification import GMSExperimentSettings
 from frictionlib.uncertainty_band import presliding_range

@@ -8,8 +8,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from frictionlib.config import BookConfig
-from frictionlib.experiments import friction_phenomena as fp
+from frictionlib.book.config import BookConfig
+from frictionlib.book.ch02_friction_models import phenomena as fp
 from frictionlib.friction import CoulombViscous, CoulombViscousParams
 
 

@@ -1,6 +1,6 @@
 """Every number glued into the prose is the number its cell printed, and nbval checks it.
 
-``frictionlib.display.glue`` stores a glue record (what ``{glue:text}`` pastes)
+``frictionlib.book.display.glue`` stores a glue record (what ``{glue:text}`` pastes)
 and prints a check line ``glue name = value`` beside it, in a cell tagged
 ``remove-stdout``. Here, in every converted chapter (tests/book.py): each record
 has its check line with the same text, each check line its record, each glued

@@ -5,9 +5,9 @@ import pytest
 from frictionlib.friction import GMS, GMSParams, LuGre, LuGreParams
 from frictionlib.identification import (GMSExperimentSettings, fit_maxwell_slip, fit_steady_sliding,
                                         identify_gms)
-from frictionlib.config import BookConfig
+from frictionlib.book.config import BookConfig
 from frictionlib.identification import gms_fit
-from frictionlib.experiments import gms_identification as gi
+from frictionlib.book.ch02_friction_models import gms_identification as gi
 from frictionlib.references import filtered_random
 
 TRUE = GMSParams(k=[5e4, 2.5e4, 1.5e4, 1.0e4], alpha=[0.2, 0.25, 0.3, 0.25], Fc=0.95, Fs=1.45, Vs=8e-4,

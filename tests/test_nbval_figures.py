@@ -1,7 +1,7 @@
 """nbval really checks figures: a changed curve must fail, the stored chapter must pass.
 
 nbval ignores PNG data, so every figure prints a text fingerprint of its data
-(frictionlib.plotting.show). These tests prove the mechanism end to end on
+(frictionlib.book.plotting.show). These tests prove the mechanism end to end on
 chapter 1: a copy with one plotted number changed fails nbval; the untouched
 chapter passes.
 """
@@ -15,7 +15,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from book import notebook_path, run_nbval  # noqa: E402
-from frictionlib.plotting import figure_fingerprint  # noqa: E402
+from frictionlib.book.plotting import figure_fingerprint  # noqa: E402
 
 CHAPTER = notebook_path("01_derivation")
 FIGURE_NAME = "fig-switching-law"

@@ -15,15 +15,16 @@ import pandas as pd
 import pytest
 import scipy.signal
 
-from frictionlib import pipeline, stats
-from frictionlib.config import BookConfig
+from frictionlib.book import pipeline
+from frictionlib import stats
+from frictionlib.book.config import BookConfig
 from frictionlib.controllers import PD, PDParams, SlidingMode, SlidingModeParams, StackedController
 from frictionlib.estimators import BackwardDifference, KalmanVelocity, StackedEstimator, estimate_record
-from frictionlib.experiments import noise_robustness as nr
+from frictionlib.book import ch05_noise_robustness as nr
 from frictionlib.friction import StaticStribeck, StribeckParams
 from frictionlib.metrics import rms_error
 from frictionlib.references import FilteredRandomParams, filtered_random
-from frictionlib.scorecard import read_quantities
+from frictionlib.book.scorecard import read_quantities
 from frictionlib.simulate import Measurement, Plant, simulate
 
 T = 1e-3

@@ -14,9 +14,9 @@ REPO = Path(__file__).resolve().parents[1]
 SCRIPT = textwrap.dedent("""
     import frictionlib, numpy as np
     from pathlib import Path
-    from frictionlib.config import BookConfig
+    from frictionlib.book.config import BookConfig
     from frictionlib.controllers import SlidingMode, SlidingModeParams
-    from frictionlib.experiments.derivation import reaching_condition_check
+    from frictionlib.book.ch01_derivation.experiments import reaching_condition_check
     from frictionlib.friction.asperity import AsperityModel
     from frictionlib.metrics import rms_error
     from frictionlib.references import filtered_random

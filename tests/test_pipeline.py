@@ -4,9 +4,9 @@ import json
 import pandas as pd
 import pytest
 
-from frictionlib import pipeline
-from frictionlib.config import BookConfig
-from frictionlib.pipeline import Product
+from frictionlib.book import pipeline
+from frictionlib.book.config import BookConfig
+from frictionlib.book.pipeline import Product
 
 
 @pytest.fixture

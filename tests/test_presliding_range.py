@@ -6,10 +6,10 @@ import shutil
 import numpy as np
 import pytest
 
-from frictionlib.config import BookConfig
-from frictionlib.experiments import friction_phenomena as fp
+from frictionlib.book.config import BookConfig
+from frictionlib.book.ch02_friction_models import phenomena as fp
 from frictionlib.friction import GMS, AsperityModel, CoulombViscous, CoulombViscousParams, GMSParams
-from frictionlib.results import MissingResultError
+from frictionlib.book.results import MissingResultError
 from frictionlib.uncertainty_band import presliding_range
 
 #: a GMS with a flat Stribeck curve: rate independent, its reversal branch is the virgin curve doubled (Masing)

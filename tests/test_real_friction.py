@@ -13,14 +13,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from frictionlib.config import BookConfig
-from frictionlib.experiments import real_friction as rf
-from frictionlib.experiments.real_friction import loop as real_plant
-from frictionlib.experiments.real_friction.phenomena import _phenomena_numbers
+from frictionlib.book.config import BookConfig
+from frictionlib.book import ch09_real_friction as rf
+from frictionlib.book.ch09_real_friction import loop as real_plant
+from frictionlib.book.ch09_real_friction.phenomena import _phenomena_numbers
 from frictionlib.friction import GMS, GMSParams
 from frictionlib.identification import RecordSettings, identify_record
 from frictionlib.identification.synthetic import ReciprocatingMotion, reciprocating_motion, simulate_record
-from frictionlib.results import ResultStore
+from frictionlib.book.results import ResultStore
 
 CONFIG = BookConfig.load()
 DATA, SETTINGS = rf.load_settings(CONFIG)
@@ -284,7 +284,7 @@ def test_the_noise_and_layer_tables_take_the_book_and_the_paper_from_the_scoreca
 
 
 def test_error_traces_measure_after_the_transient():
-    from frictionlib.experiments.real_friction.loop import ErrorTraces
+    from frictionlib.book.ch09_real_friction.loop import ErrorTraces
 
     t = np.arange(11) * 0.1
     error = np.where(t < 0.5 - 1e-12, 9.0, np.array([1.0, -3.0] * 6)[:11])     # large only in the transient

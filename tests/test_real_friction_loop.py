@@ -3,11 +3,11 @@ the tables use the book's definitions, the scorecard gets every quantity it asks
 import numpy as np
 import pytest
 
-from frictionlib import scorecard
-from frictionlib.config import BookConfig
-from frictionlib.experiments import real_friction as rf
-from frictionlib.experiments.real_friction import loop as real_plant
-from frictionlib.experiments.tracking.table2 import Table2Settings
+from frictionlib.book import scorecard
+from frictionlib.book.config import BookConfig
+from frictionlib.book import ch09_real_friction as rf
+from frictionlib.book.ch09_real_friction import loop as real_plant
+from frictionlib.book.ch03_smc_tuning.table2 import Table2Settings
 
 CONFIG = BookConfig.load()
 SETTINGS = real_plant.load_loop_settings(CONFIG)

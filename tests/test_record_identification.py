@@ -19,7 +19,7 @@ from frictionlib.identification import (MotionRecord, RecordSettings, estimate_m
                                         segment_record)
 from frictionlib.identification.static_maps import SlidingPoints
 from frictionlib.identification.synthetic import ReciprocatingMotion, reciprocating_motion, simulate_record
-from frictionlib.config import BookConfig
+from frictionlib.book.config import BookConfig
 
 CONFIG = BookConfig.load()
 CFG = CONFIG.section("synthetic_tribometer")

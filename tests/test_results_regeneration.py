@@ -7,8 +7,8 @@ cores); ``-m "not regeneration"`` leaves it out while developing.
 """
 import pytest
 
-from frictionlib import pipeline
-from frictionlib.config import BookConfig
+from frictionlib.book import pipeline
+from frictionlib.book.config import BookConfig
 
 pytestmark = pytest.mark.regeneration
 

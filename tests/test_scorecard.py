@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 import book
-from frictionlib import scorecard
-from frictionlib.config import BookConfig
+from frictionlib.book import scorecard
+from frictionlib.book.config import BookConfig
 from frictionlib.params import PACKAGE_DATA
-from frictionlib.results import ResultStore
-from frictionlib.scorecard import Quantity, fill, paper_value, quantity_table, verdict
+from frictionlib.book.results import ResultStore
+from frictionlib.book.scorecard import Quantity, fill, paper_value, quantity_table, verdict
 
 T = 0.3
 

@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from frictionlib.config import BookConfig
+from frictionlib.book.config import BookConfig
 from frictionlib.controllers import SlidingModeParams
-from frictionlib.experiments import identification as idn
-from frictionlib.results import MissingResultError
+from frictionlib.book import ch07_identification as idn
+from frictionlib.book.results import MissingResultError
 from frictionlib.identification.smc_variables import (IdentificationSettings, MeasuredRuns, acceleration_noise_std,
                                                       estimate_friction, identify_smc_variables)
 from frictionlib.uncertainty_band import V1Law, design_v1, equivalent_sinusoid

@@ -1,4 +1,4 @@
-"""The study of plausible setups (frictionlib.study): engines agree, a killed worker loses nothing, the store
+"""The study of plausible setups (frictionlib.book.ch10_study): engines agree, a killed worker loses nothing, the store
 resumes, a malformed space is rejected naming the entry, the claims use the scorecard's rules.
 
 A small space (short records, a coarse gain grid, two seeds, two control periods) keeps the file fast;
@@ -16,13 +16,14 @@ import time
 import numpy as np
 import pytest
 
-from frictionlib import scorecard
-from frictionlib.config import BookConfig
-from frictionlib.study import engine, space as sp
-from frictionlib.study.analysis import first_order
-from frictionlib.study.claims import study_claims, verdicts
-from frictionlib.study.evaluate import base_from_config, evaluate_chunk, quantities
-from frictionlib.study.store import StudyStore, setup_key
+from frictionlib.book import scorecard
+from frictionlib.book.config import BookConfig
+from frictionlib.book.ch10_study import engine
+from frictionlib.book.ch10_study import space as sp
+from frictionlib.book.ch10_study.analysis import first_order
+from frictionlib.book.ch10_study.claims import study_claims, verdicts
+from frictionlib.book.ch10_study.evaluate import base_from_config, evaluate_chunk, quantities
+from frictionlib.book.ch10_study.store import StudyStore, setup_key
 
 CONFIG = BookConfig.load()
 RAW = json.loads((CONFIG.inputs / "study_space.json").read_text())
@@ -124,7 +125,7 @@ def test_key_changes_with_setup_inputs_and_code(small, monkeypatch):
     other = base_from_config(CONFIG, sp.parse_space({**small_raw(), "settings": {**small_raw()["settings"],
                                                                                  "duration": 1.6}}))
     assert key != setup_key(setups[0], other)
-    import frictionlib.study.store as store_module
+    import frictionlib.book.ch10_study.store as store_module
     monkeypatch.setattr(store_module, "CODE_VERSION", "another")
     assert key != setup_key(setups[0], base)
 
@@ -199,7 +200,7 @@ def test_first_order_index_finds_the_deciding_variable():
 
 
 # ---------------------------------------------------------------------------------------------
-# the validation of the study's shortcuts (frictionlib.study.validation)
+# the validation of the study's shortcuts (frictionlib.book.ch10_study.validation)
 
 def validation_raw(record: dict, plant: dict) -> dict:
     raw = small_raw()
@@ -211,7 +212,7 @@ def validation_raw(record: dict, plant: dict) -> dict:
 def validated(tmp_path_factory):
     """The validation of 2 setups of the small space: the 'record' variant IS the study's (no override),
     the asperity comparison on a 0.8 s record."""
-    from frictionlib.study import validation as va
+    from frictionlib.book.ch10_study import validation as va
 
     space = sp.parse_space(validation_raw({}, {"duration": 0.8, "transient": 0.3}))
     base = base_from_config(CONFIG, space)
@@ -225,7 +226,7 @@ def validated(tmp_path_factory):
 
 def test_validation_writes_its_table_and_what_it_ran(validated):
     import pandas as pd
-    from frictionlib.study import validation as va
+    from frictionlib.book.ch10_study import validation as va
 
     space, base, setups, claims, folder, table = validated
     stored = pd.read_csv(folder / "validation.csv")
@@ -247,7 +248,7 @@ def test_validation_writes_its_table_and_what_it_ran(validated):
 
 
 def test_validation_agrees_fully_with_itself_and_resumes(validated, monkeypatch):
-    from frictionlib.study import validation as va
+    from frictionlib.book.ch10_study import validation as va
 
     space, base, setups, claims, folder, table = validated
     same = table[table["comparison"] == "record"]
@@ -264,7 +265,7 @@ def test_validation_agrees_fully_with_itself_and_resumes(validated, monkeypatch)
 
 def test_asperity_plant_scales_like_the_gms_plant():
     from frictionlib.friction.asperity import AsperityModel
-    from frictionlib.study.evaluate import AsperityStudyBase, asperity_params
+    from frictionlib.book.ch10_study.evaluate import AsperityStudyBase, asperity_params
 
     space = sp.parse_space(validation_raw({}, {}))
     base = base_from_config(CONFIG, space)
@@ -297,7 +298,7 @@ def test_validation_settings_do_not_change_the_study_records():
     ({"extra": 1}, r"settings\.validation has unknown entries \['extra'\]"),
 ])
 def test_bad_validation_settings_rejected_naming_the_entry(change, words):
-    from frictionlib.study import validation as va
+    from frictionlib.book.ch10_study import validation as va
 
     raw = validation_raw({}, {})
     raw["settings"]["validation"].update(change)

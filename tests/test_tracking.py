@@ -7,11 +7,13 @@ import pandas as pd
 import pytest
 
 from frictionlib import stats
-from frictionlib.config import BookConfig
+from frictionlib.book.config import BookConfig
 from frictionlib.controllers import (PD, DivergenceGuard, PDParams, SlidingModeParams, StackedController,
                                      load_parameter_sets)
-from frictionlib.experiments import tracking as tr
-from frictionlib.experiments.tracking import checks, table2, tuning
+from frictionlib.book import ch03_smc_tuning as tr
+from frictionlib.book.ch03_smc_tuning import checks
+from frictionlib.book.ch03_smc_tuning import table2
+from frictionlib.book.ch03_smc_tuning import tuning
 from frictionlib.friction import CoulombViscous, CoulombViscousParams
 from frictionlib.friction.asperity import AsperityModel
 from frictionlib.plant import Plant, simulate_open_loop
@@ -226,7 +228,7 @@ def test_v1_is_the_law_at_the_equivalent_sinusoid(variables, loop):
 
 def test_fs_fp_cover_the_plants_sliding_friction(variables):
     """Steady sliding at speeds between the grid points of the derivation stays inside F_s +- f_p."""
-    from frictionlib.experiments import friction_phenomena as fp
+    from frictionlib.book.ch02_friction_models import phenomena as fp
 
     lo, hi = variables.speed_range
     grid = np.geomspace(lo, hi, PROTOCOL.speed_points)

@@ -347,7 +347,7 @@ def test_law_interval_is_the_t_interval_and_refuses_fixed_exponents():
 
 
 def test_the_tolerance_is_read_from_the_chapter_settings():
-    from frictionlib.config import BookConfig
+    from frictionlib.book.config import BookConfig
 
     config = BookConfig.load()
     assert ub.v1_tolerance(config) == config.sections["v1_design"]["tolerance"]

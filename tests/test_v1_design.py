@@ -11,11 +11,11 @@ import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 
 from frictionlib import uncertainty_band as ub  # noqa: E402
-from frictionlib.config import BookConfig  # noqa: E402
+from frictionlib.book.config import BookConfig  # noqa: E402
 from frictionlib.controllers import SlidingModeParams  # noqa: E402
-from frictionlib.experiments import v1_design as vd  # noqa: E402
-from frictionlib.experiments import v1_report as vr  # noqa: E402
-from frictionlib.results import MissingResultError  # noqa: E402
+from frictionlib.book.ch04_v1_design import design as vd  # noqa: E402
+from frictionlib.book.ch04_v1_design import report as vr  # noqa: E402
+from frictionlib.book.results import MissingResultError  # noqa: E402
 
 SMALL = dict(frequencies=(1.0, 2.0, 4.0), amplitudes=(0.5e-3, 1e-3, 2e-3), row_amplitude=1e-3,
              row_frequency=2.0, panel_frequencies=(4.0, 1.0), panel_amplitudes=(2e-3, 0.5e-3),
@@ -302,7 +302,7 @@ def test_settings_checks(design, change, name):
 
 
 def test_figures_return_none_and_print_their_fingerprints(config, produced, capsys):
-    from frictionlib.figures import v1_design as draw
+    from frictionlib.book.ch04_v1_design import figures as draw
 
     results, _ = produced
     assert draw.friction_velocity_loops(vr.panel_loops(config, results)) is None

@@ -452,7 +452,7 @@ def residual_table(plant: ExperimentData, model: ExperimentData) -> pd.DataFrame
         rows.append({"experiment": name, "fitted": fitted, "n_samples": int(np.size(p)), "rms_N": rms,
                      "relative": rms / float(np.ptp(p))})
     table = pd.DataFrame(rows)
-    # object dtype: frictionlib.display.table tests every column with np.issubdtype,
+    # object dtype: frictionlib.book.display.table tests every column with np.issubdtype,
     # which does not accept pandas' string dtype
     table["experiment"] = table["experiment"].astype(object)
     return table

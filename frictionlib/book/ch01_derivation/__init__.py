@@ -1,0 +1,1 @@
+"""frictionlib.book.ch01_derivation"""

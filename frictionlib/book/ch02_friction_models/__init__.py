@@ -1,0 +1,1 @@
+"""frictionlib.book.ch02_friction_models"""

@@ -1,0 +1,31 @@
+"""Chapter 3: tuning the controllers, the paper's Figure 7 and Table 2.
+
+The loop is the book's shared setup (:class:`.loop.TrackingLoop`, built from
+the configuration): a 1 kg mass on the asperity plant, a digital controller at
+``T = 1 ms`` with a zero-order hold, the plant integrated with ``substeps``
+steps per period, the filtered random reference. Errors are measured after
+the reference's transient window. Modules:
+
+- :mod:`.loop`: the schemes and their labels, the loop, guarded batched runs;
+- :mod:`.smc_design`: the SMC's friction variables from the plant's friction;
+- :mod:`.tuning`: the tuning protocol and the batched searches (step ``tuning``);
+- :mod:`.table2`: the paper's Table 2 over many references, the step-size check;
+- :mod:`.checks`: the Figure 7 run, the initial-offset check, the feedforward
+  check, the linear loop at the tuned gains;
+- :mod:`.steps`: the pipeline steps ``tuning`` and ``table2`` and their products.
+
+The drawing is :mod:`frictionlib.book.ch03_smc_tuning.figures`.
+"""
+from frictionlib.book.ch03_smc_tuning import checks  # noqa: F401
+from frictionlib.book.ch03_smc_tuning import loop
+from frictionlib.book.ch03_smc_tuning import smc_design
+from frictionlib.book.ch03_smc_tuning import steps
+from frictionlib.book.ch03_smc_tuning import table2
+from frictionlib.book.ch03_smc_tuning import tables
+from frictionlib.book.ch03_smc_tuning import tuning
+from frictionlib.book.ch03_smc_tuning.checks import FigureRun, feedforward_check, figure_run, largest_settling_offset, offset_sweep, pure_p_linear_stability, tuned_parameter_table
+from frictionlib.book.ch03_smc_tuning.loop import LABELS, PAPER_SCHEMES, SCHEMES, TrackingLoop, error_measures, run_guarded  # noqa: F401
+from frictionlib.book.ch03_smc_tuning.smc_design import SMCVariables, derive_smc_variables, plant_smc_variables  # noqa: F401
+from frictionlib.book.ch03_smc_tuning.steps import read_smc_variables, tracking_loop  # noqa: F401
+from frictionlib.book.ch03_smc_tuning.table2 import Table2Settings, band_statistics, control_table, run_schemes, step_precision, step_size_check, summary
+from frictionlib.book.ch03_smc_tuning.tuning import CandidateRuns, TuningProtocol, tune_all  # noqa: F401

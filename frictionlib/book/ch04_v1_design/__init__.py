@@ -1,0 +1,1 @@
+"""frictionlib.book.ch04_v1_design"""

@@ -1,0 +1,1 @@
+"""frictionlib.book.ch06_boundary_layer"""

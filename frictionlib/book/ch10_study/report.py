@@ -1,0 +1,257 @@
+"""The full study (``make study``) and the products the chapter reads; the chapter's live check.
+
+:func:`run_study` samples the space, evaluates the sampled setups and the
+book's own setup through the engine (the store makes a rerun free), runs the
+inverse search, and writes into the study folder (``data/study/``):
+
+- ``study.csv``: one row per sampled setup (:func:`.analysis.setup_table`), ``book.csv`` the book's setup;
+- ``scorecard_study.csv``: rows ``share.<claim id>, value, low, high`` (the scorecard's column);
+- ``shares.csv``, ``sensitivity.csv``: :func:`.analysis.shares`, :func:`.analysis.sensitivity`;
+- ``inverse.json``: the inverse search's best setup, its numbers beside the paper's, what it tried;
+- ``manifest.json``: the code version, the number of setups and the record key of each, in order;
+- ``validation.csv``, ``validation.json``: how far the study's shortcuts can be trusted (:mod:`.validation`).
+
+Nothing here reads the clock: the products depend only on the inputs.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from frictionlib.book import scorecard
+from frictionlib.stats import CONFIDENCE
+from frictionlib.book.ch10_study import CODE_VERSION
+from frictionlib.book.ch10_study.analysis import inverse_objective, inverse_search, paper_targets, sensitivity, setup_table, shares
+from frictionlib.book.ch10_study.claims import study_claims
+from frictionlib.book.ch10_study.engine import SERIAL, client_for, run_setups
+from frictionlib.book.ch10_study.evaluate import base_from_config, evaluate_chunk, quantities
+from frictionlib.book.ch10_study.space import load_space, sample
+from frictionlib.book.ch10_study.store import MANIFEST, StudyStore, read_manifest, setup_key
+
+SPACE_FILE = "study_space.json"
+
+
+def _write_json(path: Path, d) -> None:
+    path.write_text(json.dumps(d, indent=1, sort_keys=True) + "\n")
+
+
+def run_study(config, folder, scheduler=None, workers: int = 2, progress: bool = False, n_setups=None,
+              inverse: bool = True, validation: bool = True) -> dict:
+    """The study of the module docstring into ``folder``; returns the manifest.
+
+    ``validation``: then also :func:`.validation.run_validation` (``validation.csv``, ``validation.json``).
+    """
+    space = load_space(config.inputs / SPACE_FILE)
+    base = base_from_config(config, space)
+    store = StudyStore(folder)
+    setups = sample(space, n_setups)
+    book = space.book_setup()
+    with (client_for(scheduler, workers) if scheduler != SERIAL else _no_client()) as client:
+        def evaluate_many(batch):
+            return run_setups(batch, base, store, scheduler=scheduler, workers=workers, progress=progress,
+                              client=client)
+
+        records = evaluate_many(setups + [book])
+        claims = study_claims(config, records[0])
+        targets = paper_targets(config.paper)
+        table = setup_table(setups, records[:-1], claims, space, targets)
+        book_row = setup_table([book], records[-1:], claims, space, targets)
+        inverse_products = {}
+        if inverse:
+            inv = space.settings["inverse"]
+            size = int(inv["popsize"]) * space.dimension
+            best = table.sort_values("objective", kind="stable").head(size - 1)
+            start = np.array([space.unit_point(book)] + [space.unit_point(r[list(space.names)].to_dict())
+                                                         for _, r in best.iterrows()])
+            result, tried = inverse_search(space, evaluate_many, targets, start, inv)
+            inverse_products = _inverse_products(space, base, store, targets, result, tried, table, inv)
+    folder = Path(folder)
+    table.to_csv(folder / "study.csv", index=False)
+    book_row.to_csv(folder / "book.csv", index=False)
+    share = shares(table, claims)
+    share.to_csv(folder / "shares.csv", index=False)
+    scorecard.quantity_table([(f"share.{r.claim}", r.share, r.low, r.high) for r in share.itertuples()]).to_csv(
+        folder / "scorecard_study.csv", index=False)
+    sensitivity(table, claims, space).to_csv(folder / "sensitivity.csv", index=False)
+    if inverse:
+        _write_json(folder / "inverse.json", inverse_products)
+    manifest = {"code_version": CODE_VERSION, "n_setups": len(setups), "claims": list(claims.ids),
+                "keys": [setup_key(s, base) for s in setups], "book_key": setup_key(book, base)}
+    _write_json(folder / MANIFEST, manifest)
+    if validation:          # after the study's products, so a failed validation loses none of them
+        from frictionlib.book.ch10_study.validation import run_validation
+        with (client_for(scheduler, workers) if scheduler != SERIAL else _no_client()) as client:
+            run_validation(space, base, setups, claims, folder, config.plant, scheduler=scheduler,
+                           workers=workers, client=client, progress=progress)
+    return manifest
+
+
+class _no_client:
+    def __enter__(self):
+        return None
+
+    def __exit__(self, *exc):
+        return False
+
+
+def _inverse_products(space, base, store, targets, result, tried, table, inv) -> dict:
+    objectives = np.array([o for _, o in tried])
+    best_setup, best = tried[int(np.argmin(objectives))]
+    record = store.read(setup_key(best_setup, base))
+    q = quantities(record)
+    tolerance = float(inv["tolerance"])
+    return {"best_setup": best_setup, "best_objective": best, "within_tolerance": bool(best <= tolerance),
+            "tolerance": tolerance, "evaluations": len(tried), "generations": int(result.nit),
+            "numbers": [{"quantity": name, "ours_m": q[name][0], "paper_m": value} for name, value in
+                        targets.items()],
+            "best_sampled_objective": float(table["objective"].min()),
+            "sampled_within_tolerance": int((table["objective"] <= tolerance).sum()),
+            "tried_keys": [setup_key(s, base) for s, _ in tried]}
+
+
+def live_check(config, folder, count=None, seed=None) -> pd.DataFrame:
+    """Re-evaluate a seeded random subset of the stored setups here and now; compare with the store.
+
+    Returns one row per setup: its key (first 12 hex digits), control period, and the largest relative
+    difference of any stored measure (0 when the rerun reproduces the record bit for bit).
+    """
+    space = load_space(config.inputs / SPACE_FILE)
+    base = base_from_config(config, space)
+    store = StudyStore(folder)
+    manifest = read_manifest(folder)
+    count = int(space.settings["live_setups"] if count is None else count)
+    rng = np.random.default_rng(int(space.settings["live_seed"] if seed is None else seed))
+    setups = sample(space, manifest["n_setups"])
+    chosen = sorted(rng.choice(len(setups), size=count, replace=False).tolist())
+    rows = []
+    by_period: dict = {}
+    for i in chosen:
+        by_period.setdefault(setups[i]["control_period"], []).append(i)
+    for period, idx in sorted(by_period.items()):
+        fresh = evaluate_chunk([setups[i] for i in idx], base)
+        for i, rec in zip(idx, fresh):
+            key = setup_key(setups[i], base)
+            if key != manifest["keys"][i]:
+                raise ValueError(f"setup {i}: key {key} is not the manifest's (the inputs changed: `make study`)")
+            stored = store.read(key)
+            a, b = _flat(rec), _flat(stored)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                both = np.isfinite(a) & np.isfinite(b)
+                diff = np.where(both, np.abs(a - b) / np.maximum(np.abs(b), 1e-300), (a != b).astype(float))
+            rows.append({"setup": i, "key": key[:12], "control_period": period,
+                         "largest_difference": float(np.max(diff))})
+    return pd.DataFrame(rows).sort_values("setup").reset_index(drop=True)
+
+
+def _flat(record: dict) -> np.ndarray:
+    values = [v for name in sorted(record["runs"]) for m in ("rms", "max", "tv") for v in record["runs"][name][m]]
+    values += [record["tuned"]["P"], record["tuned"]["P+FF"], record["v1"], record["static_friction"]]
+    return np.array(values, dtype=float)
+
+
+def stored_claims(config, manifest: dict):
+    """The claims a stored study evaluated (its manifest's), with the scorecard's paper numbers and tolerance."""
+    from frictionlib.book.ch10_study.claims import Claims
+
+    spec = config.section("scorecard")
+    chosen = tuple(c for c in spec["claims"] if c["id"] in manifest["claims"])
+    return Claims(claims=chosen, paper=dict(config.paper), tolerance=float(spec["tolerance"]))
+
+
+class StoredStudy:
+    """The products of a stored study, read for the chapter (nothing is computed here)."""
+
+    def __init__(self, config, folder):
+        self.folder = Path(folder)
+        self.manifest = read_manifest(self.folder)
+        self.space = load_space(config.inputs / SPACE_FILE)
+        self.base = base_from_config(config, self.space)
+        self.store = StudyStore(self.folder)
+        self.table = pd.read_csv(self.folder / "study.csv")
+        self.book = pd.read_csv(self.folder / "book.csv").fillna("")
+        self.shares = pd.read_csv(self.folder / "shares.csv")
+        self.sensitivity = pd.read_csv(self.folder / "sensitivity.csv")
+        self.inverse = json.loads((self.folder / "inverse.json").read_text())
+        self.claims = stored_claims(config, self.manifest)
+        for v in self.space.variables:                       # the categories read back as written
+            if v.kind == "choice":
+                self.table[v.name] = self.table[v.name].astype(str)
+
+    def record(self, key: str) -> dict:
+        return self.store.read(key)
+
+    @property
+    def book_record(self) -> dict:
+        return self.store.read(self.manifest["book_key"])
+
+
+#: the claims the chapter's prose and region figure discuss
+HEADLINE = ("t2_ff_equal", "t3_ff", "smc_robust", "bl_costs", "bl_costs_max", "t2_p_worst")
+
+
+def chapter_numbers(config, study: StoredStudy) -> dict:
+    """Every number of chapter 10's prose: ``{glue name: (value, significant figures)}``."""
+    from frictionlib.book.ch10_study.analysis import VARIABLE_WORDS, claim_label, decisive
+
+    s = study.space.settings
+    tuned_book = study.book_record["tuned"]
+    ch3 = config.results.tuned_controllers()
+    out = {"n_setups": (study.manifest["n_setups"], None), "n_variables": (study.space.dimension, None),
+           "n_claims": (len(study.claims.claims), None), "confidence_pct": (100 * CONFIDENCE, 3), "duration": (s["duration"], 3),
+           "transient": (s["transient"], 3), "n_eval_seeds": (len(s["evaluation_seeds"]), None),
+           "n_tuning_seeds": (len(s["tuning_seeds"]), None), "grid_points": (s["gain_grid_points"], None),
+           "grid_ratio": (float(np.sqrt(study.base.gain_margin)), 3), "gain_margin": (study.base.gain_margin, 3),
+           "grid_low": (s["gain_grid_low"], 3),
+           "book_kp_p": (tuned_book["P"], 3), "book_kp_ff": (tuned_book["P+FF"], 3),
+           "ch3_kp_p": (ch3["P"].proportional_gain, 3), "ch3_kp_ff": (ch3["P_feedforward"].proportional_gain, 3),
+           "layer_mm": (study.base.layer_thickness * 1e3, 3), "perturbation_pct": (100 * s["feedforward_perturbation"], 3)}
+    out["book_kp_p_ratio"] = (tuned_book["P"] / ch3["P"].proportional_gain, 2)
+    out["book_kp_ff_ratio"] = (tuned_book["P+FF"] / ch3["P_feedforward"].proportional_gain, 2)
+    share = study.shares.set_index("claim")
+    for c in study.claims.ids:
+        out[f"share_{c}"] = (100 * share.loc[c, "share"], 2)
+        out[f"share_{c}_low"] = (100 * share.loc[c, "low"], 2)
+        out[f"share_{c}_high"] = (100 * share.loc[c, "high"], 2)
+        out[f"book_{c}"] = (study.book[f"verdict.{c}"].iloc[0] or "no number", None)
+    for c in HEADLINE:
+        first, second = decisive(study.sensitivity, c)
+        row = study.sensitivity.set_index("claim").loc[c]
+        out[f"decisive_{c}"] = (VARIABLE_WORDS[first], None)
+        out[f"decisive2_{c}"] = (VARIABLE_WORDS[second], None)
+        out[f"index_{c}"] = (float(row[first]), 2)
+        out[f"index2_{c}"] = (float(row[second]), 2)
+    edge = 0
+    top = int(s["gain_grid_points"]) - 1
+    for key in study.manifest["keys"]:
+        t = study.record(key)["tuned"]
+        edge += any(t[f"{k}.grid_index"] in (0, top) or not t[f"{k}.admissible"] for k in ("P", "P+FF"))
+    out["edge_pct"] = (100 * edge / study.manifest["n_setups"], 2)
+    diverged = int(np.sum(~np.isfinite(study.table["objective"].to_numpy(dtype=float))))
+    out["no_number_pct"] = (100 * diverged / study.manifest["n_setups"], 2)
+    from frictionlib.book.ch10_study.analysis import TARGETS, paper_targets
+    targets = paper_targets(config.paper)
+    table2 = {q: targets[q] for q, _ in TARGETS[:6]}
+    misses = [inverse_objective(study.record(k), table2) for k in study.manifest["keys"]]
+    out["table2_within"] = (int(np.sum(np.asarray(misses) <= study.inverse["tolerance"])), None)
+    out["table2_best_miss_pct"] = (100 * float(np.min(misses)), 2)
+    sens = study.sensitivity.set_index("claim").astype(float)
+    top = sens.max(axis=1)
+    out["max_index"] = (float(top.max()), 2)
+    out["max_index_claim"] = (claim_label(str(top.idxmax())), None)
+    out["max_index_variable"] = (VARIABLE_WORDS[str(sens.loc[top.idxmax()].idxmax())], None)
+    inv = study.inverse
+    worst = max(inv["numbers"], key=lambda n: abs(n["ours_m"] / n["paper_m"] - 1))
+    table_name, scheme, measure = worst["quantity"].split(".")
+    out["inverse_worst"] = (f"the {'RMS' if measure == 'rms' else 'maximum'} error of {scheme} "
+                            f"{'without' if table_name == 'table2' else 'with'} noise", None)
+    out["inverse_improved"] = ("improved on" if inv["best_objective"] < inv["best_sampled_objective"]
+                               else "did not improve on", None)
+    out.update(inverse_miss_pct=(100 * inv["best_objective"], 2), tolerance_pct=(100 * inv["tolerance"], 2),
+               inverse_evaluations=(inv["evaluations"], None), inverse_generations=(inv["generations"], None),
+               sampled_miss_pct=(100 * inv["best_sampled_objective"], 2),
+               sampled_within=(inv["sampled_within_tolerance"], None),
+               inverse_exists=("a setup" if inv["within_tolerance"] else "no setup", None))
+    return out

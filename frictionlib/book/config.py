@@ -1,0 +1,153 @@
+"""The book's explicit configuration: everything an experiment needs that is not computed.
+
+One :class:`BookConfig` is built once (``BookConfig.load()``) and passed into
+every experiment function and every pipeline step. It names the folders
+(``inputs``: the input parameter sets; ``results``: the derived results, a
+:class:`~frictionlib.book.results.ResultStore`; ``external``: the real measured data
+sets) and holds the shared setup parsed and validated at load time:
+
+- ``setup``: the loop of the book (plant mass, control period, plant sub-steps), ``data/setup.json``;
+- ``plant``: the asperity-level plant, ``data/plant_asperity.json``;
+- ``reference``: the paper's filtered random reference and its seeds, ``data/reference_random.json``;
+- ``controllers``: the hand-set starting controller parameter sets, ``data/controllers.json``;
+- ``noise``: sensor imperfections, disturbance level and the Monte Carlo seeds, ``data/noise.json``;
+- ``paper``: the paper's published numbers, ``data/paper_results.json`` (a target to compare
+  against, never an input of a computation);
+- every other ``*.json`` of the inputs folder as a *section* (a chapter's settings),
+  parsed by its owner with :meth:`BookConfig.section`.
+
+Nothing in an experiment reads ``data/`` on its own: a file that is missing is
+an error at load time (inputs) or at first use (derived results, with the
+command that produces them).
+"""
+from __future__ import annotations
+
+import types
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Mapping
+
+from frictionlib.params import PACKAGE_DATA, ParameterSet, read_json
+from frictionlib.book.results import ResultStore
+from frictionlib.validation import positive, positive_int
+
+#: input files every configuration needs (file -> what it is)
+REQUIRED_INPUTS = {
+    "setup.json": "the shared loop: plant mass, control period, plant sub-steps",
+    "plant_asperity.json": "the asperity-level plant",
+    "reference_random.json": "the paper's filtered random reference and its seeds",
+    "controllers.json": "the hand-set starting controller parameter sets",
+    "noise.json": "sensor imperfections, disturbance level, Monte Carlo seeds",
+    "paper_results.json": "the paper's published numbers",
+}
+
+
+@dataclass(frozen=True)
+class Setup(ParameterSet):
+    """The shared loop of the book.
+
+    plant_mass : the sliding mass [kg]
+    control_period : sampling period of the digital controller ``T`` [s]
+    substeps : plant integration steps per control period (``h = T/substeps``)
+    """
+
+    plant_mass: float
+    control_period: float
+    substeps: int
+
+    def __post_init__(self):
+        object.__setattr__(self, "plant_mass", positive("plant_mass", self.plant_mass))
+        object.__setattr__(self, "control_period", positive("control_period", self.control_period))
+        object.__setattr__(self, "substeps", positive_int("substeps", self.substeps))
+
+    @property
+    def plant_step(self) -> float:
+        """``h = T / substeps`` [s]."""
+        return self.control_period / self.substeps
+
+
+def _frozen(d: dict) -> Mapping:
+    return types.MappingProxyType(dict(d))
+
+
+@dataclass(frozen=True, eq=False)
+class BookConfig:
+    """The explicit configuration of the book (see the module docstring). Build it with :meth:`load`."""
+
+    inputs: Path
+    results: ResultStore
+    external: Path
+    setup: Setup
+    plant: object            # AsperityParams
+    reference: object        # FilteredRandomParams
+    controllers: Mapping     # name -> ParameterSet (the starting sets)
+    noise: object            # NoiseParams
+    paper: Mapping           # the paper's numbers (read-only)
+    sections: Mapping = field(repr=False)  # file stem -> raw JSON of every other input file
+
+    @classmethod
+    def load(cls, inputs: str | Path | None = None, results: str | Path | None = None,
+             external: str | Path | None = None) -> "BookConfig":
+        """Read and validate every input file of ``inputs``.
+
+        inputs : folder of the input parameter sets (default: the package data,
+            i.e. the repository's ``data/``)
+        results : folder of the derived results (default: ``<inputs>/results``)
+        external : folder of the real measured data sets (default: ``<inputs>/external``)
+        """
+        from frictionlib.controllers import load_parameter_sets
+        from frictionlib.disturbances import NoiseParams
+        from frictionlib.friction.asperity import AsperityParams
+        from frictionlib.references import FilteredRandomParams
+
+        inputs = Path(PACKAGE_DATA if inputs is None else inputs).resolve()
+        if not inputs.is_dir():
+            raise FileNotFoundError(f"inputs folder {inputs} does not exist")
+        missing = [name for name in REQUIRED_INPUTS if not (inputs / name).is_file()]
+        if missing:
+            raise FileNotFoundError(f"inputs folder {inputs} lacks " + ", ".join(
+                f"{name} ({REQUIRED_INPUTS[name]})" for name in missing))
+        results = Path(inputs / "results" if results is None else results)
+        external = Path(inputs / "external" if external is None else external)
+        raw = {p.stem: read_json(p) for p in sorted(inputs.glob("*.json"))}
+        sections = {stem: d for stem, d in raw.items() if stem + ".json" not in REQUIRED_INPUTS}
+        return cls(
+            inputs=inputs,
+            results=ResultStore(results),
+            external=external,
+            setup=Setup.from_dict(raw["setup"], source="setup.json"),
+            plant=AsperityParams.from_dict(raw["plant_asperity"], source="plant_asperity.json"),
+            reference=FilteredRandomParams.from_dict(raw["reference_random"], source="reference_random.json"),
+            controllers=_frozen(load_parameter_sets(inputs / "controllers.json")),
+            noise=NoiseParams.from_dict(raw["noise"], source="noise.json"),
+            paper=_frozen(raw["paper_results"]),
+            sections=_frozen(sections),
+        )
+
+    def with_results(self, results: str | Path) -> "BookConfig":
+        """The same configuration writing and reading derived results in another folder."""
+        import dataclasses
+        return dataclasses.replace(self, results=ResultStore(Path(results)))
+
+    def section(self, name: str, cls=None, key: str | None = None):
+        """A chapter's settings: the input file ``<name>.json`` (optionally its entry ``key``).
+
+        With ``cls`` (a :class:`~frictionlib.params.ParameterSet`) the entry is
+        parsed and validated into it; without, the raw JSON is returned.
+        """
+        if name not in self.sections:
+            raise KeyError(f"the inputs folder {self.inputs} has no {name}.json")
+        d = self.sections[name]
+        source = f"{name}.json"
+        if key is not None:
+            if not isinstance(d, dict) or key not in d:
+                raise KeyError(f"{self.inputs / source} has no entry {key!r}")
+            d, source = d[key], f"{source}[{key!r}]"
+        return d if cls is None else cls.from_dict(d, source=source)
+
+    def external_path(self, *parts: str) -> Path:
+        """A file or folder of the real data sets; an error naming it if it is missing."""
+        path = self.external.joinpath(*parts)
+        if not path.exists():
+            raise FileNotFoundError(f"{path} does not exist (the real data sets live in {self.external})")
+        return path

@@ -1,0 +1,263 @@
+"""What a chapter shows the reader, in a form nbval can check.
+
+Every chapter calls :func:`setup` first, so numpy, pandas and matplotlib print
+and draw the same way in every chapter and on every machine (the figure style
+is :mod:`frictionlib.book.style`).
+
+- :func:`table` shows a DataFrame as a numbered, captioned table
+  (``Table 3.1``, cited with ``{numref}`tab-...```): a MyST ``{list-table}``
+  as ``text/markdown``, with the same cells as aligned ``text/plain`` beside it.
+  nbval compares both.
+- :func:`glue` gives the prose a computed number (``{glue:text}`name```) and
+  prints a check line ``glue name = value`` for nbval; the cell is tagged
+  ``remove-stdout`` so the reader does not see it.
+- :func:`fingerprint` turns the data behind a figure into a short rounded text
+  line; :func:`frictionlib.book.plotting.show` prints it with each figure (hidden
+  by ``remove-stdout``), so a changed curve fails nbval, which ignores PNGs.
+"""
+from __future__ import annotations
+
+import re
+import sys
+
+import numpy as np
+
+#: significant figures used in fingerprints and tables
+SIG_FIGS = 4
+
+
+def setup() -> None:
+    """Fix print options for numpy, pandas and matplotlib (call once at the top of a chapter)."""
+    import pandas as pd
+
+    from frictionlib.book import style
+
+    np.set_printoptions(precision=4, suppress=True, linewidth=100, legacy=False)
+    pd.set_option("display.precision", 4)
+    pd.set_option("display.width", 120)
+    pd.set_option("display.max_columns", 30)
+    pd.set_option("display.float_format", format_float)
+    style.apply()
+
+
+def format_float(x: float) -> str:
+    """Table cell format: 4 significant figures, plain digits for large values (96100, not 9.61e+04)."""
+    if not np.isfinite(x):
+        return str(x)
+    if 1e4 <= abs(x) < 1e9:
+        return f"{round_sig(x):.0f}"
+    return f"{x:.{SIG_FIGS}g}"
+
+
+def round_sig(x, sig: int = SIG_FIGS):
+    """Round to ``sig`` significant figures (arrays elementwise); -0.0 becomes 0.0.
+
+    Rounds through decimal text, so the result is the float nearest the
+    printed value (``round_sig(123456.0) == 123500.0`` exactly).
+    """
+    a = np.asarray(x, dtype=float)
+    out = np.array([float(f"{v:.{sig - 1}e}") if np.isfinite(v) else v for v in a.ravel()],
+                   dtype=float).reshape(a.shape) + 0.0
+    return out.item() if out.ndim == 0 else out
+
+
+def _fmt(x) -> str:
+    if not np.isfinite(x):
+        return str(x)
+    return f"{round_sig(x):.{SIG_FIGS}g}"
+
+
+def fingerprint(values, sig: int = SIG_FIGS) -> str:
+    """Short text summary of an array: n, mean, rms, min, max, and 4 sample quantiles.
+
+    Rounded to ``sig`` significant figures so last-bit floating point noise
+    does not show, while any visible change of the curve does.
+    """
+    a = np.asarray(values, dtype=float).ravel()
+    a = a[np.isfinite(a)]
+    if a.size == 0:
+        return "n=0"
+    # statistics smaller than 1e-9 of the data's scale are rounding residue (a mean
+    # of a symmetric curve, say): print them as 0 so they cannot differ between machines
+    floor = 1e-9 * np.max(np.abs(a))
+    clean = lambda v: 0.0 if abs(v) <= floor else v  # noqa: E731
+    q = np.quantile(a, [0.1, 0.25, 0.75, 0.9])
+    parts = [f"n={a.size}", f"mean={_fmt(clean(a.mean()))}", f"rms={_fmt(np.sqrt(np.mean(a**2)))}",
+             f"min={_fmt(a.min())}", f"max={_fmt(a.max())}",
+             "q=" + ",".join(_fmt(clean(v)) for v in q)]
+    return " ".join(parts)
+
+
+def rounded(df, sig: int = SIG_FIGS):
+    """Round every float column of a DataFrame to ``sig`` significant figures."""
+    import pandas as pd
+
+    out = df.copy()
+    for col in out.columns:
+        if pd.api.types.is_float_dtype(out[col].dtype):
+            out[col] = round_sig(out[col].to_numpy(), sig)
+    return out
+
+
+#: a table name: what {numref} cites (``tab-`` then lower-case words joined by ``-``)
+_TABLE_NAME = re.compile(r"^tab-[a-z0-9]+(-[a-z0-9]+)*$")
+#: a glue name: what {glue:text} pastes (no ``:``, which starts the role's format)
+_GLUE_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+#: ASCII spellings a table header must not use outside $...$: (pattern, what to write instead)
+_HEADER_SPELLINGS = [
+    (re.compile(r"\bum\b"), "µm"),
+    (re.compile(r"\^"), "a superscript character (m/s², s⁻¹) or $...$"),
+    (re.compile(r"\b(lambda|eta|Phi|phi|delta|Delta|sigma|mu|tau|kappa)\b"), "a symbol ($\\lambda$ or λ)"),
+    (re.compile(r"\b(f_hat|x_d|v_1|v1|F_s|f_s|f_p)\b"), "math: $\\hat f$, $x_d$, $v_1$, $F_s$"),
+]
+#: what an empty (NaN) cell shows
+EMPTY_CELL = "–"
+#: the class of a table shown without its number (_assets/frictionlib.css hides it)
+UNNUMBERED_CLASS = "frictionlib-unnumbered"
+
+
+def table(df, sig: int = SIG_FIGS, *, name: str | None = None, caption: str | None = None,
+          index: bool | None = None, markup: tuple = (), numbered: bool = True):
+    """Show ``df`` as a numbered, captioned table, floats rounded to ``sig`` significant figures.
+
+    ``name`` (``tab-...``) is the label ``{numref}`name``` cites; ``caption`` is
+    MyST text (``$...$`` math, ``{cite}``). The index is shown as the first
+    column only if it carries meaning (``index=None``: any index but a plain
+    0..n-1 range). NaN cells show :data:`EMPTY_CELL`. Headers use µm, typeset
+    symbols (``$\\lambda$`` or λ) and superscripts; ASCII spellings (``um``,
+    ``lambda``, ``m/s^2``) raise ValueError. ``markup`` names columns whose
+    cells are MyST markup kept as written (cross-references such as
+    ``{ref}`text <sec-label>```); every other cell is escaped.
+    ``numbered=False`` hides the table's number, for the pages outside the
+    numbered chapters (the scorecard, the landing page), where Sphinx would
+    number it "Table 2" and the reader would take it for the paper's; cite it
+    there with a text of its own, ``{ref}`the verdicts <tab-...>```.
+    Displays the table and returns None.
+
+    Without ``name`` and ``caption`` (chapters not yet converted) it returns the
+    rounded DataFrame, for the notebook to display as before.
+    """
+    if name is None and caption is None:
+        return rounded(df, sig)
+    if not isinstance(name, str) or not _TABLE_NAME.match(name):
+        raise ValueError(f"name must look like 'tab-what-it-shows' (lower case, digits, '-'), got {name!r}")
+    if not isinstance(caption, str) or not caption.strip():
+        raise ValueError(f"caption of table {name!r} must be a non-empty string, got {caption!r}")
+    header, rows = table_cells(df, sig, index=index)
+    for text in header:
+        _check_header(text, name)
+    unknown = [c for c in markup if c not in header]
+    if unknown:
+        raise ValueError(f"markup names column(s) {unknown} that table {name!r} does not have")
+    keep = {header.index(c) for c in markup}
+    from IPython.display import display
+
+    display({"text/markdown": _list_table(name, caption, header, rows, keep, numbered),
+             "text/plain": _plain_table(name, caption, header, rows)}, raw=True)
+
+
+def table_cells(df, sig: int = SIG_FIGS, *, index: bool | None = None) -> tuple[list[str], list[list[str]]]:
+    """The header and the rows of cell texts that :func:`table` shows."""
+    import pandas as pd
+
+    if not isinstance(df, pd.DataFrame):
+        raise TypeError(f"df must be a pandas DataFrame, got {type(df).__name__}")
+    frame = df
+    if index is None:
+        index = not (isinstance(df.index, pd.RangeIndex) and df.index.start == 0 and df.index.step == 1
+                     and df.index.name is None)
+    if index:
+        frame = df.reset_index()
+    header = [" ".join(str(level) for level in col if str(level)) if isinstance(col, tuple) else str(col)
+              for col in frame.columns]
+    rows = [[_cell(value, sig) for value in record] for record in frame.itertuples(index=False, name=None)]
+    return header, rows
+
+
+def _cell(value, sig: int) -> str:
+    if value is None:
+        return EMPTY_CELL
+    if isinstance(value, (bool, np.bool_)):
+        return "yes" if value else "no"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        if not np.isfinite(value):
+            if np.isnan(value):
+                return EMPTY_CELL
+            return "∞" if value > 0 else "-∞"
+        v = round_sig(float(value), sig)
+        return str(int(v)) if v == int(v) and abs(v) < 1e15 else f"{v:.{sig}g}"
+    text = str(value)
+    if text.strip().lower() in ("nan", "none", "<na>", "nat"):
+        return EMPTY_CELL
+    return text
+
+
+def _check_header(text: str, name: str) -> None:
+    plain = re.sub(r"\$[^$]*\$", "", text)
+    for pattern, instead in _HEADER_SPELLINGS:
+        if pattern.search(plain):
+            raise ValueError(f"table {name!r}: header {text!r}: write {instead}")
+
+
+def _escape(text: str) -> str:
+    """Markdown-escape a cell's text outside its ``$...$`` math."""
+    parts = re.split(r"(\$[^$]*\$)", text)
+    out = []
+    for part in parts:
+        if part.startswith("$") and part.endswith("$") and len(part) > 1:
+            out.append(part)
+        else:
+            out.append(re.sub(r"([\\`*_\[\]<>|#])", r"\\\1", part))
+    return "".join(out) or " "
+
+
+def _list_table(name: str, caption: str, header: list[str], rows: list[list[str]], keep=frozenset(),
+                numbered: bool = True) -> str:
+    classes = "frictionlib-table" + ("" if numbered else " " + UNNUMBERED_CLASS)
+    lines = [f"```{{list-table}} {caption.strip()}", f":name: {name}", ":header-rows: 1",
+             ":widths: auto", f":class: {classes}", ""]
+    for i, row in enumerate([header, *rows]):
+        for j, text in enumerate(row):
+            cell = text if (i > 0 and j in keep) else _escape(text)
+            lines.append(("* - " if j == 0 else "  - ") + cell)
+    lines.append("```")
+    return "\n".join(lines) + "\n"
+
+
+def _plain_table(name: str, caption: str, header: list[str], rows: list[list[str]]) -> str:
+    widths = [max(len(r[j]) for r in [header, *rows]) for j in range(len(header))]
+    fmt = lambda row: "  ".join(t.rjust(w) if j else t.ljust(w) for j, (t, w) in enumerate(zip(row, widths)))  # noqa: E731
+    return "\n".join([f"{name}: {caption.strip()}", fmt(header), *(fmt(r) for r in rows)])
+
+
+def glue_value(value, sig: int = SIG_FIGS):
+    """The value :func:`glue` stores: a number rounded to ``sig`` significant figures
+    (an int when it is a whole number), or a string unchanged."""
+    if isinstance(value, str):
+        return value
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"value must be a number or a string, got {type(value).__name__}")
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if not np.isfinite(value):
+        raise ValueError(f"value must be finite, got {value!r}")
+    v = round_sig(float(value), sig)
+    return int(v) if v == int(v) and abs(v) < 1e15 else v
+
+
+def glue(name: str, value, sig: int = SIG_FIGS) -> None:
+    """Glue ``value`` (rounded to ``sig`` significant figures) for ``{glue:text}`name``` and print
+    its check line ``glue name = value``, which nbval compares. Tag the cell ``remove-stdout``.
+    """
+    if not isinstance(name, str) or not _GLUE_NAME.match(name):
+        raise ValueError(f"name must be letters, digits and '_' starting with a letter, got {name!r}")
+    shown = glue_value(value, sig)
+    from myst_nb import glue as myst_glue
+
+    myst_glue(name, shown, display=False)
+    # one write, flushed before the next output: a kernel's stdout timer must neither split the line
+    # from its newline nor send it after a later display (the stored notebook would differ run to run)
+    sys.stdout.write(f"glue {name} = {shown!r}\n")
+    sys.stdout.flush()
