@@ -21,6 +21,7 @@ import numpy as np
 
 from frictionlib.friction import GMS, GMSParams
 from frictionlib.plant import simulate_open_loop
+from frictionlib.book.config import BookConfig
 
 PLANT_STEP = 1e-4  # 10 kHz
 DURATION = 10.0  # s
@@ -40,8 +41,9 @@ def gms_model(n_elements: int) -> GMS:
 def asperity_model():
     """The plant model, or None (with the reason) if its module or parameter file is missing."""
     try:
-        from frictionlib.friction.asperity import AsperityModel, AsperityParams
-        return AsperityModel(AsperityParams.load("plant_asperity.json")), None
+        from frictionlib.book.config import BookConfig
+        from frictionlib.friction.asperity import AsperityModel
+        return AsperityModel(BookConfig.load().plant), None
     except (ImportError, FileNotFoundError) as exc:
         return None, f"{type(exc).__name__}: {exc}"
 

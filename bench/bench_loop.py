@@ -27,9 +27,10 @@ import tempfile
 
 from bench_friction import best_time, gms_model   # the same GMS and timing as the friction benchmark
 from frictionlib.controllers import SlidingMode, SlidingModeParams, hermite_upsample
-from frictionlib.friction import AsperityModel, AsperityParams
-from frictionlib.references import FilteredRandomParams, filtered_random
+from frictionlib.friction import AsperityModel
+from frictionlib.references import filtered_random
 from frictionlib.simulate import Plant, simulate
+from frictionlib.book.config import BookConfig
 
 DURATION = 10.0
 SUBSTEPS = 10
@@ -37,7 +38,7 @@ TARGETS = {1: 3.0, 32: 1.5}   # GMS: closed loop at most this many times its flo
 
 
 MODELS = {"GMS-4": lambda: gms_model(4), "GMS-10": lambda: gms_model(10),
-          "asperity-300": lambda: AsperityModel(AsperityParams.load("plant_asperity.json"))}
+          "asperity-300": lambda: AsperityModel(BookConfig.load().plant)}
 
 
 def controller() -> SlidingMode:
@@ -47,7 +48,7 @@ def controller() -> SlidingMode:
 
 
 def reference(batch: int):
-    params = FilteredRandomParams.load("reference_random.json")
+    params = BookConfig.load().reference
     seeds = [params.seeds[i % len(params.seeds)] + 1000 * (i // len(params.seeds)) for i in range(batch)]
     return filtered_random(params, seeds=seeds, duration=DURATION)
 

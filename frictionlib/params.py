@@ -24,18 +24,6 @@ import numpy as np
 #: the input parameter sets shipped with the package (the repository's ``data/``)
 PACKAGE_DATA = Path(str(importlib.resources.files("frictionlib") / "data"))
 
-# Deprecated aliases kept while the experiments move to the explicit configuration
-# (frictionlib.book.config.BookConfig); new code takes its folders from the configuration.
-DATA_DIR = PACKAGE_DATA
-RESULTS_DIR = DATA_DIR / "results"
-
-
-def data_path(name: str | Path) -> Path:
-    """Absolute path of a file in the package data folder (a path that is already absolute is kept)."""
-    p = Path(name)
-    return p if p.is_absolute() else DATA_DIR / p
-
-
 def read_json(path: str | Path, key: str | None = None):
     """The parsed JSON of ``path`` (optionally its entry ``key``), with errors that name the file."""
     path = Path(path)
@@ -79,9 +67,6 @@ def jsonable(value):
     return value
 
 
-_jsonable = jsonable  # old private name
-
-
 class ParameterSet:
     """Mixin for dataclass parameter sets: dict/JSON round trip."""
 
@@ -110,16 +95,3 @@ class ParameterSet:
 
     def to_dict(self) -> dict:
         return jsonable(self)
-
-    @classmethod
-    def load(cls, name: str | Path, key: str | None = None):
-        """Read a parameter set from a JSON file (a bare name is looked up in the package data folder)."""
-        path = data_path(name)
-        source = path.name if key is None else f"{path.name}[{key!r}]"
-        return cls.from_dict(read_json(path, key), source=source)
-
-    def save(self, name: str | Path, description: str | None = None) -> Path:
-        d = self.to_dict()
-        if description:
-            d = {"description": description, **d}
-        return write_json(data_path(name), d)

@@ -25,3 +25,13 @@ def copied_config(tmp_path, edit=None, products=()):
     for name in products:
         shutil.copy(stored.path(name), results / name)
     return BookConfig.load(folder, results)
+
+
+def starting_smc():
+    """A hand-set switching SMC for tests that need one independent of the tuning (the starting values the
+    book's tuning began from: F_s between the Coulomb and break-away levels, v1 = 1 mm/s)."""
+    from frictionlib.controllers import SlidingModeParams
+
+    return SlidingModeParams(mass=1.0, bandwidth=200.0, reaching_rate=0.5, static_friction=1.2,
+                             presliding_uncertainty=1.5, sliding_uncertainty=0.35, presliding_velocity=1e-3,
+                             boundary_layer=None, regime_velocity="measured")

@@ -14,11 +14,12 @@ from frictionlib.book import ch08_adaptive_smc as chapter
 from frictionlib.friction import CoulombViscous, CoulombViscousParams
 from frictionlib.book.config import BookConfig
 from frictionlib.book.results import MissingResultError
-from frictionlib.references import (FilteredRandomParams, Reference, filtered_random, point_to_point,
+from frictionlib.references import (Reference, filtered_random, point_to_point,
                                     sinusoid)
 from frictionlib.simulate import Plant, simulate
 
 from configs import copied_config
+from frictionlib.params import read_json, write_json
 
 T = 1e-3
 LAW = ub.V1Law(kappa=0.04)
@@ -39,7 +40,7 @@ def adaptive(**over):
 
 @pytest.fixture(scope="module")
 def random_ref():
-    return filtered_random(FilteredRandomParams.load("reference_random.json"), seeds=[1, 2, 3], duration=10.0)
+    return filtered_random(BookConfig.load().reference, seeds=[1, 2, 3], duration=10.0)
 
 
 def step_reference(amplitudes, frequencies, step_time=6.0, duration=12.0):
@@ -278,8 +279,8 @@ def test_window_checks_at_reset_and_controller_checks():
 
 def test_parameters_round_trip(tmp_path):
     p = adaptive(window=1.5, method="reversal", maximum_presliding_velocity=5e-3)
-    path = p.save(tmp_path / "adaptive.json")
-    q = AdaptiveSlidingModeParams.load(path)
+    path = write_json(tmp_path / "adaptive.json", p.to_dict())
+    q = AdaptiveSlidingModeParams.from_dict(read_json(path))
     assert isinstance(q.sliding_mode, SlidingModeParams) and isinstance(q.law, ub.V1Law)
     assert q.to_dict() == p.to_dict()
 

@@ -6,6 +6,7 @@ import pytest
 
 from frictionlib.book.config import BookConfig
 from frictionlib.friction import AsperityModel, AsperityParams
+from frictionlib.params import read_json, write_json
 
 
 @pytest.fixture(scope="module")
@@ -40,7 +41,7 @@ def test_bad_parameters_raise_naming_the_parameter(plant_params, field, value):
                                           (float("nan"), ValueError), (2 ** 53, ValueError)])
 def test_a_bad_seed_raises_naming_the_seed(plant_params, value, error):
     with pytest.raises(error, match="seed"):
-        AsperityParams(seed=value)
+        AsperityParams(**{**BookConfig.load().plant.to_dict(), "seed": value})
     with pytest.raises(error, match=r"seeds\[1\]"):
         AsperityModel.from_seeds(plant_params, [plant_params.seed, value])
 
@@ -69,8 +70,8 @@ def test_unknown_key_and_mismatched_rows_are_refused(plant_params):
 
 
 def test_plant_file_round_trip_and_magnitudes(plant_params, tmp_path):
-    path = plant_params.save(tmp_path / "p.json")
-    assert AsperityParams.load(path) == plant_params
+    path = write_json(tmp_path / "p.json", plant_params.to_dict())
+    assert AsperityParams.from_dict(read_json(path)) == plant_params
     model = AsperityModel(plant_params)
     # the physical setup asks for ~1e5 N/m and a static force of ~1.3-1.5 N
     assert 0.8e5 < model.virgin_stiffness()[0] < 1.2e5

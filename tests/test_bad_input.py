@@ -25,7 +25,7 @@ from frictionlib import references as R
 from frictionlib import stability as S
 from frictionlib import stats
 from frictionlib import uncertainty_band as U
-from frictionlib.book.config import Setup
+from frictionlib.book.config import BookConfig, Setup
 from frictionlib.friction import (GMS, AsperityParams, CoulombViscousParams, GMSParams, LuGre, LuGreParams,
                                   StaticStribeck, StribeckParams)
 from frictionlib.plant import Plant, simulate_open_loop
@@ -108,7 +108,7 @@ ENTRIES = [
           {"Fc": NONNEGATIVE, "Fs": NONNEGATIVE, "Vs": POSITIVE, "delta": POSITIVE, "sigma2": NONNEGATIVE}),
     Entry("CoulombViscousParams", lambda **k: CoulombViscousParams(**k), lambda: dict(Fc=1.0),
           {"Fc": NONNEGATIVE, "sigma2": NONNEGATIVE}),
-    Entry("AsperityParams", lambda **k: AsperityParams(**k), lambda: dict(seed=3, n_junctions=20),
+    Entry("AsperityParams", lambda **k: AsperityParams(**k), lambda: {**BookConfig.load().plant.to_dict(), "seed": 3, "n_junctions": 20},
           {"seed": ("negative", "noninteger", "type"), "n_junctions": POSITIVE_INT,
            "stiffness_total": POSITIVE, "stiffness_cv": NONNEGATIVE, "yield_deflection_min": POSITIVE,
            "contact_size": POSITIVE, "gap_mean": NONNEGATIVE, "sigma2": NONNEGATIVE, "aging_time": POSITIVE}),
@@ -135,7 +135,7 @@ ENTRIES = [
            "duration": POSITIVE, "period": POSITIVE, "ramp_duration": NONNEGATIVE}),
     Entry("PDParams", lambda **k: C.PDParams(**k), lambda: dict(proportional_gain=1e4, derivative_gain=10.0),
           {"proportional_gain": NONNEGATIVE + ("empty",), "derivative_gain": NONNEGATIVE + ("empty",)}),
-    Entry("PFeedforwardParams", lambda **k: C.PFeedforwardParams(**k), lambda: dict(proportional_gain=1e4),
+    Entry("PFeedforwardParams", lambda **k: C.PFeedforwardParams(**k), lambda: dict(proportional_gain=1e4, mass=1.0),
           {"proportional_gain": NONNEGATIVE, "derivative_gain": NONNEGATIVE, "mass": POSITIVE,
            "friction_substeps": POSITIVE_INT}),
     Entry("SlidingModeParams", lambda **k: C.SlidingModeParams(**k), _smc,
@@ -185,7 +185,7 @@ ENTRIES = [
     Entry("equivalent_sinusoid", lambda **k: U.equivalent_sinusoid(**k),
           lambda: dict(reference_position=np.sin(np.linspace(0, 20, 2000)) * 1e-3, period=1e-3),
           {"reference_position": ("array_nan", "type", "empty"), "period": POSITIVE}),
-    Entry("Setup", lambda **k: Setup(**k), lambda: dict(plant_mass=1.0, control_period=1e-3, substeps=10),
+    Entry("Setup", lambda **k: Setup(**k), lambda: dict(plant="asperity", plant_mass=1.0, control_period=1e-3, substeps=10),
           {"plant_mass": POSITIVE, "control_period": POSITIVE, "substeps": POSITIVE_INT}),
 ]
 

@@ -142,7 +142,7 @@ def test_switching_law_chatters_more_than_a_wide_layer_on_the_same_run(reference
     frequency of the control are several times larger for sign(s) than for a layer of 10 delta_s."""
     params = bl.switching_smc(config)
     wide = 10 * bl.recommended_boundary_layer(params, T)
-    plant = bl.book_plant(config)
+    plant = config.book_plant()
     sw = simulate(plant, SlidingMode(params), reference)
     lay = simulate(plant, SlidingMode(dataclasses.replace(params, boundary_layer=wide)), reference)
     tv_sw, tv_lay = (metrics.total_variation_rate(r.control, T, 0.5)[0] for r in (sw, lay))

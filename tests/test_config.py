@@ -24,7 +24,7 @@ def test_default_configuration_reads_the_package_data():
     assert config.inputs == PACKAGE_DATA.resolve()
     assert isinstance(config.plant, AsperityParams)
     assert config.setup.plant_step == pytest.approx(config.setup.control_period / config.setup.substeps)
-    assert set(config.controllers) >= {"P", "SMC"}
+    assert config.setup.plant == "asperity" and config.plant_kind.params_type is AsperityParams
     assert config.results.folder == config.inputs / "results"
     assert "table2" in config.paper
     # chapter settings are sections, parsed by their owner
@@ -97,8 +97,10 @@ def test_result_store_refuses_paths_outside_its_folder(tmp_path):
 
 def test_setup_validation():
     with pytest.raises(ValueError, match="substeps"):
-        Setup(plant_mass=1.0, control_period=1e-3, substeps=0)
+        Setup(plant="asperity", plant_mass=1.0, control_period=1e-3, substeps=0)
     with pytest.raises(TypeError, match="substeps"):
-        Setup(plant_mass=1.0, control_period=1e-3, substeps="ten")
+        Setup(plant="asperity", plant_mass=1.0, control_period=1e-3, substeps="ten")
     with pytest.raises(ValueError, match="plant_mass"):
-        Setup(plant_mass=float("nan"), control_period=1e-3, substeps=10)
+        Setup(plant="asperity", plant_mass=float("nan"), control_period=1e-3, substeps=10)
+    with pytest.raises(ValueError, match="plant must be one of .*'asperity'.*'dahl'"):
+        Setup(plant="dahl", plant_mass=1.0, control_period=1e-3, substeps=10)

@@ -5,12 +5,12 @@ import numpy as np
 import pytest
 
 from frictionlib.controllers import (P, PD, PDParams, PFeedforward, PFeedforwardParams, SlidingMode,
-                                     SlidingModeParams, hermite_upsample, load_parameters)
+                                     SlidingModeParams, hermite_upsample, load_parameter_sets)
 from frictionlib.friction import (GMS, CoulombViscous, CoulombViscousParams, GMSParams, StaticStribeck,
                                   StribeckParams)
 from frictionlib.metrics import rms_error
-from frictionlib.params import data_path
-from frictionlib.references import FilteredRandomParams, Reference, filtered_random
+from frictionlib.book.config import BookConfig
+from frictionlib.references import Reference, filtered_random
 from frictionlib.simulate import Plant, simulate
 
 T = 1e-3
@@ -32,7 +32,7 @@ def constant_reference(batch, n=5, x=0.0, v=0.0, a=0.0):
 
 @pytest.fixture(scope="module")
 def random_ref():
-    return filtered_random(FilteredRandomParams.load("reference_random.json"), seeds=[1, 2], duration=2.0)
+    return filtered_random(BookConfig.load().reference, seeds=[1, 2], duration=2.0)
 
 
 # ----------------------------------------------------------------------------- control laws
@@ -210,16 +210,12 @@ def test_feedforward_is_used_matched_model_tracks_far_better(random_ref):
 # ----------------------------------------------------------------------------- parameters
 
 def test_stored_parameter_sets_load():
-    with open(data_path("controllers.json")) as fh:
-        keys = [k for k, v in json.load(fh).items() if isinstance(v, dict)]
-    assert {"P", "PD", "P_feedforward", "SMC", "SMC_boundary_layer"} <= set(keys)
-    for key in keys:
-        load_parameters(key)
-    assert load_parameters("P").derivative_gain == 0.0
-    assert load_parameters("SMC").boundary_layer is None
-    assert load_parameters("SMC_boundary_layer").boundary_layer > 0
-    with pytest.raises(ValueError, match="nonexistent"):
-        load_parameters("nonexistent")
+    """The tuned sets of chapter 3 load through the registry (the class from each entry's type)."""
+    sets = load_parameter_sets(BookConfig.load().results.require("controllers_tuned.json"))
+    assert {"P", "PD", "P_feedforward", "SMC", "SMC_boundary_layer"} <= set(sets)
+    assert sets["P"].derivative_gain == 0.0
+    assert sets["SMC"].boundary_layer is None
+    assert sets["SMC_boundary_layer"].boundary_layer > 0
 
 
 def test_parameter_round_trip_with_arrays():
@@ -256,9 +252,9 @@ def test_feedforward_validation():
     with pytest.raises(ValueError, match="mass"):
         PFeedforwardParams(proportional_gain=1.0, mass=0.0)
     with pytest.raises(ValueError, match="friction_substeps"):
-        PFeedforwardParams(proportional_gain=1.0, friction_substeps=0)
+        PFeedforwardParams(proportional_gain=1.0, friction_substeps=0, mass=1.0)
     with pytest.raises(ValueError, match="friction_estimate"):
-        PFeedforward(PFeedforwardParams(proportional_gain=1.0), friction_estimate="GMS")
+        PFeedforward(PFeedforwardParams(proportional_gain=1.0, mass=1.0), friction_estimate="GMS")
 
 
 def test_per_run_arrays_must_agree_with_each_other_and_the_batch():
@@ -295,10 +291,9 @@ def test_feedforward_with_the_plants_own_asperity_model_beats_a_gms_estimate(ran
 
 # ----------------------------------------------------------------------------- registry, bad input
 
-def test_a_new_controller_is_one_class_and_one_registration(tmp_path, monkeypatch):
+def test_a_new_controller_is_one_class_and_one_registration(tmp_path):
     from dataclasses import dataclass
 
-    import frictionlib.params
     from frictionlib.controllers import Controller, build_controller, register
     from frictionlib.controllers.base import _REGISTRY
     from frictionlib.params import ParameterSet
@@ -314,8 +309,7 @@ def test_a_new_controller_is_one_class_and_one_registration(tmp_path, monkeypatc
 
     try:
         (tmp_path / "mine.json").write_text(json.dumps({"c": {"type": "Constant", "force": 0.5}}))
-        monkeypatch.setattr(frictionlib.params, "data_path", lambda name: tmp_path / name)
-        params = load_parameters("c", name="mine.json")
+        params = load_parameter_sets(tmp_path / "mine.json")["c"]
         controller = build_controller(params)
         assert isinstance(controller, Constant) and controller.law_table() is None    # Python loop only
         ref = constant_reference(2)
@@ -324,21 +318,18 @@ def test_a_new_controller_is_one_class_and_one_registration(tmp_path, monkeypatc
     finally:
         _REGISTRY.pop("Constant")
     assert isinstance(build_controller(PDParams(1.0)), PD)
-    assert isinstance(build_controller(PFeedforwardParams(1.0), friction_estimate=None), PFeedforward)
+    assert isinstance(build_controller(PFeedforwardParams(1.0, mass=1.0), friction_estimate=None), PFeedforward)
     with pytest.raises(TypeError, match="params"):
         build_controller({"proportional_gain": 1.0})
 
 
-def test_load_parameters_names_the_file_and_the_type(tmp_path, monkeypatch):
-    import frictionlib.params
-
-    monkeypatch.setattr(frictionlib.params, "data_path", lambda name: tmp_path / name)
+def test_load_parameter_sets_names_the_file_and_the_type(tmp_path):
     (tmp_path / "broken.json").write_text('{"P": {"type": "PD", ')
     with pytest.raises(ValueError, match="broken.json"):
-        load_parameters("P", name="broken.json")
+        load_parameter_sets(tmp_path / "broken.json")
     (tmp_path / "odd.json").write_text(json.dumps({"X": {"type": "Fuzzy"}}))
     with pytest.raises(ValueError, match="type"):
-        load_parameters("X", name="odd.json")
+        load_parameter_sets(tmp_path / "odd.json")
 
 
 def test_step_index_and_state_are_checked():
@@ -382,7 +373,7 @@ def test_plant_step_beyond_the_stability_limit_is_refused(random_ref):
         simulate_spring_drive(CoulombViscous(CoulombViscousParams(1.0)), [1e-3], 1e9, 0.01, mass=1.0, h=1e-4)
     from frictionlib.friction.asperity import AsperityModel
 
-    assert AsperityModel.plant().presliding_stiffness()[0] == pytest.approx(1e5, rel=0.2)
+    assert AsperityModel(BookConfig.load().plant).presliding_stiffness()[0] == pytest.approx(1e5, rel=0.2)
 
 
 def test_hermite_upsample_is_the_cubic_hermite_basis():

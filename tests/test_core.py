@@ -8,6 +8,7 @@ from frictionlib.book import display
 from frictionlib import validation
 from frictionlib.friction import CoulombViscous, CoulombViscousParams, StaticStribeck, StribeckParams
 from frictionlib.plant import advance, simulate_open_loop
+from frictionlib.params import read_json, write_json
 
 
 def test_validation_names_the_parameter():
@@ -25,9 +26,9 @@ def test_validation_names_the_parameter():
 
 def test_parameter_set_round_trip(tmp_path):
     p = StribeckParams(Fc=1.0, Fs=1.5, Vs=1e-3, delta=2.0, sigma2=0.4)
-    path = p.save(tmp_path / "s.json", description="test")
+    path = write_json(tmp_path / "s.json", {"description": "test", **p.to_dict()})
     assert json.loads(path.read_text())["description"] == "test"
-    assert StribeckParams.load(path) == p
+    assert StribeckParams.from_dict(read_json(path)) == p
     with pytest.raises(ValueError, match="unknown parameter"):
         StribeckParams.from_dict({"Fc": 1, "Fs": 1, "Vs": 1, "bogus": 3})
     with pytest.raises(ValueError, match="Vs"):

@@ -5,9 +5,10 @@ import scipy.signal
 
 from frictionlib import disturbances as dist
 from frictionlib.disturbances import NoiseParams
+from frictionlib.book.config import BookConfig
 
 T = 1e-3                  # control period [s]
-NOISE = NoiseParams.load("noise.json")
+NOISE = BookConfig.load().noise
 SEEDS = NOISE.disturbance_seeds[:4]
 
 

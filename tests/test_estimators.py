@@ -3,15 +3,16 @@ import numpy as np
 import pytest
 import scipy.signal
 
-from frictionlib.disturbances import NoiseParams, gaussian_input_disturbance, position_noise, quantize
+from frictionlib.disturbances import gaussian_input_disturbance, position_noise, quantize
 from frictionlib.estimators import (BackwardDifference, KalmanVelocity, StateEstimator, estimate_record,
                                     mass_transition)
 from frictionlib.friction import CoulombViscous, CoulombViscousParams
 from frictionlib.plant import simulate_open_loop
+from frictionlib.book.config import BookConfig
 
 T = 1e-3
 N = 4000
-NOISE = NoiseParams.load("noise.json")
+NOISE = BookConfig.load().noise
 MASS = np.array([1.0, 1.0, 2.0])
 TIME = np.arange(N) * T
 # known applied forces, held over each period (smooth, square wave, offset cosine)

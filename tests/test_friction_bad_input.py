@@ -56,7 +56,7 @@ def test_asperity_parameters_that_must_not_be_negative(field, value):
 @given(value=st.one_of(st.sampled_from([None, "3", 2.5, True, float("nan")]), st.integers(max_value=-1),
                        st.integers(min_value=2 ** 53, max_value=2 ** 60)))
 def test_asperity_seed_and_population_seeds(value):   # 0 is a valid seed (not a valid count)
-    raises_naming("seed", lambda: AsperityParams(seed=value))
+    raises_naming("seed", lambda: AsperityParams(**{**BookConfig.load().plant.to_dict(), "seed": value}))
     raises_naming(r"seeds\[0\]", lambda: AsperityModel.from_seeds(PLANT, [value]))
 
 

@@ -4,6 +4,7 @@ import pytest
 
 from frictionlib.friction import GMS, GMSParams
 from frictionlib.plant import simulate_open_loop
+from frictionlib.params import read_json, write_json
 
 PARAMS = GMSParams(k=[4e4, 3e4, 2e4, 1e4], alpha=[0.1, 0.2, 0.3, 0.4], Fc=1.0, Fs=1.4, Vs=1e-3,
                    delta=2.0, C=50.0, sigma2=0.4)
@@ -141,8 +142,8 @@ def test_per_run_parameter_rows_match_single_runs():
 
 
 def test_json_round_trip(tmp_path):
-    path = OTHER.save(tmp_path / "gms.json", description="test")
-    back = GMSParams.load(path)
+    path = write_json(tmp_path / "gms.json", OTHER.to_dict())
+    back = GMSParams.from_dict(read_json(path))
     for name in ("k", "alpha", "sigma1"):
         np.testing.assert_array_equal(getattr(back, name), getattr(OTHER, name))
     assert (back.Fc, back.Fs, back.Vs, back.delta, back.C, back.sigma2) == \

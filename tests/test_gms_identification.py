@@ -54,7 +54,7 @@ def test_fewer_elements_give_a_larger_but_bounded_presliding_residual(recovered)
 
 def test_a_lugre_plant_gives_its_stribeck_curve_and_stiffness():
     # steady sliding of LuGre is g(v)*sign(v) + sigma2*v with delta = 2: exactly the GMS form
-    lugre = LuGreParams.load("lugre_canudas1995.json")
+    lugre = BookConfig.load().section("lugre_canudas1995", LuGreParams)
     result = identify_gms(LuGre(lugre), n_elements=4)
     p = result.params
     for ours, theirs in (("Fc", "Fc"), ("Fs", "Fs"), ("Vs", "vs"), ("delta", "delta"), ("sigma2", "sigma2")):
@@ -115,7 +115,7 @@ def test_the_report_runs_plant_and_gms_through_the_protocol_without_fitting(reco
 def test_the_clamp_comparison_on_the_books_references():
     config = BookConfig.load()
     reference = filtered_random(config.reference, seeds=[1, 2], period=config.setup.control_period)
-    comparison = gi.clamp_comparison(TRUE, reference, config.controllers["P_feedforward"])
+    comparison = gi.clamp_comparison(TRUE, reference, gi.clamp_feedforward(config))
     assert comparison.readings == ("clamp", "slip", "unclamped") and comparison.feedforward_runs == 2
     # the clamp against itself is zero; a fast reversal from slow sliding separates the readings
     assert comparison.difference("clamp") == 0.0
@@ -125,4 +125,4 @@ def test_the_clamp_comparison_on_the_books_references():
     with pytest.raises(ValueError, match="reading"):
         comparison.difference("literal")
     with pytest.raises(ValueError, match="ramp"):
-        gi.clamp_comparison(TRUE, reference, config.controllers["P_feedforward"], ramp=1e-5)
+        gi.clamp_comparison(TRUE, reference, gi.clamp_feedforward(config), ramp=1e-5)

@@ -15,12 +15,14 @@ from frictionlib.controllers import (PD, AdaptiveSlidingMode, AdaptiveSlidingMod
                                      StackedController)
 from frictionlib.disturbances import Measurement, gaussian_input_disturbance
 from frictionlib.estimators import BackwardDifference, KalmanVelocity, StackedEstimator
-from frictionlib.friction import (GMS, AsperityModel, AsperityParams, CoulombViscous, CoulombViscousParams,
+from frictionlib.friction import (GMS, AsperityModel, CoulombViscous, CoulombViscousParams,
                                   GMSParams, LuGre, LuGreParams, StaticStribeck, StribeckParams)
 from frictionlib.metrics import max_error, rms_error
-from frictionlib.references import FilteredRandomParams, filtered_random
+from frictionlib.references import filtered_random
 from frictionlib.simulate import RECORDS, Plant, simulate
 from frictionlib.uncertainty_band import V1Law
+from frictionlib.book.config import BookConfig
+import dataclasses
 
 T = 1e-3
 SEEDS = [1, 2, 3, 4, 5, 6]
@@ -31,7 +33,7 @@ FIELDS = ("position", "velocity", "feedback_position", "feedback_velocity", "con
 
 @pytest.fixture(scope="module")
 def ref():
-    return filtered_random(FilteredRandomParams.load("reference_random.json"), seeds=SEEDS, duration=1.5)
+    return filtered_random(BookConfig.load().reference, seeds=SEEDS, duration=1.5)
 
 
 def _gms(n=4, Fs=1.4):
@@ -44,7 +46,7 @@ FRICTION = {
     "stribeck": lambda: StaticStribeck(StribeckParams(Fc=1.0, Fs=1.4, Vs=1e-3, sigma2=0.4)),
     "gms-per-run": lambda: GMS([_gms(4, fs) for fs in np.linspace(1.3, 1.5, len(SEEDS))]),
     "lugre": lambda: LuGre(LuGreParams(sigma0=1e5, sigma1=300.0, sigma2=0.4, Fc=1.0, Fs=1.4, vs=1e-3)),
-    "asperity": lambda: AsperityModel(AsperityParams(seed=3, n_junctions=60)),
+    "asperity": lambda: AsperityModel(dataclasses.replace(BookConfig.load().plant, seed=3, n_junctions=60)),
 }
 
 

@@ -4,8 +4,9 @@ import pytest
 
 from frictionlib.friction import LuGre, LuGreParams
 from frictionlib.plant import simulate_open_loop
+from frictionlib.book.config import BookConfig
 
-TABLE1 = LuGreParams.load("lugre_canudas1995.json")
+TABLE1 = BookConfig.load().section("lugre_canudas1995", LuGreParams)
 
 
 def test_table1_file_is_the_benchmark_set():

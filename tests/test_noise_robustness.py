@@ -23,7 +23,7 @@ from frictionlib.estimators import BackwardDifference, KalmanVelocity, StackedEs
 from frictionlib.book import ch05_noise_robustness as nr
 from frictionlib.friction import StaticStribeck, StribeckParams
 from frictionlib.metrics import rms_error
-from frictionlib.references import FilteredRandomParams, filtered_random
+from frictionlib.references import filtered_random
 from frictionlib.book.scorecard import read_quantities
 from frictionlib.simulate import Measurement, Plant, simulate
 
@@ -224,7 +224,7 @@ def test_scaled_smc_gain():
 
 @pytest.fixture(scope="module")
 def short_loop():
-    ref = filtered_random(FilteredRandomParams.load("reference_random.json"), seeds=[1, 2, 3, 4, 5], duration=1.2)
+    ref = filtered_random(BookConfig.load().reference, seeds=[1, 2, 3, 4, 5], duration=1.2)
     plant = Plant(1.0, StaticStribeck(StribeckParams(Fc=1.0, Fs=1.4, Vs=1e-3, sigma2=0.4)))
     smc = SlidingModeParams(mass=1.0, bandwidth=200.0, reaching_rate=[0.5, 1.0, 2.0], static_friction=1.2,
                             presliding_uncertainty=1.5, sliding_uncertainty=0.35, presliding_velocity=1e-3)

@@ -17,10 +17,9 @@ SCRIPT = textwrap.dedent("""
     from frictionlib.book.config import BookConfig
     from frictionlib.controllers import SlidingMode, SlidingModeParams
     from frictionlib.book.ch01_derivation.experiments import reaching_condition_check
-    from frictionlib.friction.asperity import AsperityModel
     from frictionlib.metrics import rms_error
     from frictionlib.references import filtered_random
-    from frictionlib.simulate import Plant, simulate
+    from frictionlib.simulate import simulate
 
     print("package", Path(frictionlib.__file__).parent)
     config = BookConfig.load()
@@ -28,8 +27,8 @@ SCRIPT = textwrap.dedent("""
     table = reaching_condition_check(config.section("derivation_check", SlidingModeParams))
     print("reaching", table["holds"].iloc[0])
     ref = filtered_random(config.reference, seeds=[1], duration=1.5, period=config.setup.control_period)
-    result = simulate(Plant(config.setup.plant_mass, AsperityModel(config.plant)),
-                      SlidingMode(config.controllers["SMC"]), ref, substeps=config.setup.substeps)
+    result = simulate(config.book_plant(), SlidingMode(config.section("derivation_check", SlidingModeParams)),
+                      ref, substeps=config.setup.substeps)
     print("rms", float(rms_error(result.error, ref.period, 0.5)[0]))
 """)
 

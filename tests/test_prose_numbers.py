@@ -27,7 +27,7 @@ import book
 ALLOWED = {
     "2 Hz": "the cutoff of the paper's reference filter, a setup constant (data/reference_random.json)",
     "4th": "the order of the paper's reference filter (a 4th-order Butterworth), a setup constant",
-    "1 kg": "the plant mass of the paper's setup and of the book's (data/controllers.json)",
+    "1 kg": "the plant mass of the paper's setup and of the book's (data/setup.json)",
 }
 #: ``symbol = number`` allowed inside inline math: the math source -> why it is a constant
 ALLOWED_MATH: dict[str, str] = {}

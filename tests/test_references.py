@@ -5,13 +5,14 @@ import scipy.signal
 
 from frictionlib.references import (FilteredRandomParams, Reference, butterworth_derivative_sos,
                                     filtered_random, sinusoid)
+from frictionlib.book.config import BookConfig
 
 T = 1e-3
 
 
 @pytest.fixture(scope="module")
 def params():
-    return FilteredRandomParams.load("reference_random.json")
+    return BookConfig.load().reference
 
 
 @pytest.fixture(scope="module")

@@ -7,10 +7,11 @@ from frictionlib.controllers import PD, PDParams, SlidingMode, SlidingModeParams
 from frictionlib.friction import (GMS, CoulombViscous, CoulombViscousParams, GMSParams, StaticStribeck,
                                   StribeckParams)
 from frictionlib.metrics import rms_error
-from frictionlib.references import FilteredRandomParams, filtered_random, sinusoid
+from frictionlib.references import filtered_random, sinusoid
 from frictionlib.simulate import Measurement, Plant, SimulationResult
 from frictionlib.simulate import simulate as _simulate
 from frictionlib.stability import spectral_radius
+from frictionlib.book.config import BookConfig
 
 T = 1e-3
 MASS = 2.5
@@ -31,7 +32,7 @@ def simulate(*args, **kwargs):
 
 @pytest.fixture(scope="module")
 def ref3():
-    return filtered_random(FilteredRandomParams.load("reference_random.json"), seeds=[1, 2, 3], duration=2.0)
+    return filtered_random(BookConfig.load().reference, seeds=[1, 2, 3], duration=2.0)
 
 
 def held_force_map(mass, period, n_sub):

@@ -200,7 +200,7 @@ def test_protocol_validation_names_the_field(field, value):
 @pytest.fixture(scope="module")
 def variables(loop):
     seeds = loop.design_seeds
-    return tr.plant_smc_variables(CONFIG.plant, CONFIG.results.v1_law(), loop.reference(seeds), seeds,
+    return tr.plant_smc_variables(CONFIG.friction_model(), CONFIG.results.v1_law(), loop.reference(seeds), seeds,
                                   loop.transient, PROTOCOL.speed_points, PROTOCOL.fluctuation_sigmas)
 
 

@@ -1,4 +1,5 @@
 """The uncertainty band v1: extraction from friction-velocity loops, fitted laws, kinematics, design."""
+from frictionlib.params import read_json, write_json
 import numpy as np
 import pytest
 
@@ -204,10 +205,10 @@ def test_law_save_and_load(tmp_path):
     f = np.array([1.0, 2.0, 4.0, 3.0])
     v1 = 0.03 * f * np.sqrt(A) * np.array([1.01, 0.98, 1.02, 0.99])
     for law in (ub.fit_v1_law(A, f, v1), ub.fit_v1_law(A, f, v1, form="power")):
-        path = law.save(tmp_path / "v1_law.json", description="test")
-        assert V1Law.load(path) == law
+        path = write_json(tmp_path / "v1_law.json", law.to_dict())
+        assert V1Law.from_dict(read_json(path)) == law
     line = ub.fit_v1_frequency(f, v1, intercept=True)
-    assert V1LineFit.load(line.save(tmp_path / "line.json")) == line
+    assert V1LineFit.from_dict(read_json(write_json(tmp_path / "line.json", line.to_dict()))) == line
 
 
 @pytest.mark.parametrize("call, name", [

@@ -12,6 +12,7 @@ import pytest  # noqa: E402
 
 from frictionlib import uncertainty_band as ub  # noqa: E402
 from frictionlib.book.config import BookConfig  # noqa: E402
+from configs import starting_smc  # noqa: E402
 from frictionlib.controllers import SlidingModeParams  # noqa: E402
 from frictionlib.book.ch04_v1_design import design as vd  # noqa: E402
 from frictionlib.book.ch04_v1_design import report as vr  # noqa: E402
@@ -64,9 +65,9 @@ def produced(config):
     shutil.copy(BookConfig.load().results.path("presliding_range.json"), config.results.path("presliding_range.json"))
     vd.produce_v1_law(config)
     design = vd.settings(config)
-    smc = config.controllers["SMC"]
+    smc = starting_smc()
     reference = dataclasses.replace(config.reference, duration=1.2, transient=0.4)
-    loop = vd.closed_loop_v1_sweep(vd.book_plant(config), smc, config.results.v1_law(), design, reference,
+    loop = vd.closed_loop_v1_sweep(config.book_plant(), smc, config.results.v1_law(), design, reference,
                                    config.setup.control_period, config.setup.substeps)
     config.results.write_csv(vd.SWEEP, loop.to_table())
     config.results.write_params(vd.CALIBRATION, loop.calibration(design.design_method))
@@ -270,14 +271,13 @@ def test_the_chapter_reads_no_missing_product_silently(tmp_path):
 
 
 def test_closed_loop_refuses_a_scalar_band_sweep_on_an_array_smc(config, design):
-    smc = dataclasses.replace(config.controllers["SMC"], presliding_velocity=np.array([1e-3, 2e-3]))
+    smc = dataclasses.replace(starting_smc(), presliding_velocity=np.array([1e-3, 2e-3]))
     with pytest.raises(ValueError, match="scalar presliding_velocity"):
-        vd.closed_loop_v1_sweep(vd.book_plant(config), smc, ub.V1Law(kappa=0.04), design, config.reference,
+        vd.closed_loop_v1_sweep(config.book_plant(), smc, ub.V1Law(kappa=0.04), design, config.reference,
                                 config.setup.control_period, config.setup.substeps)
     with pytest.raises(TypeError, match="smc"):
-        vd.closed_loop_v1_sweep(vd.book_plant(config), {"kappa": 1}, ub.V1Law(kappa=0.04), design,
+        vd.closed_loop_v1_sweep(config.book_plant(), {"kappa": 1}, ub.V1Law(kappa=0.04), design,
                                 config.reference, config.setup.control_period, config.setup.substeps)
-    assert isinstance(config.controllers["SMC"], SlidingModeParams)
 
 
 @pytest.mark.parametrize("change, name", [

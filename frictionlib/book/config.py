@@ -6,10 +6,12 @@ every experiment function and every pipeline step. It names the folders
 :class:`~frictionlib.book.results.ResultStore`; ``external``: the real measured data
 sets) and holds the shared setup parsed and validated at load time:
 
-- ``setup``: the loop of the book (plant mass, control period, plant sub-steps), ``data/setup.json``;
-- ``plant``: the asperity-level plant, ``data/plant_asperity.json``;
+- ``setup``: the loop of the book (the plant's name, its mass, the control period, plant sub-steps),
+  ``data/setup.json``;
+- ``plant``: the parameters of the book's plant, from the file the plant table names for it
+  (:mod:`frictionlib.book.plants`; the asperity-level plant, ``data/plant_asperity.json``);
+  :meth:`BookConfig.friction_model` and :meth:`BookConfig.book_plant` build it;
 - ``reference``: the paper's filtered random reference and its seeds, ``data/reference_random.json``;
-- ``controllers``: the hand-set starting controller parameter sets, ``data/controllers.json``;
 - ``noise``: sensor imperfections, disturbance level and the Monte Carlo seeds, ``data/noise.json``;
 - ``paper``: the paper's published numbers, ``data/paper_results.json`` (a target to compare
   against, never an input of a computation);
@@ -22,21 +24,27 @@ command that produces them).
 """
 from __future__ import annotations
 
+import dataclasses
 import types
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping
 
-from frictionlib.params import PACKAGE_DATA, ParameterSet, read_json
+from frictionlib.book.plants import PlantKind, plant_kind
 from frictionlib.book.results import ResultStore
+from frictionlib.disturbances import NoiseParams
+from frictionlib.friction.base import FrictionModel
+from frictionlib.params import PACKAGE_DATA, ParameterSet, read_json
+from frictionlib.plant import Plant
+from frictionlib.references import FilteredRandomParams
 from frictionlib.validation import positive, positive_int
 
-#: input files every configuration needs (file -> what it is)
+__all__ = ["REQUIRED_INPUTS", "Setup", "BookConfig"]
+
+#: input files every configuration needs (file -> what it is); the plant's own file is named by setup.json
 REQUIRED_INPUTS = {
-    "setup.json": "the shared loop: plant mass, control period, plant sub-steps",
-    "plant_asperity.json": "the asperity-level plant",
+    "setup.json": "the shared loop: the plant's name, its mass, control period, plant sub-steps",
     "reference_random.json": "the paper's filtered random reference and its seeds",
-    "controllers.json": "the hand-set starting controller parameter sets",
     "noise.json": "sensor imperfections, disturbance level, Monte Carlo seeds",
     "paper_results.json": "the paper's published numbers",
 }
@@ -46,16 +54,19 @@ REQUIRED_INPUTS = {
 class Setup(ParameterSet):
     """The shared loop of the book.
 
+    plant : the book's plant, a name of the plant table (:mod:`frictionlib.book.plants`)
     plant_mass : the sliding mass [kg]
     control_period : sampling period of the digital controller ``T`` [s]
     substeps : plant integration steps per control period (``h = T/substeps``)
     """
 
+    plant: str
     plant_mass: float
     control_period: float
     substeps: int
 
     def __post_init__(self):
+        plant_kind(self.plant)  # an error naming the known plants
         object.__setattr__(self, "plant_mass", positive("plant_mass", self.plant_mass))
         object.__setattr__(self, "control_period", positive("control_period", self.control_period))
         object.__setattr__(self, "substeps", positive_int("substeps", self.substeps))
@@ -78,10 +89,9 @@ class BookConfig:
     results: ResultStore
     external: Path
     setup: Setup
-    plant: object            # AsperityParams
-    reference: object        # FilteredRandomParams
-    controllers: Mapping     # name -> ParameterSet (the starting sets)
-    noise: object            # NoiseParams
+    plant: ParameterSet      # the book's plant's parameters (its class: the plant table's row)
+    reference: FilteredRandomParams
+    noise: NoiseParams
     paper: Mapping           # the paper's numbers (read-only)
     sections: Mapping = field(repr=False)  # file stem -> raw JSON of every other input file
 
@@ -95,11 +105,6 @@ class BookConfig:
         results : folder of the derived results (default: ``<inputs>/results``)
         external : folder of the real measured data sets (default: ``<inputs>/external``)
         """
-        from frictionlib.controllers import load_parameter_sets
-        from frictionlib.disturbances import NoiseParams
-        from frictionlib.friction.asperity import AsperityParams
-        from frictionlib.references import FilteredRandomParams
-
         inputs = Path(PACKAGE_DATA if inputs is None else inputs).resolve()
         if not inputs.is_dir():
             raise FileNotFoundError(f"inputs folder {inputs} does not exist")
@@ -110,15 +115,21 @@ class BookConfig:
         results = Path(inputs / "results" if results is None else results)
         external = Path(inputs / "external" if external is None else external)
         raw = {p.stem: read_json(p) for p in sorted(inputs.glob("*.json"))}
-        sections = {stem: d for stem, d in raw.items() if stem + ".json" not in REQUIRED_INPUTS}
+        setup = Setup.from_dict(raw["setup"], source="setup.json")
+        kind = plant_kind(setup.plant)
+        stem = kind.params_file[:-len(".json")]
+        if stem not in raw:
+            raise FileNotFoundError(f"inputs folder {inputs} lacks {kind.params_file} (the parameters of the "
+                                    f"plant {setup.plant!r} that setup.json names)")
+        own = set(REQUIRED_INPUTS) | {kind.params_file}
+        sections = {name: d for name, d in raw.items() if name + ".json" not in own}
         return cls(
             inputs=inputs,
             results=ResultStore(results),
             external=external,
-            setup=Setup.from_dict(raw["setup"], source="setup.json"),
-            plant=AsperityParams.from_dict(raw["plant_asperity"], source="plant_asperity.json"),
+            setup=setup,
+            plant=kind.params_type.from_dict(raw[stem], source=kind.params_file),
             reference=FilteredRandomParams.from_dict(raw["reference_random"], source="reference_random.json"),
-            controllers=_frozen(load_parameter_sets(inputs / "controllers.json")),
             noise=NoiseParams.from_dict(raw["noise"], source="noise.json"),
             paper=_frozen(raw["paper_results"]),
             sections=_frozen(sections),
@@ -126,8 +137,21 @@ class BookConfig:
 
     def with_results(self, results: str | Path) -> "BookConfig":
         """The same configuration writing and reading derived results in another folder."""
-        import dataclasses
         return dataclasses.replace(self, results=ResultStore(Path(results)))
+
+    @property
+    def plant_kind(self) -> PlantKind:
+        """The plant table's row of the book's plant (``setup.json``'s ``plant``)."""
+        return plant_kind(self.setup.plant)
+
+    def friction_model(self, seeds=None) -> FrictionModel:
+        """The book's friction model: one surface, or one independent surface per seed where the plant has
+        populations (the asperity plant's junctions)."""
+        return self.plant_kind.build(self.plant, seeds)
+
+    def book_plant(self, seeds=None) -> Plant:
+        """The book's plant: ``setup.json``'s mass on :meth:`friction_model`."""
+        return Plant(self.setup.plant_mass, self.friction_model(seeds))
 
     def section(self, name: str, cls=None, key: str | None = None):
         """A chapter's settings: the input file ``<name>.json`` (optionally its entry ``key``).

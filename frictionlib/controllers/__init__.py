@@ -8,11 +8,10 @@ inverse model), :mod:`.sliding_mode` (switching and boundary-layer SMC),
 in one batch).
 
 Parameters are frozen dataclasses (:class:`~frictionlib.params.ParameterSet`)
-stored in ``data/controllers.json``. Gains may be scalars or 1-D arrays of
+stored as JSON with their ``"type"`` (:func:`load_parameter_sets`). Gains may be scalars or 1-D arrays of
 length ``B``, so one batched simulation sweeps gains.
 """
-from .base import (CONTROLLERS_FILE, Controller, LawTable, _gain, _param_rows, build_controller, load_parameters,
-                   load_parameter_sets,
+from .base import (Controller, LawTable, _gain, _param_rows, build_controller, load_parameter_sets,
                    parameter_class, register, registered_types)
 from .pd import P, PD, PDParams
 from .feedforward import PFeedforward, PFeedforwardParams, hermite_upsample
@@ -21,7 +20,7 @@ from .adaptive import AdaptiveSlidingMode, AdaptiveSlidingModeParams
 from .guard import DivergenceGuard
 from .stacked import StackedController
 
-__all__ = ["CONTROLLERS_FILE", "Controller", "LawTable", "build_controller", "load_parameters", "load_parameter_sets", "parameter_class",
+__all__ = ["Controller", "LawTable", "build_controller", "load_parameter_sets", "parameter_class",
            "register", "registered_types", "P", "PD", "PDParams", "PFeedforward", "PFeedforwardParams",
            "hermite_upsample", "REGIME_VELOCITIES", "SlidingMode", "SlidingModeParams", "AdaptiveSlidingMode",
            "AdaptiveSlidingModeParams", "DivergenceGuard", "StackedController"]

@@ -18,9 +18,9 @@ A controller type is one class in one file plus one registration line::
     @register("PD", PDParams)
     class PD(Controller): ...
 
-``"PD"`` is the ``"type"`` of its parameter sets in ``data/controllers.json``;
-:func:`load_parameters` picks the parameter class by that type and
-:func:`build_controller` builds the controller of a parameter set (each class
+``"PD"`` is the ``"type"`` of its parameter sets in a controllers file (the
+tuned sets of ``controllers_tuned.json``); :func:`load_parameter_sets` picks the
+parameter class by that type and :func:`build_controller` builds the controller of a parameter set (each class
 may take extra context in :meth:`Controller.from_params`, e.g. the
 feedforward's friction estimate).
 
@@ -38,7 +38,6 @@ controller without a table (user-written) runs in the Python loop.
 from __future__ import annotations
 
 import abc
-import json
 from dataclasses import dataclass, field, fields
 
 import numpy as np
@@ -47,7 +46,6 @@ from .. import params as _params
 from ..references import Reference
 from ..validation import as_finite_array, positive_int
 
-CONTROLLERS_FILE = "controllers.json"
 
 # --------------------------------------------------------------------------------------------
 # parameter handling: scalars or 1-D arrays (one value per run)
@@ -256,29 +254,6 @@ def build_controller(params, **context) -> Controller:
             return controller_class.from_params(params, **context)
     names = ", ".join(p.__name__ for p, _ in _REGISTRY.values())
     raise TypeError(f"params must be one of {names}, got {type(params).__name__}")
-
-
-def load_parameters(key: str, name: str = CONTROLLERS_FILE):
-    """The parameter set stored under ``key`` in ``data/<name>`` (class from its ``"type"``).
-
-    ``name`` defaults to ``controllers.json``; the tuned sets of chapter 3 are in
-    ``controllers_tuned.json`` (same format).
-    """
-    path = _params.data_path(name)   # looked up at call time (tests redirect data/)
-    try:
-        with open(path) as fh:
-            entries = json.load(fh)
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{path} is not valid JSON: {exc}") from exc
-    if key not in entries or not isinstance(entries[key], dict):
-        raise ValueError(f"{name} has no parameter set {key!r}")
-    entry = dict(entries[key])
-    kind = entry.pop("type", None)
-    try:
-        params_class = parameter_class(kind)
-    except ValueError as exc:
-        raise ValueError(f"{name} entry {key!r}: {exc}") from None
-    return params_class.from_dict(entry)
 
 
 def load_parameter_sets(path) -> dict:

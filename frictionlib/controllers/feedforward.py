@@ -1,7 +1,7 @@
 """P (or PD) feedback plus the inverse model of the mass and its friction, driven by the reference."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.interpolate
@@ -26,7 +26,7 @@ class PFeedforwardParams(ParameterSet):
 
     proportional_gain: object
     derivative_gain: object = 0.0
-    mass: object = 1.0
+    mass: object = field(kw_only=True)
     friction_substeps: int = 10
 
     def __post_init__(self):

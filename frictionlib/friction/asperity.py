@@ -58,9 +58,6 @@ from .. import validation
 from ..validation import as_finite_array, nonnegative, positive, positive_int
 from .base import FrictionModel, parameter_rows
 
-#: parameter file of the book's plant
-PLANT_FILE = "plant_asperity.json"
-
 _PARAM_ORDER = ("seed", "stiffness_mean", "stiffness_cv", "yield_deflection_min",
                 "yield_deflection_max", "strength_gain", "aging_time", "contact_size",
                 "contact_size_spread", "gap_mean", "sigma2", "initial_age")
@@ -87,18 +84,18 @@ class AsperityParams(ParameterSet):
     """
 
     seed: int
-    n_junctions: int = 300
-    stiffness_total: float = 1.0e5
-    stiffness_cv: float = 0.5
-    yield_deflection_min: float = 4.0e-6
-    yield_deflection_max: float = 17.5e-6
-    strength_gain: float = 0.4
-    aging_time: float = 0.05
-    contact_size: float = 80.0e-6
-    contact_size_spread: float = 0.5
-    gap_mean: float = 4.0e-6
-    sigma2: float = 0.4
-    initial_age: float = 10.0
+    n_junctions: int
+    stiffness_total: float
+    stiffness_cv: float
+    yield_deflection_min: float
+    yield_deflection_max: float
+    strength_gain: float
+    aging_time: float
+    contact_size: float
+    contact_size_spread: float
+    gap_mean: float
+    sigma2: float
+    initial_age: float
 
     def __post_init__(self):
         object.__setattr__(self, "seed", validation.seed("seed", self.seed))
@@ -355,12 +352,6 @@ class AsperityModel(FrictionModel):
         # one validator for every seed (repeats allowed: runs of one surface under different motions)
         return cls([dataclasses.replace(params, seed=s) for s in validation.seeds("seeds", seeds, distinct=False)])
 
-    @classmethod
-    def plant(cls, seeds=None) -> "AsperityModel":
-        """Deprecated: the plant read from ``data/plant_asperity.json`` (new code: ``AsperityModel(config.plant)``)."""
-        p = AsperityParams.load(PLANT_FILE)
-        return cls(p) if seeds is None else cls.from_seeds(p, seeds)
-
     def params_tuple(self):
         return (self._rows,)
 
@@ -378,6 +369,14 @@ class AsperityModel(FrictionModel):
         st = self.state_dict(self.initial_state(self.n_param_rows))
         factor = np.array([p.aging_factor(p.initial_age) for p in self.rows])[:, None]
         return st["stiffness"], st["yield_deflection"] * factor
+
+    def break_away_force(self) -> np.ndarray:
+        """The virgin population's static capacity per row [N] (:meth:`virgin_static_force`)."""
+        return self.virgin_static_force()
+
+    def viscous_coefficient(self) -> np.ndarray:
+        """``sigma2`` per parameter row [N s/m]."""
+        return np.array([p.sigma2 for p in self.rows], dtype=float)
 
     def presliding_stiffness(self) -> np.ndarray:
         """The virgin population's ``sum_i k_i`` per row [N/m] (renewed junctions draw from the same law)."""

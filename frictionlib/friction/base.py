@@ -83,6 +83,19 @@ class FrictionModel(abc.ABC):
         """
         return None
 
+    def viscous_coefficient(self) -> np.ndarray | None:
+        """The viscous friction coefficient per parameter row [N s/m], None if the model states none.
+
+        It is the part of the friction a linear analysis of the loop keeps
+        (:mod:`frictionlib.stability`) and the slope of the steady-sliding force at high speed.
+        """
+        return None
+
+    def break_away_force(self) -> np.ndarray | None:
+        """The quasi-static break-away force of a fresh surface per parameter row [N], None if unknown:
+        the largest friction the model holds before it slides under a slowly rising force."""
+        return None
+
     def check_batch(self, batch: int) -> None:
         if self.n_param_rows not in (1, batch):
             raise ValueError(

@@ -230,6 +230,14 @@ class GMS(FrictionModel):
     def params_tuple(self):
         return self._params
 
+    def break_away_force(self) -> np.ndarray:
+        """``Fs`` per parameter row [N]: every element saturates at ``alpha_i * s(0)``, ``s(0) = Fs``."""
+        return np.array([p.Fs for p in self.rows], dtype=float)
+
+    def viscous_coefficient(self) -> np.ndarray:
+        """``sigma2`` per parameter row [N s/m]."""
+        return np.array([p.sigma2 for p in self.rows], dtype=float)
+
     def presliding_stiffness(self) -> np.ndarray:
         """``sum(k_i)`` per parameter row [N/m]."""
         return self._params[0].sum(axis=1)

@@ -99,6 +99,14 @@ class LuGre(FrictionModel):
     def params_tuple(self):
         return self._params
 
+    def break_away_force(self) -> np.ndarray:
+        """``Fs`` per parameter row [N] (the bristles hold ``g(0) = Fs``)."""
+        return np.array([p.Fs for p in self.rows], dtype=float)
+
+    def viscous_coefficient(self) -> np.ndarray:
+        """``sigma2`` per parameter row [N s/m]."""
+        return np.array([p.sigma2 for p in self.rows], dtype=float)
+
     def presliding_stiffness(self) -> np.ndarray:
         """``sigma0`` per parameter row [N/m]."""
         return self._params[0][:, 0].copy()

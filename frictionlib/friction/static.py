@@ -94,6 +94,10 @@ class _Memoryless(FrictionModel):
         """0: a memoryless map has no presliding spring."""
         return np.zeros(1)
 
+    def viscous_coefficient(self) -> np.ndarray:
+        """``sigma2`` [N s/m] (one parameter row)."""
+        return np.array([float(self.params.sigma2)])
+
     def initial_state(self, batch: int = 1):
         return (np.zeros(batch),)
 
@@ -107,6 +111,10 @@ class CoulombViscous(_Memoryless):
         self.params = params
         self._params_tuple = (_column(params.Fc), _column(params.sigma2))
 
+    def break_away_force(self) -> np.ndarray:
+        """``Fc`` [N]: the map holds up to its Coulomb level at rest."""
+        return np.array([float(self.params.Fc)])
+
 
 class StaticStribeck(_Memoryless):
     """Static Stribeck map as a (stateless) model."""
@@ -117,4 +125,8 @@ class StaticStribeck(_Memoryless):
         self.params = params
         self._params_tuple = tuple(_column(x) for x in (params.Fc, params.Fs, params.Vs, params.delta,
                                                          params.sigma2))
+
+    def break_away_force(self) -> np.ndarray:
+        """``Fs`` [N]: the map's level at zero speed."""
+        return np.array([float(self.params.Fs)])
 

@@ -163,7 +163,7 @@ def clamp_comparison(params: GMSParams, reference: Reference, feedforward: PFeed
 
     ``reference``: the book's references (``filtered_random(config.reference)``),
     ``feedforward``: the P+FF parameters whose friction sub-steps drive the
-    estimate along them (``config.controllers["P_feedforward"]``). The
+    estimate along them (:func:`clamp_feedforward`). The
     reversal record is kept from ``shown_before`` seconds before the reversal.
     The feedforward is also run with ``C`` times ``relaxation_factor``, to show
     what keeps the case away from the book's references.
@@ -202,6 +202,15 @@ def clamp_comparison(params: GMSParams, reference: Reference, feedforward: PFeed
                            faster_difference=np.abs(faster - faster[0]).max(axis=(1, 2)))
 
 
+def clamp_feedforward(config) -> PFeedforwardParams:
+    """The P+FF of the clamp comparison: its gains and friction sub-steps from ``friction_phenomena.json``
+    (entry ``clamp_comparison``), the model mass from ``setup.json``."""
+    d = config.section("friction_phenomena", key="clamp_comparison")
+    entry = {k: v for k, v in d.items() if k != "description"}
+    return PFeedforwardParams.from_dict({**entry, "mass": config.setup.plant_mass},
+                                        source="friction_phenomena.json['clamp_comparison']")
+
+
 # ---------------------------------------------------------------------------------------------
 # pipeline
 
@@ -209,10 +218,10 @@ def clamp_comparison(params: GMSParams, reference: Reference, feedforward: PFeed
 @pipeline.step("gms_identified", produces=["gms_identified.json"])
 def produce_identified_gms(config) -> None:
     """The GMS the feedforward uses, identified from the book's plant (chapter 2)."""
-    result = identify_gms(AsperityModel(config.plant), DEFAULT_N_ELEMENTS, GMSExperimentSettings())
+    result = identify_gms(config.friction_model(), DEFAULT_N_ELEMENTS, GMSExperimentSettings())
     table = result.residuals.set_index("experiment")
     description = (
-        f"GMS identified from the asperity plant by frictionlib.identification.gms_fit.identify_gms "
+        f"GMS identified from the {config.setup.plant} plant by frictionlib.identification.gms_fit.identify_gms "
         f"(n_elements={DEFAULT_N_ELEMENTS}, default GMSExperimentSettings): steady sliding -> Fc, Fs, Vs, "
         "delta, sigma2; virgin presliding curve -> k, alpha; speed step -> C. Relative RMS residuals: "
         + ", ".join(f"{exp} {row.relative:.3g}" for exp, row in table.iterrows()))

@@ -22,7 +22,7 @@ from frictionlib import stability
 from frictionlib.controllers import PFeedforward, PFeedforwardParams, SlidingModeParams, StackedController
 from frictionlib.friction.base import FrictionModel
 from frictionlib.validation import positive, positive_int, seed as check_seed
-from frictionlib.book.ch03_smc_tuning.loop import SCHEMES, TrackingLoop
+from frictionlib.book.loop import SCHEMES, TrackingLoop
 
 
 @dataclass(frozen=True, eq=False)

@@ -12,7 +12,7 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
 
-from frictionlib.book.ch03_smc_tuning.loop import LABELS, PAPER_SCHEMES
+from frictionlib.book.loop import LABELS, PAPER_SCHEMES
 from frictionlib.book.plotting import show
 from frictionlib.units import MM, UM
 from frictionlib.book import style

@@ -28,7 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from frictionlib.controllers import SlidingModeParams
-from frictionlib.friction.asperity import AsperityModel, AsperityParams
+from frictionlib.friction.base import FrictionModel
+from frictionlib.params import jsonable
 from frictionlib.references import Reference
 from frictionlib.uncertainty_band import V1Law, design_v1
 from frictionlib.validation import instance, nonnegative, positive, positive_int
@@ -68,7 +69,6 @@ class SMCVariables:
     viscous: float
 
     def to_dict(self) -> dict:
-        from frictionlib.params import jsonable
         return {name: jsonable(getattr(self, name)) for name in self.__dataclass_fields__}
 
     @classmethod
@@ -115,6 +115,37 @@ def sliding_speeds(law: V1Law, reference: Reference, transient: float, points: i
     return designed, v1, v_max
 
 
+@dataclass(frozen=True)
+class FrictionVariables:
+    """The SMC's four friction variables: ``F_s, f_p, f_s`` [N] and ``v1`` [m/s]."""
+
+    static_friction: float
+    sliding_uncertainty: float
+    presliding_uncertainty: float
+    presliding_velocity: float
+
+
+def friction_variables(magnitude, fluctuation, fluctuation_sigmas: float, static_force: float, viscous: float,
+                       v1: float) -> FrictionVariables:
+    """The rule of the module docstring for ``F_s, f_p, f_s`` [N] at the band ``v1``, from the steady sliding.
+
+    magnitude, fluctuation : ``|F|`` and its junction fluctuation (standard deviation) at the sliding
+    speeds ``v1 <= |v| <= max|xdot_d|`` [N] (a deterministic model: fluctuation 0);
+    static_force : the quasi-static break-away capacity [N]; viscous [N s/m]; v1 [m/s].
+    ``|F| -+ fluctuation_sigmas*std`` spans an interval: ``F_s`` is its centre, ``f_p`` its half-width
+    (at least 1e-9 N, so a flat curve still gives a band); ``f_s = static_force + viscous*v1``.
+    """
+    magnitude = np.asarray(magnitude, dtype=float)
+    sigmas = nonnegative("fluctuation_sigmas", fluctuation_sigmas)
+    low = magnitude - sigmas * np.asarray(fluctuation, dtype=float)
+    high = magnitude + sigmas * np.asarray(fluctuation, dtype=float)
+    return FrictionVariables(
+        static_friction=float(0.5 * (high.max() + low.min())),
+        sliding_uncertainty=max(float(0.5 * (high.max() - low.min())), 1e-9),
+        presliding_uncertainty=float(positive("static_force", static_force) + nonnegative("viscous", viscous) * v1),
+        presliding_velocity=float(positive("v1", v1)))
+
+
 def derive_smc_variables(law: V1Law, reference: Reference, seeds, transient: float, steady: SteadySliding,
                          static_force: float, viscous: float, fluctuation_sigmas: float) -> SMCVariables:
     """The rule of the module docstring, from the experiments' results (``steady`` over the sliding speeds)."""
@@ -128,30 +159,33 @@ def derive_smc_variables(law: V1Law, reference: Reference, seeds, transient: flo
     magnitude = np.abs(steady.force)
     low = magnitude - sigmas * steady.fluctuation
     high = magnitude + sigmas * steady.fluctuation
-    return SMCVariables(static_friction=float(0.5 * (high.max() + low.min())),
-                        sliding_uncertainty=float(0.5 * (high.max() - low.min())),
-                        presliding_uncertainty=float(positive("static_force", static_force)
-                                                     + nonnegative("viscous", viscous) * v1),
-                        presliding_velocity=v1, design_seeds=seeds, designed_v1=designed,
+    rule = friction_variables(magnitude, steady.fluctuation, sigmas, static_force, viscous, v1)
+    return SMCVariables(static_friction=rule.static_friction, sliding_uncertainty=rule.sliding_uncertainty,
+                        presliding_uncertainty=rule.presliding_uncertainty, presliding_velocity=v1, design_seeds=seeds, designed_v1=designed,
                         law_coefficient=float(law.kappa), speed_range=(v1, v_max), fluctuation_sigmas=sigmas,
                         speed=steady.speed, force=steady.force, fluctuation=steady.fluctuation,
                         envelope_low=low, envelope_high=high, static_force=float(static_force),
                         viscous=float(viscous))
 
 
-def plant_smc_variables(plant: AsperityParams, law: V1Law, reference: Reference, seeds, transient: float,
+def plant_smc_variables(plant: FrictionModel, law: V1Law, reference: Reference, seeds, transient: float,
                         speed_points: int, fluctuation_sigmas: float) -> SMCVariables:
-    """:func:`derive_smc_variables` with the asperity plant's own experiments (chapter 2's steady sliding).
+    """:func:`derive_smc_variables` with the plant's own experiments (chapter 2's steady sliding).
 
+    ``plant`` : the book's friction model (``config.friction_model()``, one surface);
     ``speed_points`` log-spaced speeds per sign from ``v1`` to ``max|xdot_d|``;
-    the break-away capacity is the virgin surface's quasi-static one.
+    the break-away capacity is the model's quasi-static one
+    (:meth:`~frictionlib.friction.base.FrictionModel.break_away_force`).
     """
-    instance("plant", plant, AsperityParams)
+    model = instance("plant", plant, FrictionModel)
+    static, viscous = model.break_away_force(), model.viscous_coefficient()
+    if static is None or viscous is None:
+        raise ValueError(f"{type(model).__name__} states no break-away force or viscous coefficient, which the "
+                         "SMC's design rule needs (FrictionModel.break_away_force, .viscous_coefficient)")
     _, v1, v_max = sliding_speeds(law, reference, transient, speed_points)
     magnitudes = np.geomspace(v1, v_max, positive_int("speed_points", speed_points))
-    steady = steady_sliding(plant, speeds=np.concatenate([-magnitudes[::-1], magnitudes]))
-    static_force = float(AsperityModel(plant).virgin_static_force()[0])
-    return derive_smc_variables(law, reference, seeds, transient, steady, static_force, plant.sigma2,
+    steady = steady_sliding(model, speeds=np.concatenate([-magnitudes[::-1], magnitudes]))
+    return derive_smc_variables(law, reference, seeds, transient, steady, float(static[0]), float(viscous[0]),
                                 fluctuation_sigmas)
 
 

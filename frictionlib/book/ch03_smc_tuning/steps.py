@@ -29,7 +29,7 @@ from frictionlib import stability
 from frictionlib.friction.gms import GMS
 from frictionlib.book.pipeline import Product
 from frictionlib.book.ch03_smc_tuning.checks import figure_run, offset_sweep
-from frictionlib.book.ch03_smc_tuning.loop import TrackingLoop
+from frictionlib.book.loop import TrackingLoop
 from frictionlib.book.ch03_smc_tuning.smc_design import SMCVariables, plant_smc_variables
 from frictionlib.book.ch03_smc_tuning.table2 import Table2Settings, run_schemes, scorecard_rows, summary
 from frictionlib.book.ch03_smc_tuning.tuning import GAIN_SCHEMES, CandidateRuns, TuningProtocol, gain_lines, smc_sweep_table, trace_table, tune_all, tuned_entries
@@ -58,7 +58,7 @@ def produce_tuning(config) -> None:
     if protocol.n_tuning_seeds > len(seeds):
         raise ValueError(f"tracking.json: n_tuning_seeds ({protocol.n_tuning_seeds}) exceeds the {len(seeds)} "
                          "design seeds of reference_random.json")
-    variables = plant_smc_variables(config.plant, config.results.v1_law(), loop.reference(seeds), seeds,
+    variables = plant_smc_variables(config.friction_model(), config.results.v1_law(), loop.reference(seeds), seeds,
                                     loop.transient, protocol.speed_points, protocol.fluctuation_sigmas)
     runs = CandidateRuns(loop, seeds[:protocol.n_tuning_seeds])
     results = tune_all(runs, variables, protocol)

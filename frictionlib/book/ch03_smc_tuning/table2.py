@@ -26,7 +26,7 @@ from frictionlib.controllers import SlidingModeParams
 from frictionlib.metrics import control_effort, total_variation_rate
 from frictionlib.params import ParameterSet
 from frictionlib.validation import positive, positive_int, seeds as check_seeds
-from frictionlib.book.ch03_smc_tuning.loop import LABELS, PAPER_SCHEMES, SCHEMES, SETTINGS, TrackingLoop
+from frictionlib.book.loop import LABELS, PAPER_SCHEMES, SCHEMES, SETTINGS, TrackingLoop
 
 #: the columns of ``table2_runs.csv``
 RUN_COLUMNS = ("scheme", "seed", "substeps", "rms", "max", "control_rms", "control_tv", "diverged")

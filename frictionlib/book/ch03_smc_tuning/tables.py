@@ -11,7 +11,7 @@ import pandas as pd
 
 from frictionlib.book.display import round_sig
 from frictionlib.units import MM, UM
-from frictionlib.book.ch03_smc_tuning.loop import LABELS
+from frictionlib.book.loop import LABELS
 
 #: the halvings of the plant step, as the reader reads them
 _HALVING = {1: "first", 2: "second", 3: "third"}

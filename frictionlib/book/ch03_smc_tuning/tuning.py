@@ -42,7 +42,7 @@ from frictionlib.controllers import PD, Controller, PDParams, PFeedforward, PFee
 from frictionlib.controllers.stacked import run_bounds
 from frictionlib.params import ParameterSet
 from frictionlib.validation import positive, positive_int
-from frictionlib.book.ch03_smc_tuning.loop import LABELS, SETTINGS, TrackingLoop
+from frictionlib.book.loop import LABELS, SETTINGS, TrackingLoop
 from frictionlib.book.ch03_smc_tuning.smc_design import SMCVariables, choose_bandwidth
 
 #: the scheme keys of the gain searches and the kind of loop each tunes

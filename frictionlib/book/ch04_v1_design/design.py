@@ -592,11 +592,6 @@ def closed_loop_v1_sweep(plant: Plant, smc: SlidingModeParams, law: ub.V1Law, de
         presliding_fraction=presliding.mean(axis=1).reshape(shape))
 
 
-def book_plant(config) -> Plant:
-    """The book's plant: the 1 kg mass (``setup.json``) on the asperity surface (``plant_asperity.json``)."""
-    return Plant(config.setup.plant_mass, AsperityModel(config.plant))
-
-
 def tuned_smc(config, key: str) -> SlidingModeParams:
     """The tuned switching SMC (chapter 3's ``controllers_tuned.json``, entry ``key``)."""
     smc = config.results.tuned(key)
@@ -611,7 +606,7 @@ def tuned_smc(config, key: str) -> SlidingModeParams:
 def produce_v1_closed_loop(config) -> None:
     """The tuned SMC over switching speeds around the designed v1, and the calibration factor."""
     design = settings(config)
-    sweep = closed_loop_v1_sweep(book_plant(config), tuned_smc(config, design.smc_key), config.results.v1_law(),
+    sweep = closed_loop_v1_sweep(config.book_plant(), tuned_smc(config, design.smc_key), config.results.v1_law(),
                                  design, config.reference, config.setup.control_period, config.setup.substeps)
     config.results.write_csv(SWEEP, sweep.to_table())
     config.results.write_params(CALIBRATION, sweep.calibration(design.design_method), description=(

@@ -50,21 +50,22 @@ import numpy as np
 import pandas as pd
 
 from frictionlib import stats
+from frictionlib.book.loop import TrackingLoop
+from frictionlib.book.schemes import labels
 from frictionlib.controllers import Controller, DivergenceGuard, PFeedforward, PFeedforwardParams, SlidingMode, SlidingModeParams, StackedController
 from frictionlib.disturbances import Measurement, NoiseParams, disturbance_std_from_nominal_force, gaussian_input_disturbance
 from frictionlib.estimators import StackedEstimator, StateEstimator
-from frictionlib.friction.asperity import AsperityModel
 from frictionlib.friction.gms import GMS, GMSParams
 from frictionlib.metrics import _window, max_error, rms_error
 from frictionlib.params import ParameterSet
 from frictionlib.plant import Plant
-from frictionlib.references import Reference, filtered_random
+from frictionlib.references import Reference
 from frictionlib.validation import as_finite_array, fraction, instance, nonnegative_int, positive, positive_int, seeds
 
 #: the chapter's settings file (``data/noise_robustness.json``), read with ``config.section``
 SECTION = "noise_robustness"
 #: the schemes of the paper's Table 3: tuned parameter key -> label (the paper's row names)
-SCHEMES = {"P_feedforward": "P+FF", "SMC": "SMC"}
+SCHEMES = labels(("P_feedforward", "SMC"))
 #: bandwidth of a disturbance white at the control rate
 WHITE = np.inf
 
@@ -94,7 +95,6 @@ class NoiseExperimentSettings(ParameterSet):
     sensor_scales : sensors of the estimator comparison, multiples of the stored position
         noise and encoder resolution (0 = exact position); 1 must be among them
     example_pair : the pair whose traces the figures show (one of the sweep pairs)
-    divergence_limit : |x - x_d| [m] beyond which a run counts as diverged
     barely_changed : an error "barely changes" when its ratio stays within this of 1
 
     The disturbance levels of the white sweep and the bandwidths are inputs of
@@ -109,7 +109,6 @@ class NoiseExperimentSettings(ParameterSet):
     gain_margin_levels: tuple = (2.0, 4.0, 8.0, 16.0)
     sensor_scales: tuple = (0.0, 1.0, 10.0)
     example_pair: int = 0
-    divergence_limit: float = 10e-3
     barely_changed: float = 0.10
 
     def __post_init__(self):
@@ -135,7 +134,6 @@ class NoiseExperimentSettings(ParameterSet):
         if example >= n:
             raise ValueError(f"example_pair must be one of the sweep pairs [0, {n}), got {example}")
         object.__setattr__(self, "example_pair", example)
-        object.__setattr__(self, "divergence_limit", positive("divergence_limit", self.divergence_limit))
         object.__setattr__(self, "barely_changed", fraction("barely_changed", self.barely_changed))
 
 
@@ -146,8 +144,8 @@ class NoiseExperimentSettings(ParameterSet):
 class NoiseLoop:
     """The chapter's closed loop and Monte Carlo pairs (build it with :func:`noise_loop`).
 
-    plant : the book's plant; period, substeps, transient : control period [s], plant steps per
-        period, start window left out of every error measure [s]
+    loop : the book's one closed loop (:class:`~frictionlib.book.loop.TrackingLoop`: plant, control
+        period, plant steps per period, reference transient, divergence limit)
     references : (P, n) pair ``i``'s reference
     reference_seeds, disturbance_seeds, measurement_seeds : (P,) the seeds of the pairs
     params : ``{"P+FF": PFeedforwardParams, "SMC": SlidingModeParams}`` (the tuned sets)
@@ -157,10 +155,7 @@ class NoiseLoop:
     disturbance_std : the chosen level [N]; nominal_force_mean : mean |u_ff| over every reference [N]
     """
 
-    plant: Plant
-    period: float
-    substeps: int
-    transient: float
+    loop: TrackingLoop
     references: Reference
     reference_seeds: tuple
     disturbance_seeds: tuple
@@ -171,6 +166,26 @@ class NoiseLoop:
     settings: NoiseExperimentSettings
     disturbance_std: float
     nominal_force_mean: float
+
+    @property
+    def plant(self) -> Plant:
+        return self.loop.plant
+
+    @property
+    def period(self) -> float:
+        return self.loop.period
+
+    @property
+    def substeps(self) -> int:
+        return self.loop.substeps
+
+    @property
+    def transient(self) -> float:
+        return self.loop.transient
+
+    @property
+    def divergence_limit(self) -> float:
+        return self.loop.divergence_limit
 
     @property
     def n_pairs(self) -> int:
@@ -253,11 +268,9 @@ def noise_loop(config, controllers: dict, gms: GMSParams, settings: NoiseExperim
     noise = config.noise
     check_seeds(settings, noise)
     n = len(settings.reference_seeds)
-    setup = config.setup
-    references = filtered_random(config.reference, seeds=list(settings.reference_seeds),
-                                 period=setup.control_period)
-    loop = NoiseLoop(plant=Plant(setup.plant_mass, AsperityModel(config.plant)), period=setup.control_period,
-                     substeps=setup.substeps, transient=config.reference.transient, references=references,
+    tracking = TrackingLoop.from_config(config, GMS(gms))
+    references = tracking.reference(list(settings.reference_seeds))
+    loop = NoiseLoop(loop=tracking, references=references,
                      reference_seeds=settings.reference_seeds, disturbance_seeds=noise.disturbance_seeds[:n],
                      measurement_seeds=noise.measurement_seeds[:n], params=params, friction_estimate=gms,
                      noise=noise, settings=settings, disturbance_std=np.nan, nominal_force_mean=np.nan)
@@ -379,7 +392,7 @@ def run_blocks(loop: NoiseLoop, blocks, measurement: tuple[float, float] | None 
             raise ValueError(f"a block's disturbance has shape {blk.disturbance.shape}, "
                              f"expected ({blk.size}, {loop.n_samples})")
     sizes = [blk.size for blk in blocks]
-    guards = [DivergenceGuard(blk.controller, loop.settings.divergence_limit) for blk in blocks]
+    guards = [DivergenceGuard(blk.controller, loop.divergence_limit) for blk in blocks]
     controller = StackedController(guards, sizes)
     estimators = [blk.estimator for blk in blocks]
     if all(e is None for e in estimators):

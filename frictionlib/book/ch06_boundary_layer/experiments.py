@@ -13,7 +13,7 @@ Conventions
   ``boundary_layer``. Once ``|s| <= Phi`` holds, the error obeys ``edot +
   lambda*e = s``, so ``|e| <= Phi/lambda`` after the transient; the paper's
   0.02 mm is read as ``Phi/lambda``, i.e. ``Phi = lambda * 0.02 mm``
-  (:func:`paper_boundary_layer`, the thickness from ``data/paper_results.json``).
+  (:func:`paper_boundary_layer`, the bound from the setup input ``tracking.json`` ``tuning.layer_error_bound``).
 - The switched estimate and gain are the SMC's own
   (:meth:`SlidingModeParams.estimate_and_band`): ``K_p = f_p + m*eta`` in
   sliding (``|w| >= v1``), ``K_s = f_s + m*eta`` in presliding.
@@ -46,8 +46,8 @@ from frictionlib.controllers import SlidingMode, SlidingModeParams
 from frictionlib.disturbances import Measurement, NoiseParams, gaussian_input_disturbance
 from frictionlib.estimators import KalmanVelocity
 from frictionlib.friction import CoulombViscous, CoulombViscousParams
-from frictionlib.friction.asperity import AsperityModel
 from frictionlib.params import ParameterSet
+from frictionlib.book.ch03_smc_tuning.tuning import TuningProtocol
 from frictionlib.plant import Plant
 from frictionlib.references import FilteredRandomParams, Reference, filtered_random
 from frictionlib.simulate import SimulationResult, simulate
@@ -136,8 +136,9 @@ def switching_smc(config) -> SlidingModeParams:
 
 
 def paper_thickness(config) -> float:
-    """The paper's layer thickness in the error [m] (``data/paper_results.json``, figure9)."""
-    return positive("boundary_layer_thickness_mm", config.paper["figure9"]["boundary_layer_thickness_mm"]) * 1e-3
+    """The paper's layer as the book reads it, a bound on the error [m]: the one setup input
+    ``tracking.json`` ``tuning.layer_error_bound`` (the paper's numbers are never an input)."""
+    return TuningProtocol.from_config(config).layer_error_bound
 
 
 def _scalar(name: str, value) -> float:
@@ -193,11 +194,6 @@ def sweep_widths(settings: BoundaryLayerSettings, params: SlidingModeParams, per
         if np.min(np.abs(grid / extra - 1.0)) > 1e-9:
             grid = np.sort(np.append(grid, extra))
     return grid
-
-
-def book_plant(config) -> Plant:
-    """The book's plant: the mass of ``setup.json`` on the asperity surface of ``plant_asperity.json``."""
-    return Plant(config.setup.plant_mass, AsperityModel(config.plant))
 
 
 # --------------------------------------------------------------------------------------------
@@ -386,7 +382,7 @@ def produce_boundary_layer(config) -> None:
     from frictionlib.book.scorecard import quantity_table
 
     s = settings(config)
-    params, plant = switching_smc(config), book_plant(config)
+    params, plant = switching_smc(config), config.book_plant()
     period, substeps = config.setup.control_period, config.setup.substeps
     paper_width = paper_boundary_layer(params, paper_thickness(config))
     sweep = width_sweep(plant, params, s, config.reference, config.noise, period, substeps, paper_width)
@@ -416,7 +412,7 @@ class Figure9Result:
 def figure9(config) -> Figure9Result:
     """The switching SMC and the SMC with the paper's layer (``Phi = lambda*0.02 mm``) on the figure seed."""
     s = settings(config)
-    params, plant = switching_smc(config), book_plant(config)
+    params, plant = switching_smc(config), config.book_plant()
     phi = paper_boundary_layer(params, paper_thickness(config))
     ref: Reference = filtered_random(config.reference, seeds=[s.figure_seed], duration=s.duration,
                                      period=config.setup.control_period)

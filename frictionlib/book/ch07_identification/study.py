@@ -42,10 +42,8 @@ import pandas as pd
 
 from frictionlib import uncertainty_band as ub
 from frictionlib.controllers import SlidingMode, SlidingModeParams
-from frictionlib.friction.asperity import AsperityModel
 from frictionlib.identification.smc_variables import Estimate, IdentificationSettings, SMCIdentification, identify_smc_variables
 from frictionlib.metrics import summary
-from frictionlib.plant import Plant
 from frictionlib.references import filtered_random
 from frictionlib.simulate import simulate
 from frictionlib.validation import instance
@@ -295,7 +293,7 @@ def break_away_table(config, study: IdentificationStudy) -> pd.DataFrame:
     b, c = study.result.break_away, study.noise_free.break_away
     group = study.records["break_away"][0]
     seeds = group.surface_seeds[:group.runs_per_repeat]
-    capacity = AsperityModel.from_seeds(config.plant, seeds).virgin_static_force()
+    capacity = config.friction_model(seeds).break_away_force()
     return pd.DataFrame({"ramp": np.arange(1, b.direction.size + 1), "direction": b.direction,
                          "peak_N": b.peak, "noise_free_peak_N": c.peak, "peak_displacement_m": b.peak_displacement,
                          "applied_force_N": b.applied_force, "surface_capacity_N": capacity})
@@ -364,7 +362,7 @@ def smc_comparison(config, settings: ChapterSettings, variants: dict) -> pd.Data
                for field in ("mass", "bandwidth", "reaching_rate", "static_friction", "presliding_uncertainty",
                              "sliding_uncertainty", "presliding_velocity")}
     smc = dataclasses.replace(params[0], **stacked)
-    plant = Plant(config.setup.plant_mass, AsperityModel(config.plant))
+    plant = config.book_plant()
     result = simulate(plant, SlidingMode(smc), ref.take(np.tile(np.arange(B), len(names))),
                       substeps=settings.substeps, record=("control",))
     measures = summary(result, config.reference.transient).reset_index(drop=True)

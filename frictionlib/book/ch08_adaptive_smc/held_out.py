@@ -36,10 +36,8 @@ from frictionlib.controllers import PFeedforward, SlidingMode
 from frictionlib.controllers.adaptive import AdaptiveSlidingMode
 from frictionlib.disturbances import Measurement, disturbance_std_from_nominal_force, gaussian_input_disturbance
 from frictionlib.estimators import KalmanVelocity
-from frictionlib.friction.asperity import AsperityModel
 from frictionlib.friction.gms import GMS
 from frictionlib.metrics import summary
-from frictionlib.plant import Plant
 from frictionlib.references import Reference
 from frictionlib.book.scorecard import quantity_table
 from frictionlib.simulate import simulate
@@ -113,7 +111,7 @@ def held_out_runs(config, settings: AdaptiveSMCSettings, setup: ControllerSetup)
     """Every controller of each condition on every held-out run: one row per (condition, controller, run)
     with the measures of :func:`frictionlib.metrics.summary` and the band diagnostics (SI units)."""
     noise = config.noise
-    plant = Plant(config.setup.plant_mass, AsperityModel(config.plant))
+    plant = config.book_plant()
     record = ("control", "friction", "feedback_velocity", "reference_velocity")
     frames = []
     for condition in CONDITIONS:

@@ -138,7 +138,7 @@ def smc_design(store, part: str) -> RecordSMCDesign:
 
 def real_loop(config, settings: RealPlantSettings):
     """Chapter 3's :class:`~frictionlib.book.ch03_smc_tuning.TrackingLoop` with the plant of the module docstring."""
-    from frictionlib.book.ch03_smc_tuning.loop import SETTINGS, LoopSettings, TrackingLoop
+    from frictionlib.book.loop import SETTINGS, LoopSettings, TrackingLoop
 
     loop_settings = config.section(SETTINGS, LoopSettings, key="loop")
     store = config.results
@@ -251,7 +251,7 @@ class ErrorTraces:
 def error_traces(loop, tuned: dict, seed: int, schemes=("P", "P_feedforward", "SMC", "SMC_boundary_layer")
                  ) -> ErrorTraces:
     """The tracking error of each scheme on one reference seed (the run behind the chapter's figure)."""
-    from frictionlib.book.ch03_smc_tuning.loop import LABELS
+    from frictionlib.book.loop import LABELS
 
     reference = loop.reference([int(seed)])
     errors = {}
@@ -276,7 +276,7 @@ def nominal_control_force(loop, params, reference) -> np.ndarray:
 def table3_runs(loop, tuned: dict, noise, runs: int) -> pd.DataFrame:
     """P+FF and SMC with and without the input disturbance (module docstring): one row per scheme and run
     (run -1 the noise-free one), RMS and maximum error after the transient [m]."""
-    from frictionlib.book.ch03_smc_tuning.loop import run_guarded
+    from frictionlib.book.loop import run_guarded
 
     reference = loop.reference([loop.design_seeds[0]])
     std = float(disturbance_std_from_nominal_force(noise.disturbance_fraction,

@@ -189,7 +189,7 @@ def table2_comparison(real: pd.DataFrame, book: pd.DataFrame, measure: str) -> p
     and the paper's: per scheme the mean error (µm) and the ratio to the SMC, the real plant's with their
     intervals. ``real`` and ``book`` are two Table 2 summaries (``real_table2.csv``, ``table2.csv``), whose
     ``paper_*`` columns carry the paper's numbers (NaN for the schemes the paper does not have)."""
-    from frictionlib.book.ch03_smc_tuning.loop import LABELS
+    from frictionlib.book.loop import LABELS
 
     if measure not in ("rms", "max"):
         raise ValueError(f"measure must be 'rms' or 'max', got {measure!r}")

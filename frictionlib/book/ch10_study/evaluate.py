@@ -30,16 +30,14 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from types import SimpleNamespace
 
 import numpy as np
 
 from frictionlib import stats
 from frictionlib.controllers import PD, PDParams, PFeedforward, PFeedforwardParams, SlidingMode, SlidingModeParams, StackedController
-from frictionlib.controllers.stacked import run_bounds
 from frictionlib.disturbances import gaussian_input_disturbance
-from frictionlib.book.ch03_smc_tuning.loop import error_measures, run_guarded
-from frictionlib.book.ch03_smc_tuning.smc_design import sliding_mode_params
+from frictionlib.book.loop import error_measures, run_guarded
+from frictionlib.book.ch03_smc_tuning.smc_design import friction_variables, sliding_mode_params
 from frictionlib.friction.asperity import AsperityModel, AsperityParams
 from frictionlib.friction.gms import GMS, GMSParams
 from frictionlib.metrics import total_variation_rate
@@ -88,7 +86,7 @@ VALIDATION_ONLY = ("validation",)
 
 def base_from_config(config, space) -> StudyBase:
     """The study's shared inputs from the book's configuration and the space's settings."""
-    from frictionlib.book.ch03_smc_tuning.loop import SETTINGS, LoopSettings
+    from frictionlib.book.loop import SETTINGS, LoopSettings
     from frictionlib.book.ch03_smc_tuning.steps import read_smc_variables
     from frictionlib.book.ch03_smc_tuning.tuning import TuningProtocol
 
@@ -178,10 +176,7 @@ def smc_params(setup: dict, base: StudyBase, reference: Reference, boundary_laye
     window = reference.t >= base.settings["transient"]
     v_max = max(float(np.abs(reference.velocity[:, window]).max()), v1)
     force = plant.steady_sliding(np.geomspace(v1, v_max, 64))
-    variables = SimpleNamespace(static_friction=0.5 * (force.max() + force.min()),
-                                presliding_uncertainty=plant.Fs + plant.sigma2 * v1,
-                                sliding_uncertainty=max(0.5 * (force.max() - force.min()), 1e-9),
-                                presliding_velocity=v1)
+    variables = friction_variables(force, 0.0, 1.0, plant.Fs, plant.sigma2, v1)
     lam = setup["bandwidth_period"] / setup["control_period"]
     return sliding_mode_params(variables, setup["mass"], lam, setup["reaching_rate"], boundary_layer)
 

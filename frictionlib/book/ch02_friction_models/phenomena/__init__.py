@@ -24,7 +24,7 @@ and the 1 kg mass under a force or pulled through a spring, with the plant
 integrator's scheme (:mod:`frictionlib.plant`).
 """
 from frictionlib.plant import advance, simulate_open_loop, simulate_spring_drive  # noqa: F401 (moved to plant)
-from frictionlib.book.ch02_friction_models.phenomena.common import check_plant, parameter_table, piecewise_path, plant_params, population_seeds  # noqa: F401
+from frictionlib.book.ch02_friction_models.phenomena.common import check_plant, parameter_table, piecewise_path, population_seeds  # noqa: F401
 from frictionlib.book.ch02_friction_models.phenomena.presliding import Figure2Settings, PreslidingBand, PreslidingMemory, PreslidingRangeSettings, book_presliding_range, figure2, figure2_surfaces, presliding_band, presliding_memory, presliding_range_table, v1_tolerance
 from frictionlib.book.ch02_friction_models.phenomena.sliding import BreakAway, DwellTime, FrictionalLag, SteadySliding, break_away_vs_rate, dwell_time, frictional_lag, steady_sliding
 from frictionlib.book.ch02_friction_models.phenomena.step_size import StepSizeConvergence, step_size_convergence  # noqa: F401

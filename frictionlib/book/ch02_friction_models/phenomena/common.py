@@ -4,23 +4,14 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from frictionlib.friction.asperity import PLANT_FILE, AsperityParams
+from frictionlib.friction.asperity import AsperityParams
 from frictionlib.validation import as_finite_array, instance, positive, positive_int
 
 
 def check_plant(params) -> AsperityParams:
-    """``params`` must be the plant's :class:`AsperityParams` (``config.plant``, or a variant of it)."""
+    """``params`` must be the asperity plant's :class:`AsperityParams` (``config.plant`` when ``setup.json``
+    names the asperity plant, or a variant of it): chapter 2 studies that model itself."""
     return instance("params", params, AsperityParams)
-
-
-def plant_params(params: AsperityParams | None = None) -> AsperityParams:
-    """Deprecated: ``params``, or the plant read from ``data/plant_asperity.json`` when it is None.
-
-    Kept importable for the chapters that have not moved to the explicit
-    configuration yet; new code passes ``config.plant``
-    (:class:`frictionlib.book.config.BookConfig`) and never reads ``data/`` itself.
-    """
-    return AsperityParams.load(PLANT_FILE) if params is None else check_plant(params)
 
 
 def population_seeds(params: AsperityParams, n: int) -> np.ndarray:

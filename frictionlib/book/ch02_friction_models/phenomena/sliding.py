@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from frictionlib.friction.base import FrictionModel
 from frictionlib.friction.asperity import AsperityModel, AsperityParams
 from frictionlib.plant import advance
 from frictionlib.units import MM
@@ -92,16 +93,25 @@ class SteadySliding:
         return float((self.curve(v_high) - self.curve(v_low)) / (v_high - v_low))
 
 
-def steady_sliding(params: AsperityParams, speeds=None, travel: float = 3e-3,
+def steady_sliding(params, speeds=None, travel: float = 3e-3,
                    step: float = 0.25e-6, averaged_from: float = 1e-3) -> SteadySliding:
     """Mean friction at constant speeds (one batched run per speed, same population).
 
-    Each run travels ``travel`` with ``step`` displacement per sample (the
-    time step is ``step / |v|``); the first ``averaged_from`` of travel lets
-    the virgin population turn over (about ten contact sizes) and is dropped.
-    Default speeds: 0.02 mm/s to 50 mm/s, both signs.
+    ``params`` : the asperity plant's :class:`AsperityParams`, or any one-surface
+    :class:`~frictionlib.friction.base.FrictionModel` (an asperity model of one
+    parameter row is run as its parameters). Each run travels ``travel`` with
+    ``step`` displacement per sample (the time step is ``step / |v|``); the first
+    ``averaged_from`` of travel lets the virgin population turn over (about ten
+    contact sizes) and is dropped. Default speeds: 0.02 mm/s to 50 mm/s, both signs.
     """
-    params = check_plant(params)
+    if isinstance(params, AsperityModel) and params.n_param_rows == 1:
+        params = params.params
+    model = params if isinstance(params, FrictionModel) else None
+    if model is None:
+        params = check_plant(params)
+    elif model.n_param_rows != 1 or model.viscous_coefficient() is None:
+        raise ValueError("params must be AsperityParams or a friction model of one surface that states its "
+                         "viscous coefficient")
     if speeds is None:
         mags = np.geomspace(2e-5, 5e-2, 12)
         speeds = np.concatenate([-mags[::-1], mags])
@@ -114,11 +124,15 @@ def steady_sliding(params: AsperityParams, speeds=None, travel: float = 3e-3,
         raise ValueError(f"averaged_from must be in (0, travel), got {averaged_from}")
     n = int(round(travel / step)) + 1
     x = np.sign(speeds)[:, None] * (np.arange(n) * step)[None, :]
-    model = AsperityModel.from_seeds(params, [params.seed] * speeds.size)
-    f = model.drive(x, step / np.abs(speeds))
+    if model is None:
+        f = AsperityModel.from_seeds(params, [params.seed] * speeds.size).drive(x, step / np.abs(speeds))
+        viscous = params.sigma2
+    else:  # one drive per speed: the generic model takes one step length per call
+        f = np.stack([model.drive(row, step / abs(v)) for row, v in zip(x, speeds)])
+        viscous = float(model.viscous_coefficient()[0])
     tail = f[:, int(round(averaged_from / step)):]
     return SteadySliding(speed=speeds, force=tail.mean(axis=1), fluctuation=tail.std(axis=1),
-                         viscous=params.sigma2 * speeds, travel=travel, averaged_from=averaged_from)
+                         viscous=viscous * speeds, travel=travel, averaged_from=averaged_from)
 
 
 # ---------------------------------------------------------------------------

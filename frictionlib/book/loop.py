@@ -1,22 +1,26 @@
-"""The loop of chapter 3: the schemes, the tracking loop built from the configuration, guarded batched runs.
+"""The book's one closed loop: the plant built from the configuration, guarded batched runs.
 
 :class:`TrackingLoop` holds everything a run needs, explicitly: the plant
-(:class:`~frictionlib.plant.Plant`, the 1 kg mass on the asperity friction of
-``config.plant``), the feedforward's friction estimate (the GMS identified in
-chapter 2, read by the caller from ``config.results``), the reference
-parameters and the loop timing of ``config.setup``, and the divergence limit
-of the chapter's settings (``data/tracking.json``). Every experiment of the
-chapter takes a loop, so another plant (chapter 9's real friction, the
-study's perturbed setups) runs through the same code.
+(:class:`~frictionlib.plant.Plant`, the book's mass on the book's friction
+model, :meth:`frictionlib.book.config.BookConfig.book_plant`), the
+feedforward's friction estimate (the GMS identified in chapter 2, read by the
+caller from ``config.results``), the reference parameters and the loop timing
+of ``config.setup``, and the divergence limit of the loop settings
+(``data/tracking.json``, entry ``loop``). Every chapter's experiment takes a
+loop (chapter 5's Monte Carlo pairs, chapter 6's layer sweep, chapter 8's
+held-out references, chapter 9's real friction, the study's setups), so
+another plant runs through the same code. The compared schemes are
+:mod:`frictionlib.book.schemes`.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
+from frictionlib.book.schemes import PAPER_KEYS, labels, table2_keys
 from frictionlib.controllers import Controller, DivergenceGuard, PFeedforwardParams, build_controller
-from frictionlib.friction.asperity import AsperityModel
 from frictionlib.friction.base import FrictionModel
 from frictionlib.metrics import max_error, rms_error
 from frictionlib.params import ParameterSet
@@ -25,14 +29,16 @@ from frictionlib.references import FilteredRandomParams, Reference, filtered_ran
 from frictionlib.simulate import SimulationResult, simulate
 from frictionlib.validation import instance, positive, positive_int
 
-#: the schemes of Table 2, in table order (the keys of controllers_tuned.json)
-SCHEMES = ("P", "PD", "P_feedforward", "PD_feedforward", "SMC")
+__all__ = ["SCHEMES", "LABELS", "PAPER_SCHEMES", "SETTINGS", "LoopSettings", "TrackingLoop", "run_guarded",
+           "error_measures", "loop_settings"]
+
+#: the schemes of Table 2, in table order (keys of the scheme table)
+SCHEMES = table2_keys()
 #: what the reader reads for each scheme
-LABELS = {"P": "P", "PD": "PD", "P_feedforward": "P+FF", "PD_feedforward": "PD+FF", "SMC": "SMC",
-          "SMC_boundary_layer": "SMC, boundary layer"}
-#: the schemes the paper has (its Table 2 rows, by our key)
-PAPER_SCHEMES = ("P", "P_feedforward", "SMC")
-#: the section of the chapter's settings (``data/tracking.json``)
+LABELS = labels()
+#: the schemes the paper has (its Table 2 rows), by key
+PAPER_SCHEMES = PAPER_KEYS
+#: the section of the loop settings (``data/tracking.json``)
 SETTINGS = "tracking"
 
 
@@ -77,10 +83,11 @@ class TrackingLoop:
         object.__setattr__(self, "threads", positive_int("threads", self.threads))
 
     @classmethod
-    def from_config(cls, config, friction_estimate: FrictionModel, substeps: int | None = None) -> "TrackingLoop":
-        """The book's loop: ``config.plant`` on ``config.setup``'s mass and timing (``substeps`` overrides)."""
-        settings = config.section(SETTINGS, LoopSettings, key="loop")
-        return cls(plant=Plant(config.setup.plant_mass, AsperityModel(config.plant)),
+    def from_config(cls, config, friction_estimate: FrictionModel, substeps: int | None = None,
+                    plant: Plant | None = None) -> "TrackingLoop":
+        """The book's loop: the book's plant (or ``plant``) on ``config.setup``'s timing (``substeps`` overrides)."""
+        settings = loop_settings(config)
+        return cls(plant=config.book_plant() if plant is None else instance("plant", plant, Plant),
                    friction_estimate=friction_estimate, reference_params=config.reference,
                    period=config.setup.control_period,
                    substeps=config.setup.substeps if substeps is None else substeps,
@@ -96,10 +103,11 @@ class TrackingLoop:
     @property
     def viscous(self) -> float:
         """The plant's viscous friction coefficient [N s/m] (what the linear loop analysis keeps of the friction)."""
-        sigma2 = getattr(self.plant.friction.params, "sigma2", None)
-        if sigma2 is None:
-            raise ValueError(f"{type(self.plant.friction).__name__} states no viscous coefficient sigma2")
-        return float(sigma2)
+        viscous = self.plant.friction.viscous_coefficient()
+        if viscous is None or np.size(viscous) != 1:
+            raise ValueError(f"{type(self.plant.friction).__name__} states no single viscous coefficient "
+                             "(FrictionModel.viscous_coefficient)")
+        return float(np.ravel(viscous)[0])
 
     @property
     def linear_loop(self) -> dict:
@@ -125,7 +133,6 @@ class TrackingLoop:
         return build_controller(params, **context)
 
     def with_substeps(self, substeps: int) -> "TrackingLoop":
-        import dataclasses
         return dataclasses.replace(self, substeps=substeps)
 
     def run(self, controller: Controller, reference: Reference, record=(), initial_position=None
@@ -137,6 +144,11 @@ class TrackingLoop:
     def errors(self, result: SimulationResult, diverged) -> tuple[np.ndarray, np.ndarray]:
         """RMS and maximum error (B,) [m] after the transient, +inf for diverged runs."""
         return error_measures(result, diverged, self.transient)
+
+
+def loop_settings(config) -> LoopSettings:
+    """The loop settings of the configuration (``tracking.json``, entry ``loop``): the one divergence limit."""
+    return config.section(SETTINGS, LoopSettings, key="loop")
 
 
 def run_guarded(plant: Plant, controller: Controller, reference: Reference, limit: float, substeps: int,
