@@ -50,7 +50,7 @@ def controller() -> SlidingMode:
 def reference(batch: int):
     params = BookConfig.load().reference
     seeds = [params.seeds[i % len(params.seeds)] + 1000 * (i // len(params.seeds)) for i in range(batch)]
-    return filtered_random(params, seeds=seeds, duration=DURATION)
+    return filtered_random(params, seeds=seeds, duration=DURATION, period=1e-3)
 
 
 def case(name: str, batch: int, repeats: int, threads: int = 1) -> tuple[float, float]:

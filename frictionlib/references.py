@@ -53,10 +53,6 @@ from .params import ParameterSet
 from .validation import (as_finite_array, nonnegative, nonnegative_array, positive, positive_array,
                          positive_int)
 
-#: control period of the shared physical setup [s] (1 kHz)
-CONTROL_PERIOD = 1e-3
-
-
 @dataclass(frozen=True, eq=False)
 class Reference:
     """A batch of reference trajectories sampled at the control period.
@@ -203,8 +199,8 @@ def _raised_cosine_ramp(t: np.ndarray, ramp_duration: float) -> np.ndarray:
     return 0.5 * (1.0 - np.cos(np.pi * tau))
 
 
-def filtered_random(params: FilteredRandomParams, seeds=None, duration: float | None = None,
-                    period: float = CONTROL_PERIOD) -> Reference:
+def filtered_random(params: FilteredRandomParams, seeds=None, duration: float | None = None, *,
+                    period: float) -> Reference:
     """The paper's filtered random reference, one run per seed, in one call.
 
     ``seeds`` and ``duration`` default to the values in ``params``. See the
@@ -245,7 +241,7 @@ def _quintic_smoothstep(t: np.ndarray, ramp_duration: float):
     return w, dw, ddw
 
 
-def sinusoid(amplitude, frequency, duration: float, period: float = CONTROL_PERIOD,
+def sinusoid(amplitude, frequency, duration: float, period: float,
              ramp_duration: float = 0.0) -> Reference:
     """``A*sin(2*pi*f*t)`` for each (amplitude, frequency) pair, tapered in by a quintic smooth step.
 
@@ -277,7 +273,7 @@ def sinusoid(amplitude, frequency, duration: float, period: float = CONTROL_PERI
 
 
 def point_to_point(distance, move_duration, dwell_duration, duration: float,
-                   period: float = CONTROL_PERIOD) -> Reference:
+                   period: float) -> Reference:
     """Back-and-forth point-to-point moves with dwells, one run per ``distance`` (broadcast).
 
     Each cycle: rest at 0 for ``dwell_duration``, move to ``distance`` in

@@ -31,13 +31,12 @@ import control
 import numpy as np
 
 from .plant import period_map
-from .references import CONTROL_PERIOD
 from .validation import as_finite_array, nonnegative, positive, positive_int
 
 LOOP_ARGUMENTS = ("mass", "viscous", "period", "substeps")
 
 
-def zoh_model(mass: float = 1.0, viscous: float = 0.4, period: float = CONTROL_PERIOD) -> control.StateSpace:
+def zoh_model(mass: float, viscous: float, period: float) -> control.StateSpace:
     """python-control's ZOH discretisation of ``m*xddot = w - c*xdot``; state ``(x, v)``, outputs ``(x, v)``."""
     mass, period = positive("mass", mass), positive("period", period)
     viscous = nonnegative("viscous", viscous)

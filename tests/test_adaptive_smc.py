@@ -40,7 +40,7 @@ def adaptive(**over):
 
 @pytest.fixture(scope="module")
 def random_ref():
-    return filtered_random(BookConfig.load().reference, seeds=[1, 2, 3], duration=10.0)
+    return filtered_random(BookConfig.load().reference, seeds=[1, 2, 3], duration=10.0, period=1e-3)
 
 
 def step_reference(amplitudes, frequencies, step_time=6.0, duration=12.0):
@@ -344,7 +344,7 @@ def test_controller_setup_applies_each_rule_once():
     settings = chapter.load_settings(config)
     inputs = chapter.controller_inputs(config, settings)
     setup = chapter.controller_setup(config, settings, inputs)
-    ref = filtered_random(config.reference)
+    ref = filtered_random(config.reference, period=1e-3)
     designed = ub.design_v1(inputs.law, ref.position, ref.period, ref.velocity, ref.acceleration, settings.method)
     assert setup.fixed_v1 == pytest.approx(designed.mean(), rel=1e-12)
     fields = [f.name for f in dataclasses.fields(SlidingModeParams)]

@@ -82,7 +82,7 @@ def _gms_params(**kw):
 
 
 def _reference():
-    return R.filtered_random(R.FilteredRandomParams(duration=0.2, transient=0.05, ramp_duration=0.05), seeds=[1])
+    return R.filtered_random(R.FilteredRandomParams(duration=0.2, transient=0.05, ramp_duration=0.05), seeds=[1], period=1e-3)
 
 
 def _smc(**kw):
@@ -229,14 +229,14 @@ def test_short_duration_override_is_refused():
     # used to return a 3-sample reference scaled to 1 mm RMS (a velocity of metres per second)
     params = R.FilteredRandomParams()
     with pytest.raises(ValueError, match="duration"):
-        R.filtered_random(params, seeds=[1], duration=0.0015)
+        R.filtered_random(params, seeds=[1], duration=0.0015, period=1e-3)
 
 
 def test_seeds_of_a_reference_are_checked_once():
     with pytest.raises(ValueError, match=r"seeds\[1\]"):
         R.FilteredRandomParams(seeds=(1, -2))
     with pytest.raises(TypeError, match=r"seeds\[0\]"):
-        R.filtered_random(R.FilteredRandomParams(duration=0.5, transient=0.1, ramp_duration=0.1), seeds=[True])
+        R.filtered_random(R.FilteredRandomParams(duration=0.5, transient=0.1, ramp_duration=0.1), seeds=[True], period=1e-3)
 
 
 def test_empty_signal_blames_the_signal_not_the_transient():

@@ -40,7 +40,7 @@ def config():
 
 @pytest.fixture(scope="module")
 def reference(config):
-    return filtered_random(config.reference, seeds=[3], duration=2.0)
+    return filtered_random(config.reference, seeds=[3], duration=2.0, period=1e-3)
 
 
 def paper_width(params, config):

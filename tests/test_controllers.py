@@ -32,7 +32,7 @@ def constant_reference(batch, n=5, x=0.0, v=0.0, a=0.0):
 
 @pytest.fixture(scope="module")
 def random_ref():
-    return filtered_random(BookConfig.load().reference, seeds=[1, 2], duration=2.0)
+    return filtered_random(BookConfig.load().reference, seeds=[1, 2], duration=2.0, period=1e-3)
 
 
 # ----------------------------------------------------------------------------- control laws

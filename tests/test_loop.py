@@ -33,7 +33,7 @@ FIELDS = ("position", "velocity", "feedback_position", "feedback_velocity", "con
 
 @pytest.fixture(scope="module")
 def ref():
-    return filtered_random(BookConfig.load().reference, seeds=SEEDS, duration=1.5)
+    return filtered_random(BookConfig.load().reference, seeds=SEEDS, duration=1.5, period=1e-3)
 
 
 def _gms(n=4, Fs=1.4):

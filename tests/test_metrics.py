@@ -56,7 +56,7 @@ def test_high_frequency_power_separates_bands():
 
 
 def test_summary_one_row_per_run():
-    ref = sinusoid([1e-3, 2e-3], 1.0, duration=2.0, ramp_duration=0.5)
+    ref = sinusoid([1e-3, 2e-3], 1.0, duration=2.0, ramp_duration=0.5, period=1e-3)
     plant = Plant(1.0, CoulombViscous(CoulombViscousParams(Fc=1.0, sigma2=0.4)))
     r = simulate(plant, PD(PDParams([1e4, 2e4], 150.0)), ref)
     df = summary(r, transient=0.5)

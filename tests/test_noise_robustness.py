@@ -104,7 +104,7 @@ def test_the_loop_is_built_from_the_configuration(loop, config, settings):
     assert loop.disturbance_seeds == config.noise.disturbance_seeds[:3]
     assert loop.measurement_seeds == config.noise.measurement_seeds[:3]
     assert loop.period == config.setup.control_period and loop.substeps == config.setup.substeps
-    expected = filtered_random(config.reference, seeds=[settings.reference_seeds[1]], duration=SMALL_DURATION)
+    expected = filtered_random(config.reference, seeds=[settings.reference_seeds[1]], duration=SMALL_DURATION, period=1e-3)
     np.testing.assert_array_equal(loop.references.position[1], expected.position[0])
     # a subset keeps the chapter's level and its pairs' seeds
     part = loop.take([2])
@@ -166,7 +166,7 @@ def test_regime_misjudgement_is_zero_with_the_true_state_and_counts_disagreement
 
 def test_disturbance_cells_levels_bandwidths_and_common_random_numbers(loop, config):
     long = dataclasses.replace(loop, references=filtered_random(config.reference, seeds=list(loop.reference_seeds),
-                                                                duration=40.0))
+                                                                duration=40.0, period=1e-3))
     cells = [(0.0, nr.WHITE), (1.0, nr.WHITE), (4.0, nr.WHITE), (2.0, 20.0)]
     d, labels = nr.disturbance_cells(long, cells, scheme="SMC")
     n = long.n_pairs
@@ -224,7 +224,7 @@ def test_scaled_smc_gain():
 
 @pytest.fixture(scope="module")
 def short_loop():
-    ref = filtered_random(BookConfig.load().reference, seeds=[1, 2, 3, 4, 5], duration=1.2)
+    ref = filtered_random(BookConfig.load().reference, seeds=[1, 2, 3, 4, 5], duration=1.2, period=1e-3)
     plant = Plant(1.0, StaticStribeck(StribeckParams(Fc=1.0, Fs=1.4, Vs=1e-3, sigma2=0.4)))
     smc = SlidingModeParams(mass=1.0, bandwidth=200.0, reaching_rate=[0.5, 1.0, 2.0], static_friction=1.2,
                             presliding_uncertainty=1.5, sliding_uncertainty=0.35, presliding_velocity=1e-3)

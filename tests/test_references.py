@@ -86,8 +86,8 @@ def test_power_sits_below_the_cutoff(ref):
 
 
 def test_seeds_batch_equals_single_calls_and_seeds_differ(params):
-    batch = filtered_random(params, seeds=[4, 5], duration=2.0)
-    alone = filtered_random(params, seeds=[5], duration=2.0)
+    batch = filtered_random(params, seeds=[4, 5], duration=2.0, period=1e-3)
+    alone = filtered_random(params, seeds=[5], duration=2.0, period=1e-3)
     np.testing.assert_array_equal(batch.position[1], alone.position[0])
     np.testing.assert_array_equal(batch.acceleration[1], alone.acceleration[0])
     assert np.abs(batch.position[0] - batch.position[1]).max() > 0.1 * params.rms_amplitude
@@ -110,7 +110,7 @@ def test_sinusoid_batch_derivatives_and_ramp():
     assert np.all(np.abs(cd_v - r.velocity[:, 1:-1]) <= 1e-3 * vmax)
     assert np.all(np.abs(cd_a - r.acceleration[:, 1:-1]) <= 1e-3 * amax)
     # scalar amplitude broadcasts against an array of frequencies
-    assert sinusoid(1e-3, [1.0, 2.0], duration=1.0).batch == 2
+    assert sinusoid(1e-3, [1.0, 2.0], duration=1.0, period=1e-3).batch == 2
 
 
 def test_pure_sinusoid_without_ramp():
@@ -147,11 +147,11 @@ def test_constructor_validation():
     with pytest.raises(ValueError, match="period"):
         filtered_random(FilteredRandomParams(), period=0.0)
     with pytest.raises(ValueError, match="amplitude"):
-        sinusoid(-1e-3, 1.0, duration=1.0)
+        sinusoid(-1e-3, 1.0, duration=1.0, period=1e-3)
     with pytest.raises(ValueError, match="frequency"):
-        sinusoid(1e-3, [1.0, np.nan], duration=1.0)
+        sinusoid(1e-3, [1.0, np.nan], duration=1.0, period=1e-3)
     with pytest.raises(ValueError, match="broadcast"):
-        sinusoid([1e-3, 2e-3], [1.0, 2.0, 3.0], duration=1.0)
+        sinusoid([1e-3, 2e-3], [1.0, 2.0, 3.0], duration=1.0, period=1e-3)
     with pytest.raises(ValueError, match="uniformly"):
         Reference(np.array([0.0, 1.0, 3.0]), np.zeros((1, 3)), np.zeros((1, 3)), np.zeros((1, 3)))
     with pytest.raises(ValueError, match="velocity"):

@@ -97,7 +97,7 @@ def test_build_from_a_results_folder(tmp_path):
     with pytest.raises(FileNotFoundError, match="scorecard_study.csv does not exist"):
         scorecard.build(config)
     (inputs / "study").mkdir()
-    quantity_table([("share.t2_p_rms", 0.25, 0.2, 0.3)]).to_csv(inputs / spec["study_table"], index=False)
+    quantity_table([("share.t2_p_rms", 0.25, 0.2, 0.3)]).to_csv(inputs / "study" / spec["study_table"], index=False)
     table = scorecard.build(config).set_index("id")
     assert table.loc["t2_p_rms", "share"] == pytest.approx(0.25)
     assert table.loc["t2_p_rms", ["share_low", "share_high"]].tolist() == pytest.approx([0.2, 0.3])

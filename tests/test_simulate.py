@@ -32,7 +32,7 @@ def simulate(*args, **kwargs):
 
 @pytest.fixture(scope="module")
 def ref3():
-    return filtered_random(BookConfig.load().reference, seeds=[1, 2, 3], duration=2.0)
+    return filtered_random(BookConfig.load().reference, seeds=[1, 2, 3], duration=2.0, period=1e-3)
 
 
 def held_force_map(mass, period, n_sub):
@@ -196,7 +196,7 @@ def test_halving_the_plant_step_barely_changes_the_error(ref3):
 
 
 def test_sinusoid_reference_runs_in_the_loop():
-    ref = sinusoid([1e-3, 2e-3], [1.0, 2.0], duration=1.0, ramp_duration=0.25)
+    ref = sinusoid([1e-3, 2e-3], [1.0, 2.0], duration=1.0, ramp_duration=0.25, period=1e-3)
     plant = Plant(1.0, CoulombViscous(CoulombViscousParams(Fc=1.0, sigma2=0.4)))
     r = simulate(plant, PD(PDParams(2e4, 200.0)), ref)
     assert np.abs(r.error).max() < 0.1 * 1e-3
@@ -220,7 +220,7 @@ def test_validation():
         Measurement(resolution=np.nan)
     with pytest.raises(ValueError, match="seed"):
         Measurement(seed=-3)
-    ref = sinusoid([1e-3, 2e-3], 1.0, duration=0.1)
+    ref = sinusoid([1e-3, 2e-3], 1.0, duration=0.1, period=1e-3)
     ctrl = PD(PDParams(1e3))
     with pytest.raises(ValueError, match="batch"):
         simulate(good, PD(PDParams([1.0, 2.0, 3.0])), ref)
@@ -242,7 +242,7 @@ def test_pure_p_sampled_loop_is_unstable_without_dry_friction_pd_is_not():
     """Why P and PD both exist: with a zero-order hold the pure P loop on a mass with only viscous
     damping (0.4 N s/m) grows (spectral radius of the exact map > 1); the D term makes it decay."""
     plant = Plant(1.0, CoulombViscous(CoulombViscousParams(Fc=0.0, sigma2=0.4)))
-    ref = sinusoid(0.0, 1.0, duration=2.0)
+    ref = sinusoid(0.0, 1.0, duration=2.0, period=1e-3)
     r = simulate(plant, PD(PDParams([2e4, 2e4], [0.0, 200.0])), ref, initial_position=1e-4)
     first, last = np.abs(r.error[:, :200]).max(axis=1), np.abs(r.error[:, -200:]).max(axis=1)
     assert last[0] > 2 * first[0]          # P: growth rate ~4.3 1/s -> x ~5 over 2 s

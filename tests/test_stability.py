@@ -42,7 +42,7 @@ def test_period_map_reproduces_the_simulated_viscous_plant():
     """The map iterated under u = -Kp x - Kd v equals simulate() (it is built from the plant's own step)."""
     viscous, mass, kp, kd = 0.4, 1.0, 3e4, 150.0
     plant = Plant(mass, CoulombViscous(CoulombViscousParams(Fc=0.0, sigma2=viscous)))
-    ref = sinusoid(0.0, 1.0, duration=0.3)
+    ref = sinusoid(0.0, 1.0, duration=0.3, period=1e-3)
     r = simulate(plant, PD(PDParams(kp, kd)), ref, initial_position=1e-4)
     A, B = period_map(mass, viscous, T, 10)
     state, xs = np.array([1e-4, 0.0, 0.0]), []

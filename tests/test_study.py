@@ -26,7 +26,7 @@ from frictionlib.book.ch10_study.evaluate import base_from_config, evaluate_chun
 from frictionlib.book.ch10_study.store import StudyStore, setup_key
 
 CONFIG = BookConfig.load()
-RAW = json.loads((CONFIG.inputs / "study_space.json").read_text())
+RAW = sp.with_book_values(CONFIG.section("study_space"), CONFIG)
 
 
 def small_raw() -> dict:

@@ -53,7 +53,7 @@ def test_pure_p_linear_loop_is_unstable_above_about_one_kn_per_m(loop, tuned):
 
 def test_divergence_guard_stops_only_the_diverging_run_also_around_a_stacked_controller():
     plant = Plant(1.0, CoulombViscous(CoulombViscousParams(Fc=0.0, sigma2=0.4)))
-    ref = sinusoid(1e-3, 1.0, duration=1.0)
+    ref = sinusoid(1e-3, 1.0, duration=1.0, period=1e-3)
     unstable, stable = PD(PDParams(3e6, 0.0)), PD(PDParams(2e4, 200.0))
     for controller in (PD(PDParams([3e6, 2e4], [0.0, 200.0])), StackedController([unstable, stable], [1, 1])):
         guarded, diverged = tr.run_guarded(plant, controller, ref.broadcast(2), 1e-2, 10)

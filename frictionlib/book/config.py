@@ -18,6 +18,11 @@ sets) and holds the shared setup parsed and validated at load time:
 - every other ``*.json`` of the inputs folder as a *section* (a chapter's settings),
   parsed by its owner with :meth:`BookConfig.section`.
 
+The folders: ``inputs`` (the parameter sets), ``results`` (the pipeline's
+derived results, default ``<inputs>/results``), ``external`` (the real data
+sets, default ``<inputs>/external``) and ``study`` (the study's store of
+chapter 10, default ``<inputs>/study``); each can be given to :meth:`BookConfig.load`.
+
 Nothing in an experiment reads ``data/`` on its own: a file that is missing is
 an error at load time (inputs) or at first use (derived results, with the
 command that produces them).
@@ -88,6 +93,7 @@ class BookConfig:
     inputs: Path
     results: ResultStore
     external: Path
+    study: Path
     setup: Setup
     plant: ParameterSet      # the book's plant's parameters (its class: the plant table's row)
     reference: FilteredRandomParams
@@ -97,13 +103,14 @@ class BookConfig:
 
     @classmethod
     def load(cls, inputs: str | Path | None = None, results: str | Path | None = None,
-             external: str | Path | None = None) -> "BookConfig":
+             external: str | Path | None = None, study: str | Path | None = None) -> "BookConfig":
         """Read and validate every input file of ``inputs``.
 
         inputs : folder of the input parameter sets (default: the package data,
             i.e. the repository's ``data/``)
         results : folder of the derived results (default: ``<inputs>/results``)
         external : folder of the real measured data sets (default: ``<inputs>/external``)
+        study : folder of the study's store (chapter 10; default: ``<inputs>/study``)
         """
         inputs = Path(PACKAGE_DATA if inputs is None else inputs).resolve()
         if not inputs.is_dir():
@@ -114,6 +121,7 @@ class BookConfig:
                 f"{name} ({REQUIRED_INPUTS[name]})" for name in missing))
         results = Path(inputs / "results" if results is None else results)
         external = Path(inputs / "external" if external is None else external)
+        study = Path(inputs / "study" if study is None else study)
         raw = {p.stem: read_json(p) for p in sorted(inputs.glob("*.json"))}
         setup = Setup.from_dict(raw["setup"], source="setup.json")
         kind = plant_kind(setup.plant)
@@ -127,6 +135,7 @@ class BookConfig:
             inputs=inputs,
             results=ResultStore(results),
             external=external,
+            study=study,
             setup=setup,
             plant=kind.params_type.from_dict(raw[stem], source=kind.params_file),
             reference=FilteredRandomParams.from_dict(raw["reference_random"], source="reference_random.json"),

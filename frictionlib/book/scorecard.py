@@ -19,7 +19,7 @@ built, never typed, from three sources:
   share of the plausible setups in which the verdict holds). The study's table
   lives in the study store (``data/study/``, written by ``make study``), not in
   the results folder: ``data/scorecard.json`` names it explicitly with
-  ``"study_table": "study/scorecard_study.csv"`` (relative to the inputs folder).
+  ``"study_table": "scorecard_study.csv"`` (a file of the study store, ``config.study``).
 
 Verdict rules (``rule``), with ``tolerance`` from the claims file (0.3):
 
@@ -216,7 +216,7 @@ def build(config) -> pd.DataFrame:
     """
     spec = config.section("scorecard")
     tolerance = fraction("tolerance", spec.get("tolerance"))
-    extra = [config.inputs / spec["study_table"]] if spec.get("study_table") else []
+    extra = [config.study / spec["study_table"]] if spec.get("study_table") else []
     quantities = read_quantities(config.results, extra)
     rows = []
     for claim in spec["claims"]:

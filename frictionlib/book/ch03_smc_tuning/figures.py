@@ -12,13 +12,14 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
 
-from frictionlib.book.loop import LABELS, PAPER_SCHEMES
+from frictionlib.book.loop import LABELS, PAPER_SCHEMES, SCHEMES
+from frictionlib.book.schemes import colour
 from frictionlib.book.plotting import show
 from frictionlib.units import MM, UM
 from frictionlib.book import style
 
-#: one colour per scheme, the same in every figure of the chapter
-COLORS = {"P": "C3", "PD": "C4", "P_feedforward": "C1", "PD_feedforward": "C5", "SMC": "C0"}
+#: one colour per scheme, the same in every figure of the book (the scheme table's)
+COLORS = {key: colour(key) for key in SCHEMES}
 
 
 def _plain_log_ticks(axis, ticks) -> None:

@@ -10,11 +10,14 @@ import matplotlib.ticker
 import numpy as np
 import pandas as pd
 
+from frictionlib.book.ch05_noise_robustness.common import SCHEMES
 from frictionlib.book.plotting import show
+from frictionlib.book.schemes import colour
 from frictionlib.units import MM, UM
 from frictionlib.book import style
 
-COLORS = {"P+FF": "C0", "SMC": "C3"}
+#: the scheme table's colours, by the chapter's labels
+COLORS = {label: colour(key) for key, label in SCHEMES.items()}
 
 
 def _plain_log_ticks(axis, subs=(1.0, 2.0, 5.0)) -> None:

@@ -35,9 +35,8 @@ The three tables use the book's definitions:
 
 Every interval is the Student-t 95 % interval of :mod:`frictionlib.stats`.
 
-This module runs on chapter 3's package ``frictionlib.book.ch03_smc_tuning``
-(``loop.TrackingLoop``, ``tuning.tune_all``, ``table2.run_schemes``/``summary``),
-imported where it is used. Chapter 9 reads the step's products and shows them with
+This module runs on the book's loop (:class:`frictionlib.book.loop.TrackingLoop`) and chapter 3's
+package ``frictionlib.book.ch03_smc_tuning`` (``tuning.tune_all``, ``table2.run_schemes``/``summary``). Chapter 9 reads the step's products and shows them with
 :mod:`.tables` (:func:`~.tables.table2_comparison`, :func:`~.tables.table3_display`,
 :func:`~.tables.layer_display`, :func:`~.tables.verdict_display`) and
 :func:`feedforward_summary`; it reruns only :func:`error_traces` for its figure.
@@ -60,10 +59,20 @@ from frictionlib.params import ParameterSet
 from frictionlib.plant import Plant
 from frictionlib.validation import one_of, positive_int
 from frictionlib.book.ch09_real_friction.settings import SECTION
+from frictionlib.book.ch03_smc_tuning.smc_design import sliding_mode_params
+from frictionlib.book.ch03_smc_tuning.table2 import Table2Settings, run_schemes, summary
+from frictionlib.book.ch03_smc_tuning.table2 import scorecard_rows as table2_rows
+from frictionlib.book.ch03_smc_tuning.tuning import CandidateRuns, tune_all
+from frictionlib.book.ch03_smc_tuning.tuning import TuningProtocol, tuned_entries
+from frictionlib.book.loop import SETTINGS, LoopSettings, TrackingLoop
+from frictionlib.book.loop import run_guarded
+from frictionlib.controllers import load_parameter_sets
+from frictionlib.book.schemes import labels as scheme_labels, table2_keys
+from frictionlib.book.loop import LABELS
 from frictionlib.book.ch09_real_friction.tribometer import MODELS_FILE, stored_model
 
 #: the schemes of the comparison (the keys of chapter 3's tuned sets)
-SCHEMES = ("P", "PD", "P_feedforward", "PD_feedforward", "SMC")
+SCHEMES = table2_keys()
 TUNED_FILE = "controllers_real.json"
 PARTS = ("first half", "second half")
 
@@ -116,7 +125,6 @@ class RecordSMCDesign:
     presliding_velocity: float
 
     def params(self, mass: float, bandwidth, reaching_rate, boundary_layer=None) -> SlidingModeParams:
-        from frictionlib.book.ch03_smc_tuning.smc_design import sliding_mode_params
 
         return sliding_mode_params(self, mass, bandwidth, reaching_rate, boundary_layer)
 
@@ -138,7 +146,6 @@ def smc_design(store, part: str) -> RecordSMCDesign:
 
 def real_loop(config, settings: RealPlantSettings):
     """Chapter 3's :class:`~frictionlib.book.ch03_smc_tuning.TrackingLoop` with the plant of the module docstring."""
-    from frictionlib.book.loop import SETTINGS, LoopSettings, TrackingLoop
 
     loop_settings = config.section(SETTINGS, LoopSettings, key="loop")
     store = config.results
@@ -151,7 +158,6 @@ def real_loop(config, settings: RealPlantSettings):
 
 def tuned_sets(store) -> dict:
     """The controller parameter sets tuned on the real plant (``controllers_real.json``), ``{key: ParameterSet}``."""
-    from frictionlib.controllers import load_parameter_sets
     return load_parameter_sets(store.require(TUNED_FILE))
 
 
@@ -161,7 +167,7 @@ def tuned_display(real: dict, book: dict) -> pd.DataFrame:
             ("SMC", "$\\lambda$", "1/s", "bandwidth", 1.0), ("SMC", "$\\eta$", "m/s²", "reaching_rate", 1.0),
             ("SMC", "$F_s$", "N", "static_friction", 1.0), ("SMC", "$f_p$", "N", "sliding_uncertainty", 1.0),
             ("SMC", "$f_s$", "N", "presliding_uncertainty", 1.0), ("SMC", "$v_1$", "mm/s", "presliding_velocity", 1e3)]
-    labels = {"P": "P", "P_feedforward": "P+FF", "SMC": "SMC"}
+    labels = scheme_labels(("P", "P_feedforward", "SMC"))
     out = [{"scheme": labels[key], "parameter": symbol, "unit": unit,
             "real friction": float(np.max(getattr(real[key], field))) * scale,
             "book's plant": float(np.max(getattr(book[key], field))) * scale}
@@ -171,7 +177,6 @@ def tuned_display(real: dict, book: dict) -> pd.DataFrame:
 
 def tune(loop, design: RecordSMCDesign, protocol) -> dict:
     """Chapter 3's searches on the real plant: ``{key: TuningResult}`` and ``"SMC": SMCTuning``."""
-    from frictionlib.book.ch03_smc_tuning.tuning import CandidateRuns, tune_all
 
     runs = CandidateRuns(loop, loop.design_seeds[:protocol.n_tuning_seeds])
     return tune_all(runs, design, protocol), runs.seeds
@@ -251,7 +256,6 @@ class ErrorTraces:
 def error_traces(loop, tuned: dict, seed: int, schemes=("P", "P_feedforward", "SMC", "SMC_boundary_layer")
                  ) -> ErrorTraces:
     """The tracking error of each scheme on one reference seed (the run behind the chapter's figure)."""
-    from frictionlib.book.loop import LABELS
 
     reference = loop.reference([int(seed)])
     errors = {}
@@ -276,7 +280,6 @@ def nominal_control_force(loop, params, reference) -> np.ndarray:
 def table3_runs(loop, tuned: dict, noise, runs: int) -> pd.DataFrame:
     """P+FF and SMC with and without the input disturbance (module docstring): one row per scheme and run
     (run -1 the noise-free one), RMS and maximum error after the transient [m]."""
-    from frictionlib.book.loop import run_guarded
 
     reference = loop.reference([loop.design_seeds[0]])
     std = float(disturbance_std_from_nominal_force(noise.disturbance_fraction,
@@ -344,11 +347,10 @@ def boundary_layer_summary(runs: pd.DataFrame) -> pd.DataFrame:
 
 def scorecard_rows(table2: pd.DataFrame, table3: pd.DataFrame, layer: pd.DataFrame) -> list[tuple]:
     """The scorecard's ``real.`` quantities (the names of chapters 3, 5 and 6 with the prefix)."""
-    from frictionlib.book.ch03_smc_tuning.table2 import scorecard_rows as table2_rows
 
     rows = [(f"real.{name}", *values) for name, *values in table2_rows(table2)]
     t3 = table3.set_index(["scheme", "measure"])
-    for key, label in (("P_feedforward", "P+FF"), ("SMC", "SMC")):
+    for key, label in scheme_labels(("P_feedforward", "SMC")).items():
         r = t3.loc[(key, "rms")]
         rows.append((f"real.table3.{label}.ratio_rms", r["ratio"], r["ratio_low"], r["ratio_high"]))
     r = t3.loc[("P+FF/SMC", "rms")]
@@ -372,8 +374,6 @@ LOOP_PRODUCTS = (TUNED_FILE, "real_smc_design.json", "real_table2_runs.csv", "re
 @pipeline.step("real_friction", needs=["real_friction_identification"], produces=list(LOOP_PRODUCTS))
 def produce_real_comparison(config) -> None:
     """The paper's comparison on the plant with the tribometer's friction (chapter 9): Tables 2 and 3, the layer."""
-    from frictionlib.book.ch03_smc_tuning.table2 import Table2Settings, run_schemes, summary
-    from frictionlib.book.ch03_smc_tuning.tuning import TuningProtocol, tuned_entries
 
     config.results.require(MODELS_FILE)
     settings = load_loop_settings(config)
@@ -393,7 +393,6 @@ def produce_real_comparison(config) -> None:
         "chapter 4's rule with its presliding distance (the largest over the design references), lambda the "
         f"least-error lambda*T in {list(protocol.bandwidth_period_range)} of chapter 3's sweep, eta stated")
     config.results.write_json(TUNED_FILE, entries)
-    from frictionlib.controllers import load_parameter_sets
     tuned = load_parameter_sets(config.results.require(TUNED_FILE))
     seeds = Table2Settings.from_config(config).seeds
     runs, band = run_schemes(loop, tuned, seeds, SCHEMES)

@@ -223,7 +223,7 @@ def v1_design_table(config, tribo: TribometerIdentification, part: str = "second
     book's reference (equivalent sinusoid, method ``"rms"``), with the interval from the bootstrap of ``d``."""
     from frictionlib.references import filtered_random
 
-    ref = filtered_random(config.reference)
+    ref = filtered_random(config.reference, period=config.setup.control_period)
     smc = tribo.fits[part].smc
     v1, intervals = smc.designed_v1(ref.position, ref.period, ref.velocity, ref.acceleration, method="rms")
     amplitude, frequency = equivalent_sinusoid(ref.position, ref.period, ref.velocity, ref.acceleration, "rms")

@@ -10,7 +10,7 @@ from frictionlib.book.ch10_study.report import run_study
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(prog="python -m frictionlib.book.ch10_study", description=__doc__)
-    parser.add_argument("--out", default=None, help="the study folder (default: <inputs>/study)")
+    parser.add_argument("--out", default=None, help="the study folder (default: the configuration's study folder, data/study)")
     parser.add_argument("--scheduler", default=None,
                         help=f"a dask scheduler address, or 'serial' (default: ${SCHEDULER_ENV}, else a LocalCluster)")
     parser.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes (default 2)")
@@ -22,7 +22,7 @@ def main(argv=None) -> None:
                         help="only the validation, on the study already stored in --out")
     args = parser.parse_args(argv)
     config = BookConfig.load()
-    out = config.inputs / "study" if args.out is None else args.out
+    out = config.study if args.out is None else args.out
     if args.validation_only:
         from frictionlib.book.ch10_study.validation import validate_stored
         print(validate_stored(config, out, scheduler=args.scheduler, workers=args.workers, progress=True))

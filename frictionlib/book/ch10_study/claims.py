@@ -61,3 +61,10 @@ def verdicts(record: dict, claims: Claims) -> dict:
 def holds(record: dict, claims: Claims) -> dict:
     """``{claim id: bool}``: the claim's verdict is ``reproduces`` in this setup."""
     return {k: v == HOLDS for k, v in verdicts(record, claims).items()}
+
+
+def stored_claims(config, manifest: dict) -> Claims:
+    """The claims a stored study evaluated (its manifest's), with the scorecard's paper numbers and tolerance."""
+    spec = config.section("scorecard")
+    chosen = tuple(c for c in spec["claims"] if c["id"] in manifest["claims"])
+    return Claims(claims=chosen, paper=dict(config.paper), tolerance=float(spec["tolerance"]))

@@ -24,15 +24,13 @@ import pandas as pd
 from frictionlib.book import scorecard
 from frictionlib.stats import CONFIDENCE
 from frictionlib.book.ch10_study import CODE_VERSION
-from frictionlib.book.ch10_study.analysis import inverse_objective, inverse_search, paper_targets, sensitivity, setup_table, shares
-from frictionlib.book.ch10_study.claims import study_claims
+from frictionlib.book.ch10_study.analysis import TARGETS, VARIABLE_WORDS, claim_label, decisive, inverse_objective, inverse_search, paper_targets, sensitivity, setup_table, shares
+from frictionlib.book.ch10_study.claims import stored_claims, study_claims
 from frictionlib.book.ch10_study.engine import SERIAL, client_for, run_setups
 from frictionlib.book.ch10_study.evaluate import base_from_config, evaluate_chunk, quantities
-from frictionlib.book.ch10_study.space import load_space, sample
+from frictionlib.book.ch10_study.space import sample, space_from_config
 from frictionlib.book.ch10_study.store import MANIFEST, StudyStore, read_manifest, setup_key
-
-SPACE_FILE = "study_space.json"
-
+from frictionlib.book.ch10_study.validation import run_validation
 
 def _write_json(path: Path, d) -> None:
     path.write_text(json.dumps(d, indent=1, sort_keys=True) + "\n")
@@ -44,7 +42,7 @@ def run_study(config, folder, scheduler=None, workers: int = 2, progress: bool =
 
     ``validation``: then also :func:`.validation.run_validation` (``validation.csv``, ``validation.json``).
     """
-    space = load_space(config.inputs / SPACE_FILE)
+    space = space_from_config(config)
     base = base_from_config(config, space)
     store = StudyStore(folder)
     setups = sample(space, n_setups)
@@ -82,7 +80,6 @@ def run_study(config, folder, scheduler=None, workers: int = 2, progress: bool =
                 "keys": [setup_key(s, base) for s in setups], "book_key": setup_key(book, base)}
     _write_json(folder / MANIFEST, manifest)
     if validation:          # after the study's products, so a failed validation loses none of them
-        from frictionlib.book.ch10_study.validation import run_validation
         with (client_for(scheduler, workers) if scheduler != SERIAL else _no_client()) as client:
             run_validation(space, base, setups, claims, folder, config.plant, scheduler=scheduler,
                            workers=workers, client=client, progress=progress)
@@ -118,7 +115,7 @@ def live_check(config, folder, count=None, seed=None) -> pd.DataFrame:
     Returns one row per setup: its key (first 12 hex digits), control period, and the largest relative
     difference of any stored measure (0 when the rerun reproduces the record bit for bit).
     """
-    space = load_space(config.inputs / SPACE_FILE)
+    space = space_from_config(config)
     base = base_from_config(config, space)
     store = StudyStore(folder)
     manifest = read_manifest(folder)
@@ -152,22 +149,13 @@ def _flat(record: dict) -> np.ndarray:
     return np.array(values, dtype=float)
 
 
-def stored_claims(config, manifest: dict):
-    """The claims a stored study evaluated (its manifest's), with the scorecard's paper numbers and tolerance."""
-    from frictionlib.book.ch10_study.claims import Claims
-
-    spec = config.section("scorecard")
-    chosen = tuple(c for c in spec["claims"] if c["id"] in manifest["claims"])
-    return Claims(claims=chosen, paper=dict(config.paper), tolerance=float(spec["tolerance"]))
-
-
 class StoredStudy:
     """The products of a stored study, read for the chapter (nothing is computed here)."""
 
     def __init__(self, config, folder):
         self.folder = Path(folder)
         self.manifest = read_manifest(self.folder)
-        self.space = load_space(config.inputs / SPACE_FILE)
+        self.space = space_from_config(config)
         self.base = base_from_config(config, self.space)
         self.store = StudyStore(self.folder)
         self.table = pd.read_csv(self.folder / "study.csv")
@@ -194,7 +182,6 @@ HEADLINE = ("t2_ff_equal", "t3_ff", "smc_robust", "bl_costs", "bl_costs_max", "t
 
 def chapter_numbers(config, study: StoredStudy) -> dict:
     """Every number of chapter 10's prose: ``{glue name: (value, significant figures)}``."""
-    from frictionlib.book.ch10_study.analysis import VARIABLE_WORDS, claim_label, decisive
 
     s = study.space.settings
     tuned_book = study.book_record["tuned"]
@@ -231,7 +218,6 @@ def chapter_numbers(config, study: StoredStudy) -> dict:
     out["edge_pct"] = (100 * edge / study.manifest["n_setups"], 2)
     diverged = int(np.sum(~np.isfinite(study.table["objective"].to_numpy(dtype=float))))
     out["no_number_pct"] = (100 * diverged / study.manifest["n_setups"], 2)
-    from frictionlib.book.ch10_study.analysis import TARGETS, paper_targets
     targets = paper_targets(config.paper)
     table2 = {q: targets[q] for q, _ in TARGETS[:6]}
     misses = [inverse_objective(study.record(k), table2) for k in study.manifest["keys"]]

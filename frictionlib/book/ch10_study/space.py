@@ -14,6 +14,8 @@ store is the very setup that was run (and hashes the same).
 """
 from __future__ import annotations
 
+import json
+
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -201,10 +203,44 @@ def parse_space(d, source: str = "study_space.json") -> SetupSpace:
     return SetupSpace(variables=variables, settings=dict(settings))
 
 
+#: the configuration section of the space (``data/study_space.json``)
+SECTION = "study_space"
+
+
 def load_space(path: str | Path) -> SetupSpace:
     """Read and validate a space file."""
     path = Path(path)
     return parse_space(read_json(path), source=str(path))
+
+
+def book_values(config) -> dict:
+    """The book's own value of each study variable the configuration states (the one source of each):
+    the control period and mass of ``setup.json``, the reference's RMS amplitude and cut-off of
+    ``reference_random.json``, the disturbance fraction of ``noise.json``."""
+    return {"control_period": config.setup.control_period, "mass": config.setup.plant_mass,
+            "reference_amplitude": config.reference.rms_amplitude,
+            "reference_cutoff": config.reference.cutoff_frequency,
+            "noise_fraction": config.noise.disturbance_fraction}
+
+
+def space_from_config(config) -> SetupSpace:
+    """The study's space: the configuration's section ``study_space`` (``data/study_space.json``), validated;
+    the book's point takes the values the configuration states (:func:`book_values`), which the space file
+    leaves out, so the study's book setup is the book's."""
+    return parse_space(with_book_values(config.section(SECTION), config), source=f"{SECTION}.json")
+
+
+def with_book_values(raw, config):
+    """A copy of the raw space ``raw`` whose variables stated by the configuration carry its values as ``book``."""
+    raw = json.loads(json.dumps(raw))
+    stated = book_values(config)
+    for entry in raw.get("variables", []) if isinstance(raw, dict) else []:
+        if isinstance(entry, dict) and entry.get("name") in stated:
+            if "book" in entry:
+                raise ValueError(f"{SECTION}.json: variable {entry['name']!r} must not state a book value "
+                                 "(the configuration states it)")
+            entry["book"] = stated[entry["name"]]
+    return raw
 
 
 def sample(space: SetupSpace, n: int | None = None) -> list[dict]:

@@ -41,10 +41,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from frictionlib.book.ch10_study.analysis import wilson
-from frictionlib.book.ch10_study.claims import holds
+from frictionlib.book.ch10_study.analysis import claim_label, wilson
+from frictionlib.book.ch10_study.claims import holds, stored_claims
 from frictionlib.book.ch10_study.engine import run_setups
-from frictionlib.book.ch10_study.evaluate import AsperityStudyBase, StudyBase
+from frictionlib.book.ch10_study.evaluate import AsperityStudyBase, StudyBase, base_from_config
+from frictionlib.book.ch10_study.space import sample, space_from_config
 from frictionlib.book.ch10_study.store import StudyStore, read_manifest, setup_key
 
 #: the comparisons, in order: (name, what the shortcut is, what it is checked against)
@@ -188,13 +189,10 @@ def validate_stored(config, folder, scheduler=None, workers: int = 2, progress: 
     """:func:`run_validation` on the study stored in ``folder`` (its manifest's setups and claims), without
     rerunning the study (``python -m frictionlib.book.ch10_study --validation-only``). The validated setups must be the
     store's (same keys), so the study's own records are read, never rewritten."""
-    from frictionlib.book.ch10_study.evaluate import base_from_config
-    from frictionlib.book.ch10_study.report import SPACE_FILE, stored_claims
-    from frictionlib.book.ch10_study.space import load_space, sample
 
     folder = Path(folder)
     manifest = read_manifest(folder)
-    space = load_space(config.inputs / SPACE_FILE)
+    space = space_from_config(config)
     base = base_from_config(config, space)
     setups = sample(space, manifest["n_setups"])
     for i in choose(len(setups), validation_settings(space)):
@@ -230,7 +228,6 @@ class StoredValidation:
 def agreement_table(checked: StoredValidation) -> pd.DataFrame:
     """The chapter's table: per claim and comparison, the agreement [%] with its interval, and in how many
     of the validated setups the claim holds with the shortcut and without it."""
-    from frictionlib.book.ch10_study.analysis import claim_label
 
     record = checked.comparison("record")
     plant = checked.comparison("plant").loc[record.index]
@@ -251,7 +248,6 @@ def agreement_table(checked: StoredValidation) -> pd.DataFrame:
 
 def chapter_numbers(checked: StoredValidation) -> dict:
     """The numbers of chapter 10's section on the shortcuts: ``{glue name: (value, significant figures)}``."""
-    from frictionlib.book.ch10_study.analysis import claim_label
 
     run = checked.run
     out = {"val_setups": (len(run["setups"]), None),
