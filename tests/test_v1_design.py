@@ -14,6 +14,7 @@ from frictionlib import uncertainty_band as ub  # noqa: E402
 from frictionlib.book.config import BookConfig  # noqa: E402
 from configs import starting_smc  # noqa: E402
 from frictionlib.controllers import SlidingModeParams  # noqa: E402
+from frictionlib.book.ch04_v1_design import closed_loop as vcl  # noqa: E402
 from frictionlib.book.ch04_v1_design import design as vd  # noqa: E402
 from frictionlib.book.ch04_v1_design import report as vr  # noqa: E402
 from frictionlib.book.results import MissingResultError  # noqa: E402
@@ -67,10 +68,10 @@ def produced(config):
     design = vd.settings(config)
     smc = starting_smc()
     reference = dataclasses.replace(config.reference, duration=1.2, transient=0.4)
-    loop = vd.closed_loop_v1_sweep(config.book_plant(), smc, config.results.v1_law(), design, reference,
+    loop = vcl.closed_loop_v1_sweep(config.book_plant(), smc, config.results.v1_law(), design, reference,
                                    config.setup.control_period, config.setup.substeps)
-    config.results.write_csv(vd.SWEEP, loop.to_table())
-    config.results.write_params(vd.CALIBRATION, loop.calibration(design.design_method))
+    config.results.write_csv(vcl.SWEEP, loop.to_table())
+    config.results.write_params(vcl.CALIBRATION, loop.calibration(design.design_method))
     return vr.load_results(config), loop
 
 
@@ -240,7 +241,7 @@ def test_closed_loop_sweep_contract_and_calibration(produced):
     assert np.all(loop.presliding_fraction[:, 2] >= loop.presliding_fraction[:, 1])
     assert loop.optimum_factor == loop.factors[np.argmin(loop.rms_error.mean(axis=0))]
     # the per-run table round-trips, and the calibration read from the store is the sweep's
-    back = vd.ClosedLoopV1Sweep.from_table(loop.to_table())
+    back = vcl.ClosedLoopV1Sweep.from_table(loop.to_table())
     for name in ("rms_error", "max_error", "v1", "designed_v1", "presliding_fraction"):
         np.testing.assert_array_equal(getattr(back, name), getattr(loop, name))
     cal = results.calibration
@@ -254,15 +255,15 @@ def test_closed_loop_sweep_contract_and_calibration(produced):
 
 def test_sweep_table_must_be_complete():
     df = pd.DataFrame({"seed": [1, 1, 2], "v1_factor": [0.0, 1.0, 0.0], "designed_v1_m_per_s": 1e-3,
-                       **{c: 1.0 for c in vd.ClosedLoopV1Sweep._COLUMNS.values()}})
+                       **{c: 1.0 for c in vcl.ClosedLoopV1Sweep._COLUMNS.values()}})
     with pytest.raises(ValueError, match="every factor for every seed"):
-        vd.ClosedLoopV1Sweep.from_table(df)
+        vcl.ClosedLoopV1Sweep.from_table(df)
 
 
 def test_closed_loop_step_needs_the_tuned_smc_and_names_it(tmp_path):
     config = small_config(tmp_path)
     with pytest.raises(MissingResultError, match=r"controllers_tuned\.json.*make results"):
-        vd.produce_v1_closed_loop(config)
+        vcl.produce_v1_closed_loop(config)
 
 
 def test_the_chapter_reads_no_missing_product_silently(tmp_path):
@@ -273,10 +274,10 @@ def test_the_chapter_reads_no_missing_product_silently(tmp_path):
 def test_closed_loop_refuses_a_scalar_band_sweep_on_an_array_smc(config, design):
     smc = dataclasses.replace(starting_smc(), presliding_velocity=np.array([1e-3, 2e-3]))
     with pytest.raises(ValueError, match="scalar presliding_velocity"):
-        vd.closed_loop_v1_sweep(config.book_plant(), smc, ub.V1Law(kappa=0.04), design, config.reference,
+        vcl.closed_loop_v1_sweep(config.book_plant(), smc, ub.V1Law(kappa=0.04), design, config.reference,
                                 config.setup.control_period, config.setup.substeps)
     with pytest.raises(TypeError, match="smc"):
-        vd.closed_loop_v1_sweep(config.book_plant(), {"kappa": 1}, ub.V1Law(kappa=0.04), design,
+        vcl.closed_loop_v1_sweep(config.book_plant(), {"kappa": 1}, ub.V1Law(kappa=0.04), design,
                                 config.reference, config.setup.control_period, config.setup.substeps)
 
 

@@ -232,6 +232,12 @@ def _plain_table(name: str, caption: str, header: list[str], rows: list[list[str
     return "\n".join([f"{name}: {caption.strip()}", fmt(header), *(fmt(r) for r in rows)])
 
 
+def plus_minus(mean: float, low: float, high: float) -> str:
+    """A table cell ``mean ± half-width`` (three significant figures for the mean, two for the half-width;
+    non-breaking spaces, so a narrow column does not split it)."""
+    return f"{mean:#.3g}".rstrip(".") + f"\u00a0±\u00a0{(high - low) / 2:.2g}"
+
+
 def glue_value(value, sig: int = SIG_FIGS):
     """The value :func:`glue` stores: a number rounded to ``sig`` significant figures
     (an int when it is a whole number), or a string unchanged."""

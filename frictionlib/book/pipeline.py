@@ -57,6 +57,7 @@ STEP_MODULES = (
     "frictionlib.book.ch02_friction_models.phenomena",
     "frictionlib.book.ch03_smc_tuning.steps",
     "frictionlib.book.ch04_v1_design.design",
+    "frictionlib.book.ch04_v1_design.closed_loop",
     "frictionlib.book.ch07_identification",
     "frictionlib.book.ch05_noise_robustness",
     "frictionlib.book.ch06_boundary_layer.experiments",

@@ -1,12 +1,12 @@
-"""Chapter 3: tuning the controllers, the paper's Figure 7 and Table 2.
+"""Chapter 3 (``chapters/03_smc_tuning.ipynb``): tuning the controllers, the paper's Figure 7 and Table 2.
 
-The loop is the book's shared setup (:class:`.loop.TrackingLoop`, built from
-the configuration): a 1 kg mass on the asperity plant, a digital controller at
-``T = 1 ms`` with a zero-order hold, the plant integrated with ``substeps``
-steps per period, the filtered random reference. Errors are measured after
-the reference's transient window. Modules:
+The loop is the book's shared setup (:class:`frictionlib.book.loop.TrackingLoop`,
+built from the configuration): the book's plant, a digital controller sampled
+with a zero-order hold, the plant integrated with ``substeps`` steps per
+period, the filtered random reference; the compared schemes are the scheme
+table's (:mod:`frictionlib.book.schemes`). Errors are measured after the
+reference's transient window. Modules:
 
-- :mod:`.loop`: the schemes and their labels, the loop, guarded batched runs;
 - :mod:`.smc_design`: the SMC's friction variables from the plant's friction;
 - :mod:`.tuning`: the tuning protocol and the batched searches (step ``tuning``);
 - :mod:`.table2`: the paper's Table 2 over many references, the step-size check;

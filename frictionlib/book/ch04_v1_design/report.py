@@ -1,7 +1,7 @@
 """Chapter 4's results read back from the result store, the tables and numbers the chapter shows.
 
 :func:`load_results` reads the products of the pipeline steps ``v1_law`` and
-``v1_closed_loop`` (:mod:`frictionlib.book.ch04_v1_design.design`); the methods of
+``v1_closed_loop`` (:mod:`~frictionlib.book.ch04_v1_design.design`, :mod:`~frictionlib.book.ch04_v1_design.closed_loop`); the methods of
 :class:`V1Results` turn them into the chapter's tables (display units in the
 headers) and the numbers its prose glues. :func:`panel_loops` is the
 chapter's one live computation: the loops of the paper's Figure 5 panels,
@@ -19,7 +19,8 @@ from frictionlib.stats import CONFIDENCE, interval
 from frictionlib.units import MM, UM
 from frictionlib.validation import one_of, positive_int
 from frictionlib.book.ch02_friction_models import phenomena as fp
-from frictionlib.book.ch04_v1_design.design import FITS, PLANTS, PRESLIDING, REFERENCE_DESIGN, SCORECARD, SINUSOIDS, SWEEP, TOLERANCE_SCAN, ClosedLoopV1Sweep, LawFits, V1DesignParams, _run_index, drive_sinusoids, grid_max_speed, settings, sliding_curve
+from frictionlib.book.ch04_v1_design.closed_loop import SWEEP, ClosedLoopV1Sweep
+from frictionlib.book.ch04_v1_design.design import FITS, PLANTS, PRESLIDING, REFERENCE_DESIGN, SCORECARD, SINUSOIDS, TOLERANCE_SCAN, LawFits, V1DesignParams, _run_index, drive_sinusoids, grid_max_speed, settings, sliding_curve
 
 
 #: chapter 2's product with the book's presliding range (ResultStore.presliding_range reads its distance)

@@ -17,7 +17,7 @@ import pandas as pd
 from frictionlib.stats import interval, paired_ratio
 from frictionlib.units import MM, UM
 from frictionlib.validation import one_of, positive
-from frictionlib.book.ch04_v1_design.design import plus_minus
+from frictionlib.book.display import plus_minus
 from frictionlib.book.ch06_boundary_layer.experiments import BOUND, COMPARISON, CONDITIONS, SCORECARD, SWEEP, BoundaryLayerSettings, Figure9Result, _scalar, after, paper_boundary_layer, paper_thickness, recommended_boundary_layer, regime_velocity, sampling_step, settings, switching_gains, switching_smc
 
 #: the measurement conditions in a table cell

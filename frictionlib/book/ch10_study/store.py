@@ -13,34 +13,19 @@ writer never leaves half a record. Floats are stored with ``repr`` precision
 """
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import json
 import os
 from pathlib import Path
 
-import numpy as np
 
 from frictionlib.book.ch10_study import CODE_VERSION
-
-
-def _jsonable(x):
-    if dataclasses.is_dataclass(x):
-        return {f.name: _jsonable(getattr(x, f.name)) for f in dataclasses.fields(x)}
-    if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return [_jsonable(v) for v in x.tolist()]
-    if isinstance(x, (np.floating, np.integer)):
-        return x.item()
-    return x
+from frictionlib.params import jsonable
 
 
 def setup_key(setup: dict, base) -> str:
     """The record key of a setup (see the module docstring)."""
-    text = json.dumps({"setup": _jsonable(setup), "base": _jsonable(base), "code": CODE_VERSION}, sort_keys=True)
+    text = json.dumps({"setup": jsonable(setup), "base": jsonable(base), "code": CODE_VERSION}, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()
 
 
@@ -60,7 +45,7 @@ class StudyStore:
     def write(self, key: str, setup: dict, record: dict) -> None:
         self.records.mkdir(parents=True, exist_ok=True)
         tmp = self.records / f".{key}.{os.getpid()}.tmp"
-        tmp.write_text(json.dumps({"key": key, "setup": _jsonable(setup), "record": _jsonable(record)},
+        tmp.write_text(json.dumps({"key": key, "setup": jsonable(setup), "record": jsonable(record)},
                                   sort_keys=True))
         os.replace(tmp, self.path(key))
 
