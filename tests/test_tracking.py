@@ -8,6 +8,7 @@ import pytest
 
 from frictionlib import stats
 from frictionlib.book.config import BookConfig
+from frictionlib.book.schemes import table2_keys
 from frictionlib.controllers import (PD, DivergenceGuard, PDParams, SlidingModeParams, StackedController,
                                      load_parameter_sets)
 from frictionlib.book import ch03_smc_tuning as tr
@@ -152,7 +153,7 @@ def test_the_stored_trace_ends_at_the_stored_gains_and_obeys_the_margins(tuned):
 def test_tuned_file_is_the_registrys_json_with_every_scheme():
     path = CONFIG.results.require("controllers_tuned.json")
     sets = load_parameter_sets(path)
-    assert set(sets) == {*tr.SCHEMES, "SMC_boundary_layer"}
+    assert set(sets) == {*table2_keys(), "SMC_boundary_layer"}
     assert sets["P"].derivative_gain == 0.0 and sets["P_feedforward"].derivative_gain == 0.0
     assert sets["PD"].derivative_gain > 0
     layer = sets["SMC_boundary_layer"]
@@ -274,7 +275,7 @@ def _fake_runs(scales=None):
     seeds = np.arange(1, 5)
     level = {"P": 60.0, "PD": 1.0, "P_feedforward": 15.0, "PD_feedforward": 0.2, "SMC": 14.0}
     frames = []
-    for substeps, factor, keys in [(10, 1.0, tr.SCHEMES)] + (scales or []):
+    for substeps, factor, keys in [(10, 1.0, table2_keys())] + (scales or []):
         for key in keys:
             rms = level[key] * 1e-6 * (1 + 0.01 * seeds) * factor
             frames.append(pd.DataFrame({"scheme": key, "seed": seeds, "substeps": substeps, "rms": rms,
@@ -286,7 +287,7 @@ def test_table2_summary_intervals_ratios_and_the_papers_columns():
     runs = _fake_runs([(20, 1.1, ("P",))])
     paper = CONFIG.paper["table2"]
     table = table2.summary(runs, paper).set_index("scheme")
-    assert list(table.index) == list(tr.SCHEMES)
+    assert list(table.index) == list(table2_keys())
     p = runs[(runs["scheme"] == "P") & (runs["substeps"] == 10)]
     assert (table.loc["P", "rms"], table.loc["P", "rms_low"], table.loc["P", "rms_high"]) == pytest.approx(
         stats.interval(p["rms"].to_numpy()))

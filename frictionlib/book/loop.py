@@ -19,7 +19,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from frictionlib.book.schemes import PAPER_KEYS, labels, table2_keys
 from frictionlib.controllers import Controller, DivergenceGuard, PFeedforwardParams, build_controller
 from frictionlib.friction.base import FrictionModel
 from frictionlib.metrics import max_error, rms_error
@@ -29,15 +28,8 @@ from frictionlib.references import FilteredRandomParams, Reference, filtered_ran
 from frictionlib.simulate import SimulationResult, simulate
 from frictionlib.validation import instance, positive, positive_int
 
-__all__ = ["SCHEMES", "LABELS", "PAPER_SCHEMES", "SETTINGS", "LoopSettings", "TrackingLoop", "run_guarded",
-           "error_measures", "loop_settings"]
+__all__ = ["SETTINGS", "LoopSettings", "TrackingLoop", "run_guarded", "error_measures", "loop_settings"]
 
-#: the schemes of Table 2, in table order (keys of the scheme table)
-SCHEMES = table2_keys()
-#: what the reader reads for each scheme
-LABELS = labels()
-#: the schemes the paper has (its Table 2 rows), by key
-PAPER_SCHEMES = PAPER_KEYS
 #: the section of the loop settings (``data/tracking.json``)
 SETTINGS = "tracking"
 

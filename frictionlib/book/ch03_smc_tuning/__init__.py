@@ -24,7 +24,7 @@ from frictionlib.book.ch03_smc_tuning import table2
 from frictionlib.book.ch03_smc_tuning import tables
 from frictionlib.book.ch03_smc_tuning import tuning
 from frictionlib.book.ch03_smc_tuning.checks import FigureRun, feedforward_check, figure_run, largest_settling_offset, offset_sweep, pure_p_linear_stability, tuned_parameter_table
-from frictionlib.book.loop import LABELS, PAPER_SCHEMES, SCHEMES, TrackingLoop, error_measures, run_guarded  # noqa: F401
+from frictionlib.book.loop import TrackingLoop, error_measures, run_guarded  # noqa: F401
 from frictionlib.book.ch03_smc_tuning.smc_design import SMCVariables, derive_smc_variables, plant_smc_variables  # noqa: F401
 from frictionlib.book.ch03_smc_tuning.steps import read_smc_variables, tracking_loop  # noqa: F401
 from frictionlib.book.ch03_smc_tuning.table2 import Table2Settings, band_statistics, control_table, run_schemes, step_precision, step_size_check, summary

@@ -22,7 +22,8 @@ from frictionlib import stability
 from frictionlib.controllers import PFeedforward, PFeedforwardParams, SlidingModeParams, StackedController
 from frictionlib.friction.base import FrictionModel
 from frictionlib.validation import positive, positive_int, seed as check_seed
-from frictionlib.book.loop import SCHEMES, TrackingLoop
+from frictionlib.book.loop import TrackingLoop
+from frictionlib.book.schemes import parameters, table2_keys
 
 
 @dataclass(frozen=True, eq=False)
@@ -44,10 +45,11 @@ class FigureRun:
         return bool(self.rms["P"] > max(self.rms["P_feedforward"], self.rms["SMC"]))
 
 
-def figure_run(loop: TrackingLoop, tuned, seed: int, schemes=SCHEMES) -> FigureRun:
+def figure_run(loop: TrackingLoop, tuned, seed: int, schemes=None) -> FigureRun:
     """Each scheme on the reference of ``seed``, in one batched simulation (a stacked controller)."""
+    schemes = table2_keys() if schemes is None else tuple(schemes)
     seed = check_seed("seed", seed)
-    controllers = [loop.controller(tuned[k]) for k in schemes]
+    controllers = [loop.controller(parameters(k, tuned)) for k in schemes]
     reference = loop.reference([seed]).broadcast(len(schemes))
     result, diverged = loop.run(StackedController(controllers, [1] * len(schemes)), reference)
     rms, mx = loop.errors(result, diverged)
@@ -57,13 +59,14 @@ def figure_run(loop: TrackingLoop, tuned, seed: int, schemes=SCHEMES) -> FigureR
                      max={k: float(mx[i]) for i, k in enumerate(schemes)})
 
 
-def offset_sweep(loop: TrackingLoop, tuned, offsets, seeds, window: float, schemes=SCHEMES) -> pd.DataFrame:
+def offset_sweep(loop: TrackingLoop, tuned, offsets, seeds, window: float, schemes=None) -> pd.DataFrame:
     """The tuned loops started ``offset`` above the reference, one batched simulation for every scheme.
 
     Returns one row per (scheme, offset, seed): ``diverged`` (the error passed
     the divergence limit), ``envelope`` the largest ``|e|`` over the last
     ``window`` seconds [m] (inf if diverged), ``rms`` after the transient [m].
     """
+    schemes = table2_keys() if schemes is None else tuple(schemes)
     offsets = np.asarray([positive(f"offsets[{i}]", o) for i, o in enumerate(offsets)])
     seeds = tuple(check_seed(f"seeds[{i}]", s) for i, s in enumerate(seeds))
     window = positive("window", window)
@@ -72,7 +75,7 @@ def offset_sweep(loop: TrackingLoop, tuned, offsets, seeds, window: float, schem
     rows = np.tile(np.arange(len(seeds)), offsets.size * len(schemes))
     batch = reference.take(rows)
     start = batch.position[:, 0] + np.tile(np.repeat(offsets, len(seeds)), len(schemes))
-    controller = StackedController([loop.controller(tuned[k]) for k in schemes], [n_runs] * len(schemes))
+    controller = StackedController([loop.controller(parameters(k, tuned)) for k in schemes], [n_runs] * len(schemes))
     result, diverged = loop.run(controller, batch, initial_position=start)
     rms, _ = loop.errors(result, diverged)
     last = result.t >= result.t[-1] - window
@@ -89,7 +92,7 @@ def largest_settling_offset(sweep: pd.DataFrame) -> pd.DataFrame:
     NaN where no offset settled (or none diverged).
     """
     rows = []
-    for key in [k for k in SCHEMES if k in set(sweep["scheme"])]:
+    for key in [k for k in table2_keys() if k in set(sweep["scheme"])]:
         s = sweep[sweep["scheme"] == key]
         by_offset = s.groupby("offset")["diverged"].any().sort_index()
         bad = by_offset.to_numpy()
@@ -174,8 +177,8 @@ def tuned_parameter_table(loop: TrackingLoop, tuned, frequency_points: int) -> p
     """The tuned sets side by side, with the sampled linear loop's spectral radius and (if stable) M_s."""
     frequency_points = positive_int("frequency_points", frequency_points)
     rows = []
-    for key in SCHEMES:
-        p = tuned[key]
+    for key in table2_keys():
+        p = parameters(key, tuned)
         row = {"scheme": key}
         if isinstance(p, SlidingModeParams):
             row.update({"bandwidth": p.bandwidth, "bandwidth_period": p.bandwidth * loop.period,

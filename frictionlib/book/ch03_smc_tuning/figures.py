@@ -12,14 +12,11 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
 
-from frictionlib.book.loop import LABELS, PAPER_SCHEMES, SCHEMES
-from frictionlib.book.schemes import colour
+from frictionlib.book.schemes import PAPER_KEYS, colour, label, table2_keys
 from frictionlib.book.plotting import show
 from frictionlib.units import MM, UM
 from frictionlib.book import style
 
-#: one colour per scheme, the same in every figure of the book (the scheme table's)
-COLORS = {key: colour(key) for key in SCHEMES}
 
 
 def _plain_log_ticks(axis, ticks) -> None:
@@ -60,7 +57,7 @@ def gain_lines(lines) -> None:
         ax.set_xscale("log")
         ax.set_yscale("log")
         _plain_log_ticks(ax.xaxis, [0.25, 0.5, 1.0, 2.0])
-        ax.set_title(LABELS[key])
+        ax.set_title(label(key))
         ax.set_xlabel("gain / tuned gain")
     axes[0].set_ylabel("mean RMS error (µm)")
     handles = [Line2D([], [], color="C0", label="$K_p$ varied"), Line2D([], [], color="C2", label="$K_d$ varied"),
@@ -136,10 +133,10 @@ def _figure7(run, keys):
     for ax in axes[2:]:
         ax.sharey(axes[1])
     for ax, key in zip(axes[1:], keys):
-        ax.plot(run.t, run.errors[key] * UM, color=COLORS[key], lw=0.8, label=LABELS[key])
+        ax.plot(run.t, run.errors[key] * UM, color=colour(key), lw=0.8, label=label(key))
         ax.axvline(run.transient, color="k", ls=":", lw=1.0)
         ax.set_ylabel("error (µm)")
-        ax.set_title(f"{LABELS[key]}: RMS {run.rms[key] * UM:.3g} µm, maximum {run.max[key] * UM:.3g} µm")
+        ax.set_title(f"{label(key)}: RMS {run.rms[key] * UM:.3g} µm, maximum {run.max[key] * UM:.3g} µm")
     axes[-1].set_xlabel("time (s)")
     return fig
 
@@ -147,7 +144,7 @@ def _figure7(run, keys):
 def figure7(run) -> None:
     """The paper's Figure 7 redone: the reference on top, then the errors of P, P+FF and SMC on one µm axis
     (a :class:`~frictionlib.book.ch03_smc_tuning.checks.FigureRun`)."""
-    show(_figure7(run, PAPER_SCHEMES))
+    show(_figure7(run, PAPER_KEYS))
 
 
 def figure7_pd(run) -> None:
@@ -159,7 +156,7 @@ def save_figure7(run, path) -> None:
     """:func:`figure7` written to ``path`` as a PNG at twice its shown size (the README's picture)."""
     import matplotlib.pyplot as plt
 
-    fig = _figure7(run, PAPER_SCHEMES)
+    fig = _figure7(run, PAPER_KEYS)
     style.check(fig)
     fig.savefig(path, dpi=2 * style.DPI, bbox_inches="tight", pad_inches=0.02, metadata={"Software": None})
     plt.close(fig)
@@ -175,12 +172,12 @@ def initial_offset(sweep, limit: float) -> None:
     grouped = sweep.groupby(["scheme", "offset"], sort=False).agg(
         envelope=("envelope", lambda e: np.mean(np.minimum(e, limit))), diverged=("diverged", "sum"),
         runs=("diverged", "size")).reset_index()
-    for key in [k for k in COLORS if k in set(grouped["scheme"])]:
+    for key in [k for k in table2_keys() if k in set(grouped["scheme"])]:
         g = grouped[grouped["scheme"] == key]
-        ax.loglog(g["offset"] * UM, g["envelope"] * UM, "o-", color=COLORS[key], ms=4, label=LABELS[key])
+        ax.loglog(g["offset"] * UM, g["envelope"] * UM, "o-", color=colour(key), ms=4, label=label(key))
         d = g[g["diverged"] > 0]
         if not d.empty:
-            ax.loglog(d["offset"] * UM, d["envelope"] * UM, "x", color=COLORS[key], ms=9, mew=2,
+            ax.loglog(d["offset"] * UM, d["envelope"] * UM, "x", color=colour(key), ms=9, mew=2,
                       label=f"_{key} diverged")
     ax.axhline(limit * UM, color="k", ls="--", lw=1.0, label="divergence limit")
     _plain_log_ticks(ax.xaxis, [50, 100, 200, 500, 1000, 2000])

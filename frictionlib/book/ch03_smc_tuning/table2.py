@@ -26,7 +26,8 @@ from frictionlib.controllers import SlidingModeParams
 from frictionlib.metrics import control_effort, total_variation_rate
 from frictionlib.params import ParameterSet
 from frictionlib.validation import positive, positive_int, seeds as check_seeds
-from frictionlib.book.loop import LABELS, PAPER_SCHEMES, SCHEMES, SETTINGS, TrackingLoop
+from frictionlib.book.loop import SETTINGS, TrackingLoop
+from frictionlib.book.schemes import PAPER_KEYS, label, parameters, table2_keys
 
 #: the columns of ``table2_runs.csv``
 RUN_COLUMNS = ("scheme", "seed", "substeps", "rms", "max", "control_rms", "control_tv", "diverged")
@@ -43,9 +44,9 @@ class StepCheck:
     def __post_init__(self):
         object.__setattr__(self, "substeps", positive_int("substeps", self.substeps))
         schemes = tuple(self.schemes) if isinstance(self.schemes, (list, tuple)) else ()
-        unknown = [k for k in schemes if k not in SCHEMES]
+        unknown = [k for k in schemes if k not in table2_keys()]
         if unknown or not schemes:
-            raise ValueError(f"schemes must name schemes of {SCHEMES}, got {self.schemes!r}")
+            raise ValueError(f"schemes must name schemes of {table2_keys()}, got {self.schemes!r}")
         object.__setattr__(self, "schemes", schemes)
         object.__setattr__(self, "seeds", positive_int("seeds", self.seeds))
 
@@ -141,18 +142,19 @@ def band_statistics(params: SlidingModeParams, friction, velocity, transient_sam
     return pd.DataFrame(rows)
 
 
-def run_schemes(loop: TrackingLoop, tuned, seeds, schemes=SCHEMES) -> tuple[pd.DataFrame, pd.DataFrame | None]:
+def run_schemes(loop: TrackingLoop, tuned, seeds, schemes=None) -> tuple[pd.DataFrame, pd.DataFrame | None]:
     """Each scheme on every seed (one batched simulation per scheme): the per-run table and the SMC's band check.
 
     ``tuned`` maps scheme keys to parameter sets. Returns the rows of
     ``table2_runs.csv`` (:data:`RUN_COLUMNS`, SI units) and
     :func:`band_statistics` of the SMC runs (None without an SMC).
     """
+    schemes = table2_keys() if schemes is None else tuple(schemes)
     seeds = check_seeds("seeds", seeds)
     reference = loop.reference(seeds)
     frames, band = [], None
     for key in schemes:
-        params = tuned[key]
+        params = parameters(key, tuned)
         smc = isinstance(params, SlidingModeParams)
         record = ("control", "friction", "feedback_velocity") if smc else ("control",)
         result, diverged = loop.run(loop.controller(params), reference, record=record)
@@ -183,7 +185,7 @@ def base_substeps(runs: pd.DataFrame) -> int:
 # ---------------------------------------------------------------------------------------------
 # Table 2
 
-def summary(runs: pd.DataFrame, paper: dict, schemes=SCHEMES) -> pd.DataFrame:
+def summary(runs: pd.DataFrame, paper: dict, schemes=None) -> pd.DataFrame:
     """Table 2 from the runs at the base plant step (SI units), one row per scheme, the paper's values beside.
 
     Columns: ``scheme, seeds, rms, rms_low, rms_high, max, max_low, max_high,
@@ -193,6 +195,7 @@ def summary(runs: pd.DataFrame, paper: dict, schemes=SCHEMES) -> pd.DataFrame:
     per-seed ratios to the SMC run on the same reference. The paper's columns
     (in m) are empty for the schemes it does not have.
     """
+    schemes = table2_keys() if schemes is None else tuple(schemes)
     substeps = base_substeps(runs)
     smc = _runs(runs, "SMC", substeps)
     p_smc = paper["SMC"]
@@ -207,7 +210,7 @@ def summary(runs: pd.DataFrame, paper: dict, schemes=SCHEMES) -> pd.DataFrame:
             ratio = stats.paired_ratio(r[measure].to_numpy(), smc[measure].to_numpy())
             row[f"ratio_{measure}"], row[f"ratio_{measure}_low"], row[f"ratio_{measure}_high"] = ratio
         row["diverged"] = int(r["diverged"].sum())
-        p = paper.get(LABELS[key]) if key in PAPER_SCHEMES else None
+        p = paper.get(label(key)) if key in PAPER_KEYS else None
         row.update({"paper_rms": p["rms_error_mm"] * 1e-3 if p else np.nan,
                     "paper_max": p["max_error_mm"] * 1e-3 if p else np.nan,
                     "paper_ratio_rms": p["rms_error_mm"] / p_smc["rms_error_mm"] if p else np.nan,
@@ -226,7 +229,7 @@ def step_size_check(runs: pd.DataFrame) -> pd.DataFrame:
     """
     levels = sorted(runs["substeps"].unique())
     rows = []
-    for key in [k for k in SCHEMES if k in set(runs["scheme"])]:
+    for key in [k for k in table2_keys() if k in set(runs["scheme"])]:
         have = [s for s in levels if not runs[(runs["scheme"] == key) & (runs["substeps"] == s)].empty]
         for coarse, fine in zip(have[:-1], have[1:]):
             a, b = _runs(runs, key, coarse), _runs(runs, key, fine)
@@ -293,7 +296,7 @@ def control_table(runs: pd.DataFrame) -> pd.DataFrame:
     variation rate [N/s]."""
     substeps = base_substeps(runs)
     rows = []
-    for key in [k for k in SCHEMES if k in set(runs["scheme"])]:
+    for key in [k for k in table2_keys() if k in set(runs["scheme"])]:
         r = _runs(runs, key, substeps)
         rows.append({"scheme": key, "control_rms": r["control_rms"].mean(), "control_tv": r["control_tv"].mean()})
     return pd.DataFrame(rows)
@@ -318,11 +321,11 @@ def scorecard_rows(table: pd.DataFrame) -> list[tuple]:
     """The scorecard quantities of Table 2 (m; ratios dimensionless), from :func:`summary`."""
     by = table.set_index("scheme")
     rows = []
-    for key in PAPER_SCHEMES:
+    for key in PAPER_KEYS:
         for measure in ("rms", "max"):
             r = by.loc[key]
-            rows.append((f"table2.{LABELS[key]}.{measure}", r[measure], r[f"{measure}_low"], r[f"{measure}_high"]))
+            rows.append((f"table2.{label(key)}.{measure}", r[measure], r[f"{measure}_low"], r[f"{measure}_high"]))
     for key in ("P", "P_feedforward"):
         r = by.loc[key]
-        rows.append((f"table2.ratio.{LABELS[key]}/SMC.rms", r["ratio_rms"], r["ratio_rms_low"], r["ratio_rms_high"]))
+        rows.append((f"table2.ratio.{label(key)}/SMC.rms", r["ratio_rms"], r["ratio_rms_low"], r["ratio_rms_high"]))
     return rows

@@ -11,7 +11,7 @@ import pandas as pd
 
 from frictionlib.book.display import round_sig
 from frictionlib.units import MM, UM
-from frictionlib.book.loop import LABELS
+from frictionlib.book.schemes import label
 
 #: the halvings of the plant step, as the reader reads them
 _HALVING = {1: "first", 2: "second", 3: "third"}
@@ -52,7 +52,7 @@ def tuned_gains(parameters: pd.DataFrame, trace: pd.DataFrame) -> pd.DataFrame:
     for key in ("P", "PD", "P_feedforward", "PD_feedforward"):
         t = trace[trace["scheme"] == key]
         simulated = t["status"] != "outside the margin"
-        rows.append({"scheme": LABELS[key], "$K_p$ (N/m)": by.loc[key, "proportional_gain"],
+        rows.append({"scheme": label(key), "$K_p$ (N/m)": by.loc[key, "proportional_gain"],
                      "$K_d$ (N s/m)": by.loc[key, "derivative_gain"],
                      "spectral radius $\\rho$": by.loc[key, "spectral_radius"],
                      "$M_s$": by.loc[key, "sensitivity_peak"],
@@ -91,7 +91,7 @@ def table2_errors(table: pd.DataFrame, precision=None, sig: int = 3) -> pd.DataF
     """
     rows = []
     for _, r in table.iterrows():
-        row = {"scheme": LABELS[r["scheme"]]}
+        row = {"scheme": label(r["scheme"])}
         for measure, name in (("rms", "RMS"), ("max", "maximum")):
             ours = interval_text(r[measure], r[f"{measure}_low"], r[f"{measure}_high"], sig, UM)
             if precision is not None and (precision.scheme, precision.measure) == (r["scheme"], measure):
@@ -108,7 +108,7 @@ def table2_ratios(table: pd.DataFrame, sig: int = 3) -> pd.DataFrame:
     for _, r in table.iterrows():
         if r["scheme"] == "SMC":
             continue
-        row = {"scheme": LABELS[r["scheme"]]}
+        row = {"scheme": label(r["scheme"])}
         for measure, name in (("rms", "RMS"), ("max", "max.")):
             row[f"{name}, ours"] = interval_text(r[f"ratio_{measure}"], r[f"ratio_{measure}_low"],
                                                  r[f"ratio_{measure}_high"], sig)
@@ -122,7 +122,7 @@ def step_size(check: pd.DataFrame, base: int) -> pd.DataFrame:
     rows = []
     for _, r in check.iterrows():
         halving = int(round(np.log2(r["fine"] / base)))
-        rows.append({"scheme": LABELS[r["scheme"]], "measure": "RMS" if r["measure"] == "rms" else "maximum",
+        rows.append({"scheme": label(r["scheme"]), "measure": "RMS" if r["measure"] == "rms" else "maximum",
                      "halving of $h$": _HALVING.get(halving, str(halving)),
                      "change of the mean (%)": 100 * r["mean_change"],
                      "per-reference change (%)": interval_text(r["seed_change"], r["seed_change_low"],
@@ -133,7 +133,7 @@ def step_size(check: pd.DataFrame, base: int) -> pd.DataFrame:
 
 def control(table: pd.DataFrame) -> pd.DataFrame:
     """:func:`.table2.control_table` with display units."""
-    return pd.DataFrame({"scheme": [LABELS[k] for k in table["scheme"]], "RMS force (N)": table["control_rms"],
+    return pd.DataFrame({"scheme": [label(k) for k in table["scheme"]], "RMS force (N)": table["control_rms"],
                          "total variation of the force (N/s)": table["control_tv"]})
 
 
@@ -148,7 +148,7 @@ def smc_band(band: pd.DataFrame) -> pd.DataFrame:
 
 def offsets(largest: pd.DataFrame) -> pd.DataFrame:
     """:func:`.checks.largest_settling_offset` in µm."""
-    return pd.DataFrame({"scheme": [LABELS[k] for k in largest["scheme"]],
+    return pd.DataFrame({"scheme": [label(k) for k in largest["scheme"]],
                          "largest offset that settled (µm)": largest["largest_settled"] * UM,
                          "smallest offset that diverged (µm)": largest["smallest_diverged"] * UM})
 

@@ -42,7 +42,8 @@ from frictionlib.controllers import PD, Controller, PDParams, PFeedforward, PFee
 from frictionlib.controllers.stacked import run_bounds
 from frictionlib.params import ParameterSet
 from frictionlib.validation import positive, positive_int
-from frictionlib.book.loop import LABELS, SETTINGS, TrackingLoop
+from frictionlib.book.loop import SETTINGS, TrackingLoop
+from frictionlib.book.schemes import label
 from frictionlib.book.ch03_smc_tuning.smc_design import SMCVariables, choose_bandwidth
 
 #: the scheme keys of the gain searches and the kind of loop each tunes
@@ -475,7 +476,7 @@ def tuned_entries(results: Mapping, protocol: TuningProtocol, loop: TrackingLoop
                   else f"sampled linear loop stable with M_s <= {protocol.max_sensitivity:g}")
         kind = "PFeedforward" if isinstance(res.params, PFeedforwardParams) else "PD"
         entries[key] = {"type": kind,
-                        "description": (f"{LABELS[key]} tuned by {res.method}: mean RMS error "
+                        "description": (f"{label(key)} tuned by {res.method}: mean RMS error "
                                         f"{fmt(res.objective * 1e3)} mm over reference seeds {list(seeds)} after "
                                         f"{res.evaluations} evaluations; {margin}"),
                         **res.params.to_dict()}

@@ -67,8 +67,7 @@ from frictionlib.book.ch03_smc_tuning.tuning import TuningProtocol, tuned_entrie
 from frictionlib.book.loop import SETTINGS, LoopSettings, TrackingLoop
 from frictionlib.book.loop import run_guarded
 from frictionlib.controllers import load_parameter_sets
-from frictionlib.book.schemes import labels as scheme_labels, table2_keys
-from frictionlib.book.loop import LABELS
+from frictionlib.book.schemes import label, labels as scheme_labels, parameters, table2_keys
 from frictionlib.book.ch09_real_friction.tribometer import MODELS_FILE, stored_model
 
 #: the schemes of the comparison (the keys of chapter 3's tuned sets)
@@ -260,10 +259,10 @@ def error_traces(loop, tuned: dict, seed: int, schemes=("P", "P_feedforward", "S
     reference = loop.reference([int(seed)])
     errors = {}
     for key in schemes:
-        result, diverged = loop.run(loop.controller(tuned[key]), reference)
+        result, diverged = loop.run(loop.controller(parameters(key, tuned)), reference)
         if diverged[0]:
             raise RuntimeError(f"{key} diverged on seed {seed} on the real plant")
-        errors[LABELS[key]] = result.error[0]
+        errors[label(key)] = result.error[0]
     return ErrorTraces(t=reference.t, reference=reference.position[0], errors=errors)
 
 
@@ -293,12 +292,12 @@ def table3_runs(loop, tuned: dict, noise, runs: int) -> pd.DataFrame:
                                              order=noise.disturbance_filter_order)
     rows = []
     for key in ("P_feedforward", "SMC"):
-        controller = loop.controller(tuned[key])
+        controller = loop.controller(parameters(key, tuned))
         free, free_diverged = loop.run(controller, reference)
         rms, mx = loop.errors(free, free_diverged)
         rows.append({"scheme": key, "run": -1, "seed": -1, "std_N": 0.0, "rms": rms[0], "max": mx[0]})
         batch = reference.take(np.zeros(len(seeds), dtype=int))
-        result, diverged = run_guarded(loop.plant, loop.controller(tuned[key]), batch, loop.divergence_limit,
+        result, diverged = run_guarded(loop.plant, loop.controller(parameters(key, tuned)), batch, loop.divergence_limit,
                                        loop.substeps, input_disturbance=disturbance, record=(),
                                        threads=loop.threads)
         rms, mx = loop.errors(result, diverged)
@@ -350,9 +349,9 @@ def scorecard_rows(table2: pd.DataFrame, table3: pd.DataFrame, layer: pd.DataFra
 
     rows = [(f"real.{name}", *values) for name, *values in table2_rows(table2)]
     t3 = table3.set_index(["scheme", "measure"])
-    for key, label in scheme_labels(("P_feedforward", "SMC")).items():
+    for key, name in scheme_labels(("P_feedforward", "SMC")).items():
         r = t3.loc[(key, "rms")]
-        rows.append((f"real.table3.{label}.ratio_rms", r["ratio"], r["ratio_low"], r["ratio_high"]))
+        rows.append((f"real.table3.{name}.ratio_rms", r["ratio"], r["ratio_low"], r["ratio_high"]))
     r = t3.loc[("P+FF/SMC", "rms")]
     rows.append(("real.table3.ratio.P+FF/SMC", r["ratio"], r["ratio_low"], r["ratio_high"]))
     bl = layer.set_index("measure")
@@ -395,7 +394,7 @@ def produce_real_comparison(config) -> None:
     config.results.write_json(TUNED_FILE, entries)
     tuned = load_parameter_sets(config.results.require(TUNED_FILE))
     seeds = Table2Settings.from_config(config).seeds
-    runs, band = run_schemes(loop, tuned, seeds, SCHEMES)
+    runs, band = run_schemes(loop, tuned, seeds, table2_keys())
     layer_runs, _ = run_schemes(loop, tuned, seeds, ("SMC_boundary_layer",))
     table2 = summary(runs, config.paper["table2"])
     runs = pd.concat([runs, layer_runs], ignore_index=True)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from frictionlib.book.schemes import label
 from frictionlib.units import UM
 
 #: N m -> mN m
@@ -189,8 +190,6 @@ def table2_comparison(real: pd.DataFrame, book: pd.DataFrame, measure: str) -> p
     and the paper's: per scheme the mean error (µm) and the ratio to the SMC, the real plant's with their
     intervals. ``real`` and ``book`` are two Table 2 summaries (``real_table2.csv``, ``table2.csv``), whose
     ``paper_*`` columns carry the paper's numbers (NaN for the schemes the paper does not have)."""
-    from frictionlib.book.loop import LABELS
-
     if measure not in ("rms", "max"):
         raise ValueError(f"measure must be 'rms' or 'max', got {measure!r}")
     r, b = real.set_index("scheme"), book.set_index("scheme")
@@ -199,7 +198,7 @@ def table2_comparison(real: pd.DataFrame, book: pd.DataFrame, measure: str) -> p
         raise ValueError(f"the book's Table 2 lacks the scheme(s) {missing} of the real plant's")
     ratio = f"ratio_{measure}"
     return _text(pd.DataFrame({
-        "scheme": [LABELS[k] for k in r.index],
+        "scheme": [label(k) for k in r.index],
         "real friction (µm)": [with_interval(r.loc[k, measure] * UM, r.loc[k, f"{measure}_low"] * UM,
                                              r.loc[k, f"{measure}_high"] * UM) for k in r.index],
         "book's plant (µm)": [b.loc[k, measure] * UM for k in r.index],
