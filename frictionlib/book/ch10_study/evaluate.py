@@ -38,6 +38,7 @@ from frictionlib.controllers import PD, PDParams, PFeedforward, PFeedforwardPara
 from frictionlib.disturbances import gaussian_input_disturbance
 from frictionlib.book.loop import error_measures, run_guarded
 from frictionlib.book.ch03_smc_tuning.smc_design import friction_variables, sliding_mode_params
+from frictionlib.book.schemes import label
 from frictionlib.friction.asperity import AsperityModel, AsperityParams
 from frictionlib.friction.gms import GMS, GMSParams
 from frictionlib.metrics import total_variation_rate
@@ -225,7 +226,7 @@ def tune(setups, base) -> list[dict]:
     n = len(layout)
     for i in range(len(setups)):
         pick = {}
-        for j, scheme in enumerate(("P", "P+FF")):
+        for j, scheme in enumerate((P, PFF)):
             block = rms[j * n + i * G * S: j * n + (i + 1) * G * S].reshape(G, S)
             bad = ~np.isfinite(block).all(axis=1)
             admissible = ~bad[:-2] & ~bad[2:]
@@ -239,8 +240,10 @@ def tune(setups, base) -> list[dict]:
 
 
 #: the runs of the evaluation stage, per setup, in order (name, scheme, disturbed)
-RUNS = (("P", "P", False), ("P+FF", "P+FF", False), ("SMC", "SMC", False),
-        ("P+FF.noisy", "P+FF", True), ("SMC.noisy", "SMC", True), ("SMC.layer", "SMC", False))
+#: the study's schemes by their labels in the scheme table (the names of the record's runs and quantities)
+P, PFF, SMC = (label(key) for key in ("P", "P_feedforward", "SMC"))
+RUNS = ((P, P, False), (PFF, PFF, False), (SMC, SMC, False),
+        (f"{PFF}.noisy", PFF, True), (f"{SMC}.noisy", SMC, True), (f"{SMC}.layer", SMC, False))
 
 
 def _nominal_force(setup, base, ref: Reference) -> np.ndarray:
@@ -269,10 +272,10 @@ def evaluate_chunk(setups, base: StudyBase) -> list[dict]:
         bandwidth = None if s["noise_bandwidth"] >= 0.25 / period else s["noise_bandwidth"]
         d = gaussian_input_disturbance(std, n, period, base.settings["disturbance_seeds"], bandwidth=bandwidth)
         for name, scheme, disturbed in RUNS:
-            if scheme == "P":
-                c = PD(PDParams(np.full(S, tuned[i]["P"]), 0.0))
-            elif scheme == "P+FF":
-                c = _feedforward([s], base, [0] * S, np.full(S, tuned[i]["P+FF"]), period)
+            if scheme == P:
+                c = PD(PDParams(np.full(S, tuned[i][P]), 0.0))
+            elif scheme == PFF:
+                c = _feedforward([s], base, [0] * S, np.full(S, tuned[i][PFF]), period)
             else:
                 layer = smc[i].bandwidth * base.layer_thickness if name == "SMC.layer" else None
                 c = SlidingMode(dataclasses.replace(smc[i], boundary_layer=layer))
@@ -315,15 +318,15 @@ def quantities(record: dict) -> dict:
     """The scorecard quantities (the names of ``data/scorecard.json``'s ``ours``) of one evaluated setup."""
     r = record["runs"]
     q = {}
-    for label in ("P", "P+FF", "SMC"):
+    for name in (P, PFF, SMC):
         for m in ("rms", "max"):
-            q[f"table2.{label}.{m}"] = _interval(r[label][m])
+            q[f"table2.{name}.{m}"] = _interval(r[name][m])
     q["table2.ratio.P/SMC.rms"] = _ratio(r["P"]["rms"], r["SMC"]["rms"])
     q["table2.ratio.P+FF/SMC.rms"] = _ratio(r["P+FF"]["rms"], r["SMC"]["rms"])
-    for label in ("P+FF", "SMC"):
+    for name in (PFF, SMC):
         for m in ("rms", "max"):
-            q[f"table3.{label}.ratio_{m}"] = _ratio(r[f"{label}.noisy"][m], r[label][m])
-            q[f"table3.{label}.{m}"] = _interval(r[f"{label}.noisy"][m])
+            q[f"table3.{name}.ratio_{m}"] = _ratio(r[f"{name}.noisy"][m], r[name][m])
+            q[f"table3.{name}.{m}"] = _interval(r[f"{name}.noisy"][m])
     a = np.asarray(r["P+FF.noisy"]["rms"]) / np.asarray(r["P+FF"]["rms"])
     b = np.asarray(r["SMC.noisy"]["rms"]) / np.asarray(r["SMC"]["rms"])
     q["table3.ratio.P+FF/SMC"] = _interval(a / b) if np.all(np.isfinite(a / b)) else (math.nan,) * 3
