@@ -39,24 +39,41 @@ is the sign of the last sample with ``|v| > reversal_fraction*V`` (a
 hysteresis, so noise at rest is no reversal); a *reversal* is a change of
 that direction. A *stroke* is the motion in one direction: from its *onset*
 (the last sample, before the direction is established, whose velocity is not
-yet in the new direction) to its last moving sample. The stroke's *plateau*
-is the median of ``F*direction`` over the last quarter of the stroke; the
-*transition* (presliding after a reversal, or the virgin loading after a start
-from rest) runs from the onset to the first sample where ``F*direction``
-comes within ``transition_tolerance*|plateau|`` of it *and* the tangent
-stiffness ``dF/dx`` (moving faster than the reversal threshold) has fallen
-below ``stiffness_fraction`` of the secant stiffness since the onset (force
-change over displacement): the knee where the elastic presliding gives way to
-sliding, also when its last elements are soft. On a noisy or coarsely sampled
-record the tangent stiffness is too noisy for a small fraction;
-``stiffness_fraction = 1`` keeps only the condition that the force no longer
-stiffens. A stroke whose last two quarters have medians further apart than
-that tolerance is still changing and never reaches sliding. *Sliding
-segments* are the rest of each stroke, one smoothing window clear of the
-transition and of the stroke's end, cut into pieces of near constant speed:
-consecutive one-window blocks whose mean speed stays within
-``speed_tolerance`` of the piece's first block; pieces shorter than
-``sliding_blocks`` windows are dropped.
+yet in the new direction) to its last moving sample.
+
+Steady pieces. From a start sample on, the stroke is cut into blocks of one
+smoothing window; a *steady piece* is a run of consecutive blocks whose mean
+speeds stay within ``speed_tolerance`` of the run's first block, in the
+stroke's direction. A stroke may hold any number of them (one cruise, speed
+plateaus inside the stroke, a start-stop move), at any speeds.
+
+Transition. The stroke's *reference level* is the median of ``F*direction``
+over the second half of its first steady piece (from the onset on, at least
+two blocks) in which the friction is steady: the medians of that half's two
+halves differ by at most ``transition_tolerance`` of the level. The
+*transition* (presliding after a reversal, or the virgin loading after a
+start from rest) runs from the onset to the first sample where
+``F*direction`` comes within ``transition_tolerance*|level|`` of the
+reference level *and* the tangent stiffness ``dF/dx`` (moving faster than
+the reversal threshold) has fallen below ``stiffness_fraction`` of the secant
+stiffness since the onset (force change over displacement): the knee where
+the elastic presliding gives way to sliding, also when its last elements are
+soft. On a coarsely sampled record the tangent stiffness is noise; by default
+(``stiffness_fraction=None``) the fraction is 0.05 when the smoothing window
+holds at least :data:`FINE_WINDOW` samples and 1 (only the condition that the
+force no longer stiffens) otherwise. A stroke without such a piece, or
+without such a sample, never reaches sliding; one whose friction is at the
+reference level from its onset on has no transition (it ends at the onset). The stroke's *plateau* (a
+summary) is the median of ``F*direction`` over its last quarter.
+
+*Sliding segments* are the steady pieces of each stroke from one smoothing
+window after the transition's end to one window before the stroke's end;
+pieces shorter than ``sliding_blocks`` windows are dropped.
+
+Smoothing window. ``smoothing_window=None`` (the default) takes
+:data:`DEFAULT_WINDOW` seconds, or ``smoothing_order + 3`` samples on a
+record sampled so coarsely that this is longer (the fewest samples that
+identify a second derivative with a residual).
 """
 from __future__ import annotations
 
@@ -70,135 +87,14 @@ from ..validation import (as_finite_array, fraction, instance, nonnegative, nonn
                           positive_int)
 from .smc_variables import MeasuredRuns, check_shared_settings, estimate_friction
 
-#: the record's time steps may differ from their median by this fraction
-TIME_STEP_TOLERANCE = 1e-3
-#: a record must span at least this many smoothing windows
-MIN_WINDOWS = 20
+#: the smoothing window [s] when none is given (on a record that is not sampled too coarsely for it)
+DEFAULT_WINDOW = 0.05
+#: with ``stiffness_fraction=None``, a window of at least this many samples uses the tangent-stiffness test
+FINE_WINDOW = 9
+#: the stiffness fraction of the knee test on a finely sampled record (``stiffness_fraction=None``)
+KNEE_STIFFNESS = 0.05
 
-
-@dataclass(frozen=True, eq=False)
-class MotionRecord:
-    """A uniformly sampled record of a moving part.
-
-    time : (n,) increasing, uniform [s]
-    position : (n,) [m] (or [rad])
-    drive_force : (n,) the force that drives the part, ``u`` [N] (or motor torque [N m]); ``None`` if absent
-    friction : (n,) a directly measured friction force [N], same sign convention as the module's; ``None`` if absent
-    position_unit, force_unit : labels of the units ("m", "N" or "rad", "N m")
-    name : a label for tables
-    position_resolution : the position's quantisation step; ``None``: read from the record
-        (:attr:`resolution`)
-
-    At least one of ``drive_force`` and ``friction`` is needed.
-    """
-
-    time: object
-    position: object
-    drive_force: object = None
-    friction: object = None
-    position_unit: str = "m"
-    force_unit: str = "N"
-    name: str = "record"
-    position_resolution: float | None = None
-
-    def __post_init__(self):
-        time = as_finite_array("time", self.time, ndim=1)
-        if time.size < 3:
-            raise ValueError(f"time must hold at least 3 samples, got {time.size}")
-        steps = np.diff(time)
-        if np.any(steps <= 0):
-            k = int(np.flatnonzero(steps <= 0)[0]) + 1
-            raise ValueError(f"time must increase: sample {k} ({time[k]:g} s) follows {time[k - 1]:g} s")
-        period = float(np.median(steps))
-        off = np.flatnonzero(np.abs(steps - period) > TIME_STEP_TOLERANCE * period)
-        if off.size:
-            k = int(off[0]) + 1
-            raise ValueError(f"time must be uniformly sampled: step {k} is {steps[k - 1]:g} s, the period "
-                             f"{period:g} s ({off.size} irregular steps; resample or cut the record)")
-        arrays = {"time": time}
-        for name in ("position", "drive_force", "friction"):
-            value = getattr(self, name)
-            if value is None:
-                arrays[name] = None
-                continue
-            arr = as_finite_array(name, value, ndim=1)
-            if arr.shape != time.shape:
-                raise ValueError(f"{name} must have the shape of time {time.shape}, got {arr.shape}")
-            arrays[name] = arr
-        if arrays["position"] is None:
-            raise ValueError("position is required")
-        if arrays["drive_force"] is None and arrays["friction"] is None:
-            raise ValueError("drive_force or friction is required (the force that drives the part, or a measured "
-                             "friction force)")
-        for name, arr in arrays.items():
-            if arr is not None:
-                arr.setflags(write=False)
-                object.__setattr__(self, name, arr)
-        for name in ("position_unit", "force_unit", "name"):
-            if not isinstance(getattr(self, name), str):
-                raise TypeError(f"{name} must be a str, got {type(getattr(self, name)).__name__}")
-        if self.position_resolution is not None:
-            object.__setattr__(self, "position_resolution", nonnegative("position_resolution",
-                                                                        self.position_resolution))
-
-    @property
-    def resolution(self) -> float:
-        """The position's quantisation step: ``position_resolution`` if given, else the smallest non-zero
-        position step when at least 95 % of the non-zero steps are whole multiples of it (within 1 %), else 0."""
-        if self.position_resolution is not None:
-            return self.position_resolution
-        steps = np.abs(np.diff(self.position))
-        steps = steps[steps > 0]
-        if steps.size == 0:
-            return 0.0
-        q = float(steps.min())
-        ratio = steps / q
-        return q if np.mean(np.abs(ratio - np.round(ratio)) < 0.01) >= 0.95 else 0.0
-
-    @property
-    def period(self) -> float:
-        return float(np.median(np.diff(self.time)))
-
-    @property
-    def n_samples(self) -> int:
-        return int(self.time.size)
-
-    @property
-    def duration(self) -> float:
-        return float(self.time[-1] - self.time[0])
-
-    @property
-    def speed_unit(self) -> str:
-        return f"{self.position_unit}/s"
-
-    @property
-    def has_measured_friction(self) -> bool:
-        return self.friction is not None
-
-    def take(self, index, name: str | None = None) -> "MotionRecord":
-        """The samples ``index`` (a slice or contiguous indices) as a new record."""
-        pick = lambda a: None if a is None else a[index]  # noqa: E731
-        return MotionRecord(time=self.time[index], position=self.position[index],
-                            drive_force=pick(self.drive_force), friction=pick(self.friction),
-                            position_unit=self.position_unit, force_unit=self.force_unit,
-                            name=name or self.name, position_resolution=self.position_resolution)
-
-    def part(self, start: float, stop: float, name: str | None = None) -> "MotionRecord":
-        """The samples with ``start <= time <= stop`` [s]."""
-        keep = np.flatnonzero((self.time >= float(start)) & (self.time <= float(stop)))
-        if keep.size < 3:
-            raise ValueError(f"start={start!r}, stop={stop!r} select {keep.size} samples of {self.name} "
-                             f"({self.time[0]:g} s to {self.time[-1]:g} s); at least 3 are needed")
-        return self.take(slice(keep[0], keep[-1] + 1), name)
-
-    def split(self, fraction: float = 0.5) -> tuple["MotionRecord", "MotionRecord"]:
-        """The record cut in two at ``fraction`` of its samples: ``(first, second)``."""
-        fraction = positive("fraction", fraction)
-        if fraction >= 1:
-            raise ValueError(f"fraction must be in (0, 1), got {fraction}")
-        k = int(round(fraction * self.n_samples))
-        return (self.take(slice(0, k), f"{self.name} (first {fraction:.0%})"),
-                self.take(slice(k, None), f"{self.name} (last {1 - fraction:.0%})"))
+from .motion_record import MIN_WINDOWS, TIME_STEP_TOLERANCE, MotionRecord  # noqa: F401,E402
 
 
 @dataclass(frozen=True)
@@ -207,17 +103,24 @@ class RecordSettings(ParameterSet):
 
     mass : moving mass [kg] ([kg m^2] for a rotary record); ``None``: estimated (needs a drive force),
         ignored when the record holds a measured friction force
-    smoothing_window, smoothing_order : Savitzky-Golay window [s] and order (2..4)
+    smoothing_window, smoothing_order : Savitzky-Golay window [s] (``None``: :data:`DEFAULT_WINDOW`, longer
+        on a coarse record; module docstring) and order (2..4)
     dwell_fraction, reversal_fraction : speed thresholds of rest and of a new direction (fractions of
         the record's speed scale)
     transition_tolerance, stiffness_fraction : a transition ends within this fraction of the stroke's
-        plateau, once the tangent stiffness has fallen below this fraction of the secant stiffness
-    speed_tolerance : speed spread allowed within a sliding segment (fraction)
+        reference level, once the tangent stiffness has fallen below this fraction of the secant stiffness
+        (``None``: chosen from the sampling, module docstring)
+    speed_tolerance : speed spread allowed within a steady piece (fraction); also the width of a speed level
+        of the static maps
     sliding_blocks : blocks (bootstrap units) of each sliding segment, each at least one window
     band_quantile : the SMC's sliding band edges are these quantiles of ``|F|`` per segment
     v1_statistic : how the branch values of ``v1`` are reduced ("median", "mean", "max")
-    stribeck_min_speed_ratio, stribeck_min_points : speeds a Stribeck map needs (fastest/slowest per
-        direction, number of sliding points); stribeck_delta : its fixed exponent
+    stribeck_min_speed_ratio, stribeck_min_levels, stribeck_min_points : what a Stribeck map needs
+        (fastest/slowest speed level, distinct speed levels and sliding points per group); stribeck_delta :
+        its fixed exponent
+    selection_level : significance level of the F-tests that choose the maps (Stribeck against Coulomb +
+        viscous, the direction models; :mod:`~frictionlib.identification.map_selection`)
+    min_presliding_samples : a presliding distance shorter than this many samples of travel is not resolved
     n_elements : GMS elements of the fit
     fit_offset : fit a constant force offset with GMS and LuGre (sensor zero, a gravity load)
     fit_models : fit GMS and LuGre in :func:`~frictionlib.identification.record_smc.identify_record`
@@ -228,19 +131,22 @@ class RecordSettings(ParameterSet):
     """
 
     mass: float | None = None
-    smoothing_window: float = 0.05
+    smoothing_window: float | None = None
     smoothing_order: int = 2
     dwell_fraction: float = 0.05
-    reversal_fraction: float = 0.25
+    reversal_fraction: float = 0.1
     transition_tolerance: float = 0.1
-    stiffness_fraction: float = 0.05
+    stiffness_fraction: float | None = None
     speed_tolerance: float = 0.1
     sliding_blocks: int = 4
     band_quantile: float = 0.01
     v1_statistic: str = "median"
     stribeck_min_speed_ratio: float = 3.0
+    stribeck_min_levels: int = 5
     stribeck_min_points: int = 6
     stribeck_delta: float = 2.0
+    selection_level: float = 0.01
+    min_presliding_samples: int = 4
     n_elements: int = 4
     fit_offset: bool = True
     fit_models: bool = True
@@ -252,14 +158,17 @@ class RecordSettings(ParameterSet):
     def __post_init__(self):
         if self.mass is not None:
             object.__setattr__(self, "mass", positive("mass", self.mass))
-        object.__setattr__(self, "smoothing_window", positive("smoothing_window", self.smoothing_window))
+        if self.smoothing_window is not None:
+            object.__setattr__(self, "smoothing_window", positive("smoothing_window", self.smoothing_window))
         check_shared_settings(self)
-        for name in ("dwell_fraction", "reversal_fraction", "transition_tolerance", "speed_tolerance"):
+        for name in ("dwell_fraction", "reversal_fraction", "transition_tolerance", "speed_tolerance",
+                     "selection_level"):
             object.__setattr__(self, name, fraction(name, getattr(self, name)))
-        stiffness = positive("stiffness_fraction", self.stiffness_fraction)
-        if stiffness > 1:
-            raise ValueError(f"stiffness_fraction must be in (0, 1], got {stiffness}")
-        object.__setattr__(self, "stiffness_fraction", stiffness)
+        if self.stiffness_fraction is not None:
+            stiffness = positive("stiffness_fraction", self.stiffness_fraction)
+            if stiffness > 1:
+                raise ValueError(f"stiffness_fraction must be in (0, 1] or None, got {stiffness}")
+            object.__setattr__(self, "stiffness_fraction", stiffness)
         if self.dwell_fraction >= self.reversal_fraction:
             raise ValueError(f"dwell_fraction ({self.dwell_fraction}) must be below reversal_fraction "
                              f"({self.reversal_fraction})")
@@ -267,10 +176,13 @@ class RecordSettings(ParameterSet):
         if ratio <= 1:
             raise ValueError(f"stribeck_min_speed_ratio must be > 1, got {ratio}")
         object.__setattr__(self, "stribeck_min_speed_ratio", ratio)
-        points = positive_int("stribeck_min_points", self.stribeck_min_points)
-        if points < 5:
-            raise ValueError(f"stribeck_min_points must be >= 5 (4 Stribeck parameters and a residual), got {points}")
-        object.__setattr__(self, "stribeck_min_points", points)
+        for name, least, why in (("stribeck_min_points", 5, "4 Stribeck parameters and a residual"),
+                                 ("stribeck_min_levels", 5, "4 Stribeck parameters and a residual"),
+                                 ("min_presliding_samples", 1, "a sample")):
+            value = positive_int(name, getattr(self, name))
+            if value < least:
+                raise ValueError(f"{name} must be >= {least} ({why}), got {value}")
+            object.__setattr__(self, name, value)
         object.__setattr__(self, "stribeck_delta", positive("stribeck_delta", self.stribeck_delta))
         object.__setattr__(self, "n_elements", positive_int("n_elements", self.n_elements))
         for name in ("fit_offset", "fit_models"):
@@ -279,12 +191,24 @@ class RecordSettings(ParameterSet):
         if 0 < self.n_model_bootstrap < 10:
             raise ValueError(f"n_model_bootstrap must be 0 or an integer >= 10, got {self.n_model_bootstrap}")
 
+    def window_seconds(self, period: float) -> float:
+        """The smoothing window [s] used at ``period``: ``smoothing_window``, or the default (module docstring)."""
+        if self.smoothing_window is not None:
+            return self.smoothing_window
+        return max(DEFAULT_WINDOW, (self.smoothing_order + 3) * positive("period", period))
+
     def window_samples(self, period: float) -> int:
         """Odd number of samples of the smoothing window at ``period`` (the rule of chapter 7's settings)."""
         from .smc_variables import IdentificationSettings
 
-        return IdentificationSettings(smoothing_window=self.smoothing_window,
+        return IdentificationSettings(smoothing_window=self.window_seconds(period),
                                       smoothing_order=self.smoothing_order).window_samples(period)
+
+    def knee_stiffness(self, period: float) -> float:
+        """The stiffness fraction of the transition's knee test at ``period`` (module docstring)."""
+        if self.stiffness_fraction is not None:
+            return self.stiffness_fraction
+        return KNEE_STIFFNESS if self.window_samples(period) >= FINE_WINDOW else 1.0
 
 
 def check_settings(settings) -> RecordSettings:
@@ -296,9 +220,10 @@ def check_record(record, settings: RecordSettings) -> int:
     instance("record", record, MotionRecord)
     period = record.period
     needed = settings.smoothing_order + 3
-    if settings.smoothing_window / period < needed - 1:
+    window = settings.window_seconds(period)
+    if window / period < needed - 1:
         raise ValueError(f"record {record.name!r}: sampling too coarse for the smoothing window: period "
-                         f"{period:g} s, window {settings.smoothing_window:g} s holds fewer than {needed} samples; "
+                         f"{period:g} s, window {window:g} s holds fewer than {needed} samples; "
                          f"give a smoothing_window of at least {(needed - 1) * period:g} s or a finer record")
     w = settings.window_samples(period)
     if record.n_samples < MIN_WINDOWS * w:
@@ -391,7 +316,8 @@ def _smoothed(record: MotionRecord, settings: RecordSettings):
     """(velocity, acceleration, smoothed force): S1[x], S2[x] and S0 of the measured friction or of u."""
     force = record.friction if record.has_measured_friction else record.drive_force
     est = estimate_friction(MeasuredRuns(record.position, force, record.period), mass=1.0,
-                            smoothing_window=settings.smoothing_window, smoothing_order=settings.smoothing_order)
+                            smoothing_window=settings.window_seconds(record.period),
+                            smoothing_order=settings.smoothing_order)
     return est.velocity[0], est.acceleration[0], est.force[0]
 
 
@@ -407,9 +333,37 @@ def _runs(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return edges[::2], edges[1::2]
 
 
-def _strokes(position, velocity, friction, direction, moving_speed, fast_speed, period, settings) -> Strokes:
+def steady_pieces(velocity: np.ndarray, start: int, stop: int, w: int, direction: int, tolerance: float,
+                  min_blocks: int) -> list[tuple[int, int]]:
+    """The steady pieces (module docstring) of ``velocity[start:stop]`` in ``direction``, blocks of ``w``
+    samples from ``start``, each at least ``min_blocks`` blocks long: ``[(first sample, stop), ...]``."""
+    n_blocks = (stop - start) // w
+    if n_blocks < min_blocks:
+        return []
+    speeds = velocity[start:start + n_blocks * w].reshape(n_blocks, w).mean(axis=1)
+    pieces, first = [], 0
+    for j in range(1, n_blocks + 1):
+        if j == n_blocks or abs(speeds[j] - speeds[first]) > tolerance * abs(speeds[first]):
+            if j - first >= min_blocks and speeds[first] * direction > 0:
+                pieces.append((start + first * w, start + j * w))
+            first = j
+    return pieces
+
+
+def _steady_level(level: np.ndarray, tolerance: float) -> float | None:
+    """The median of the second half of ``level`` when its two quarters agree within ``tolerance``, else None."""
+    half = level[level.size // 2:]
+    q = half.size // 2
+    value = float(np.median(half))
+    if q and abs(np.median(half[q:]) - np.median(half[:q])) <= tolerance * abs(value):
+        return value
+    return None
+
+
+def _strokes(position, velocity, friction, direction, moving_speed, fast_speed, period, w, settings) -> Strokes:
     n = velocity.size
     tolerance = settings.transition_tolerance
+    knee = settings.knee_stiffness(period)
     fast = np.abs(velocity) > fast_speed
     stiffness = np.full(n, np.nan)                 # tangent stiffness dF/dx where the speed allows it
     stiffness[fast] = np.gradient(friction, period)[fast] / velocity[fast]
@@ -426,43 +380,39 @@ def _strokes(position, velocity, friction, direction, moving_speed, fast_speed, 
         ahead = np.flatnonzero(velocity[r:end] * d > moving_speed)
         stop = r + int(ahead[-1]) + 1 if ahead.size else r + 1
         level = friction[onset:stop] * d
-        q = max(level.size // 4, 1)
-        plateau = float(np.median(level[-q:]))
-        tol = tolerance * abs(plateau)
-        # steady at the end: the last two quarters have medians within the tolerance
-        reaches = level.size >= 8 and bool(abs(plateau - np.median(level[-2 * q:-q])) <= tol)
-        travel = np.abs(position[onset:stop] - position[onset])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            secant = np.where(travel > 0, (level - level[0]) / travel, np.nan)
-        soft = np.nan_to_num(stiffness[onset:stop], nan=np.inf) <= settings.stiffness_fraction * secant
-        inside = np.flatnonzero((level >= plateau - tol) & soft & (secant > 0))
-        transition_end = onset + int(inside[0]) if (reaches and inside.size) else stop
+        pieces = steady_pieces(velocity, onset, stop, w, d, settings.speed_tolerance, 2)
+        levels = [_steady_level(friction[a:b] * d, tolerance) for a, b in pieces]
+        steady = [v for v in levels if v is not None]
+        reference = steady[0] if steady else float("nan")
+        plateau = float(np.median(level[-max(level.size // 4, 1):]))
+        inside = np.array([], dtype=int)
+        if steady:
+            tol = tolerance * abs(reference)
+            travel = np.abs(position[onset:stop] - position[onset])
+            with np.errstate(divide="ignore", invalid="ignore"):
+                secant = np.where(travel > 0, (level - level[0]) / travel, np.nan)
+            soft = np.nan_to_num(stiffness[onset:stop], nan=np.inf) <= knee * secant
+            near = level >= reference - tol
+            # a stroke that starts at its sliding level (a start after a long creep): no transition to see
+            inside = np.flatnonzero(near & soft & (secant > 0)) if not near[0] else np.array([0])
+        reaches = bool(inside.size)
+        transition_end = onset + int(inside[0]) if reaches else stop
         for key, value in (("direction", d), ("onset", onset), ("transition_end", transition_end), ("stop", stop),
-                           ("after_reversal", i > 0), ("reaches_sliding", reaches and inside.size > 0),
-                           ("plateau", plateau)):
+                           ("after_reversal", i > 0), ("reaches_sliding", reaches), ("plateau", plateau)):
             out[key].append(value)
     return Strokes(**{k: np.array(v) for k, v in out.items()})
 
 
 def _sliding_segments(velocity, strokes: Strokes, w: int, settings: RecordSettings) -> pd.DataFrame:
     rows = []
-    min_blocks = settings.sliding_blocks
     for k in range(strokes.n):
         if not strokes.reaches_sliding[k]:
             continue
-        a, b = int(strokes.transition_end[k]) + w, int(strokes.stop[k]) - w
-        n_blocks = (b - a) // w
-        if n_blocks < min_blocks:
-            continue
-        speeds = velocity[a:a + n_blocks * w].reshape(n_blocks, w).mean(axis=1)
-        first = 0
-        for j in range(1, n_blocks + 1):
-            if j == n_blocks or abs(speeds[j] - speeds[first]) > settings.speed_tolerance * abs(speeds[first]):
-                if j - first >= min_blocks and speeds[first] * strokes.direction[k] > 0:
-                    start, stop = a + first * w, a + j * w
-                    rows.append({"start": start, "stop": stop, "stroke": k, "direction": int(strokes.direction[k]),
-                                 "speed": float(velocity[start:stop].mean())})
-                first = j
+        d = int(strokes.direction[k])
+        for start, stop in steady_pieces(velocity, int(strokes.transition_end[k]) + w, int(strokes.stop[k]) - w, w,
+                                         d, settings.speed_tolerance, settings.sliding_blocks):
+            rows.append({"start": start, "stop": stop, "stroke": k, "direction": d,
+                         "speed": float(velocity[start:stop].mean())})
     return pd.DataFrame(rows, columns=["start", "stop", "stroke", "direction", "speed"]).astype(
         {"start": int, "stop": int, "stroke": int, "direction": int})
 
@@ -488,8 +438,7 @@ def segment_record(record: MotionRecord, settings: RecordSettings | None = None,
     moving_speed = settings.dwell_fraction * speed_scale
     direction = _hysteresis_direction(velocity, settings.reversal_fraction * speed_scale)
     strokes = _strokes(record.position, velocity, friction, direction, moving_speed,
-                       settings.reversal_fraction * speed_scale,
-                       record.period, settings)
+                       settings.reversal_fraction * speed_scale, record.period, w, settings)
     sliding = _sliding_segments(velocity, strokes, w, settings)
     starts, stops = _runs(np.abs(velocity) <= moving_speed)
     long = (stops - starts) >= 2 * w

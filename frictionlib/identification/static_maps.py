@@ -9,30 +9,31 @@ within each direction; with a single cluster in a direction there is nothing
 to resample and the intervals are NaN.
 
 Maps (:func:`fit_static_maps`), fitted to the level ``F*sign(v)`` against
-``|v|``:
+``|v|``; which map the data carry is chosen by
+:mod:`~frictionlib.identification.map_selection` (speed levels, F-tests):
 
-- **Coulomb + viscous** ``Fc + sigma2*|v|``, per direction and pooled over both,
-  by least squares. When a direction's points do not span a speed ratio of at
-  least ``1 + speed_tolerance`` (one speed level), only ``Fc`` (their mean) is
-  identified and ``sigma2`` is reported as NaN (0 in the map).
-- **Asymmetry test**: the maps are taken per direction when the bootstrap
-  percentile interval (level ``confidence``) of ``Fc+ - Fc-``, or of
-  ``sigma2+ - sigma2-`` when both are identified, excludes 0; otherwise
-  (also when there is no interval) the pooled map is used.
+- **Coulomb + viscous** ``Fc + sigma2*|v|``: the direction model
+  ``"symmetric"`` (one line, the group ``"pooled"``), ``"offset"`` (a shared
+  slope and a Coulomb level per direction) or ``"slopes"`` (a line per
+  direction), chosen by F-tests. ``coulomb_viscous`` holds the pooled line
+  and, per direction, the line of the per-direction model (``"slopes"`` if
+  chosen, else ``"offset"``). Where a group's points hold one speed level,
+  only ``Fc`` is identified and ``sigma2`` is NaN (0 in the map).
+  ``asymmetric`` is True when the chosen model is not ``"symmetric"``;
+  ``asymmetry`` holds ``Fc+ - Fc-`` (and ``sigma2+ - sigma2-`` for
+  ``"slopes"``) of the per-direction model.
 - **Stribeck** ``Fc + (Fs - Fc) exp(-(|v|/Vs)^delta) + sigma2*|v|`` with the
   exponent ``delta`` fixed (``stribeck_delta``, 2 by default: with a dozen
-  points per direction a free exponent is not identified), fitted by
-  :func:`fit_stribeck_map` (variable projection: fast and stable enough to be
-  refitted in every bootstrap replicate, which
-  :func:`~frictionlib.identification.gms_fit.fit_steady_sliding`, made for
-  noise-free simulated curves, is not), for each
-  direction (asymmetric) or pooled, only where the points span a speed ratio
-  of at least ``stribeck_min_speed_ratio`` with at least ``stribeck_min_points``
-  points; otherwise it is not identifiable from the data and the reason is kept.
+  points per direction a free exponent is not identified), fitted in each
+  group of the chosen model under ``Fs >= Fc >= 0`` and ``sigma2 >= 0``, and
+  kept only where the speed levels resolve it and the F-test accepts it;
+  otherwise the reason is kept (``stribeck_reasons``).
 
 :meth:`StaticMaps.curve` is the selected map (Stribeck where fitted, else
 Coulomb + viscous; per direction if asymmetric), odd in the sense that
-``curve(v)`` has the sign of ``v``.
+``curve(v)`` has the sign of ``v``; a level below 0 (a line extrapolated
+beyond its points) is held at 0, so the map never pushes along the motion.
+:meth:`StaticMaps.explanation` says which map was chosen and why.
 """
 from __future__ import annotations
 
@@ -40,9 +41,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from scipy.optimize import minimize_scalar
-
 from ..validation import as_finite_array, instance
+from . import map_selection as ms
 from .records import RecordSettings, Segmentation, check_settings
 from .smc_variables import Estimate
 
@@ -51,8 +51,6 @@ GROUP_DIRECTION = {"+": 1, "-": -1, "pooled": None}
 STRIBECK_NAMES = ("Fc", "Fs", "Vs", "sigma2")
 #: bootstrap stream id (with the caller's seed) of the maps
 MAPS_STREAM = 2
-#: points of the log grid of Stribeck velocities searched by :func:`fit_stribeck_map`
-STRIBECK_GRID = 60
 
 
 @dataclass(frozen=True, eq=False)
@@ -76,6 +74,12 @@ class SlidingPoints:
             arr = as_finite_array(name, getattr(self, name), ndim=1)
             if arr.shape != speed.shape:
                 raise ValueError(f"{name} must have the shape of speed {speed.shape}, got {arr.shape}")
+            if name in ("n_samples", "cluster") and np.any(arr != np.round(arr)):
+                raise ValueError(f"{name} must hold whole numbers, got {arr[arr != np.round(arr)][:3]}")
+            if name in ("spread", "cluster") and np.any(arr < 0):
+                raise ValueError(f"{name} must be >= 0, got {arr.min():g}")
+            if name == "n_samples" and np.any(arr < 1):
+                raise ValueError(f"n_samples must be >= 1 (samples behind each point), got {arr.min():g}")
             object.__setattr__(self, name, arr.astype(int) if name in ("n_samples", "cluster") else arr)
         object.__setattr__(self, "speed", speed)
 
@@ -87,6 +91,7 @@ class SlidingPoints:
         rows = [(seg.velocity[a:b].mean(), seg.friction[a:b].mean(), seg.friction[a:b].std(), b - a, k)
                 for a, b, k in zip(seg.sliding["start"], seg.sliding["stop"], seg.sliding["stroke"])]
         speed, force, spread, n, cluster = map(np.array, zip(*rows))
+        _check_summaries("the record's sliding segments", speed, force, spread)
         return cls(speed, force, spread, n, cluster, speed_unit, force_unit)
 
     @classmethod
@@ -104,6 +109,7 @@ class SlidingPoints:
                 raise ValueError(f"run {i}: velocity {v.shape} and force {f.shape} must have one length >= 2")
             rows.append((v.mean(), f.mean(), f.std(), v.size, i))
         speed, force, spread, n, cluster = map(np.array, zip(*rows))
+        _check_summaries("velocity_runs and force_runs", speed, force, spread)
         return cls(speed, force, spread, n, cluster, speed_unit, force_unit)
 
     def table(self) -> pd.DataFrame:
@@ -112,57 +118,15 @@ class SlidingPoints:
                              f"spread [{self.force_unit}]": self.spread, "n_samples": self.n_samples})
 
 
-def _line_fit(speed_abs: np.ndarray, level: np.ndarray, min_ratio: float) -> tuple[float, float]:
-    """(Fc, sigma2) of ``level = Fc + sigma2*|v|``; sigma2 NaN when the speeds do not span ``min_ratio``."""
-    if speed_abs.max() < min_ratio * speed_abs.min():
-        return float(level.mean()), float("nan")
-    X = np.column_stack([np.ones_like(speed_abs), speed_abs])
-    fc, s2 = np.linalg.lstsq(X, level, rcond=None)[0]
-    return float(fc), float(s2)
-
-
-def _stribeck_reason(speed_abs: np.ndarray, settings: RecordSettings) -> str | None:
-    ratio = speed_abs.max() / speed_abs.min()
-    if speed_abs.size < settings.stribeck_min_points:
-        return f"{speed_abs.size} sliding points, fewer than stribeck_min_points {settings.stribeck_min_points}"
-    if ratio < settings.stribeck_min_speed_ratio:
-        return (f"the sliding speeds span a ratio of {ratio:.3g}, below stribeck_min_speed_ratio "
-                f"{settings.stribeck_min_speed_ratio:g}")
-    return None
-
-
-def fit_stribeck_map(speed_abs, level, delta: float) -> np.ndarray:
-    """``(Fc, Fs, Vs, sigma2)`` of ``level = Fc + (Fs - Fc) exp(-(|v|/Vs)^delta) + sigma2 |v|`` with ``delta`` fixed.
-
-    Variable projection: for a given ``Vs`` the map is linear in ``(Fc, Fs, sigma2)``, solved by least
-    squares; ``Vs`` minimises the residual sum of squares over a log grid from half the slowest to the
-    fastest speed, refined by a bounded scalar search around the best grid point. NaN when the speeds do
-    not identify the three linear coefficients.
-    """
-    s = np.asarray(speed_abs, dtype=float)
-    y = np.asarray(level, dtype=float)
-    if np.unique(s).size < 4:
-        return np.full(4, np.nan)
-
-    def solve(vs):
-        e = np.exp(-(s / vs) ** delta)
-        X = np.column_stack([1.0 - e, e, s])          # coefficients Fc, Fs, sigma2
-        coef, *_ = np.linalg.lstsq(X, y, rcond=None)
-        r = y - X @ coef
-        return float(r @ r), coef
-
-    grid = np.geomspace(0.5 * s.min(), s.max(), STRIBECK_GRID)
-    cost = np.array([solve(vs)[0] for vs in grid])
-    j = int(np.argmin(cost))
-    lo, hi = np.log(grid[max(j - 1, 0)]), np.log(grid[min(j + 1, grid.size - 1)])
-    if hi > lo:
-        best = minimize_scalar(lambda q: solve(np.exp(q))[0], bounds=(lo, hi), method="bounded",
-                               options={"xatol": 1e-6})
-        vs = float(np.exp(best.x)) if best.fun <= cost[j] else float(grid[j])
-    else:
-        vs = float(grid[j])
-    fc, fs, sigma2 = solve(vs)[1]
-    return np.array([fc, fs, vs, sigma2])
+def _check_summaries(what: str, speed, force, spread) -> None:
+    """Refuse means and spreads that overflow (values beyond the float range: a unit or scale is wrong)."""
+    with np.errstate(all="ignore"):
+        bad = ~(np.isfinite(speed) & np.isfinite(force) & np.isfinite(spread))
+    if np.any(bad):
+        raise ValueError(f"{what}: the mean or spread of {int(bad.sum())} of them is not finite (values near the "
+                         "float range: check the units or scale factors of the speeds and forces)")
+    if np.any(speed == 0):
+        raise ValueError(f"{what}: {int(np.sum(speed == 0))} of them have a mean speed of 0 (not sliding)")
 
 
 @dataclass(frozen=True, eq=False)
@@ -171,8 +135,10 @@ class StaticMaps:
 
     coulomb_viscous : group -> {"Fc": Estimate, "sigma2": Estimate}
     stribeck : group -> {name: Estimate} for the groups where the Stribeck map was fitted
-    stribeck_reasons : group -> why the Stribeck map was not fitted
-    asymmetric : the outcome of the asymmetry test; asymmetry : {"dFc": Estimate, "dsigma2": Estimate}
+    stribeck_reasons : group -> why the Stribeck map was or was not taken
+    asymmetric : the chosen direction model is not "symmetric"; asymmetry : {"dFc": Estimate[, "dsigma2"]}
+    direction_model : "symmetric", "offset" or "slopes"; selection : the candidates' F-tests (DataFrame);
+    direction_reason : why that model
     points : the :class:`SlidingPoints`
     """
 
@@ -183,6 +149,9 @@ class StaticMaps:
     asymmetry: dict
     points: SlidingPoints
     stribeck_delta: float
+    direction_model: str = "symmetric"
+    selection: pd.DataFrame | None = None
+    direction_reason: str = ""
 
     def groups(self) -> list[str]:
         """The groups the selected map uses: the directions present if asymmetric, else pooled."""
@@ -194,14 +163,16 @@ class StaticMaps:
         return DIRECTIONS[direction] if self.asymmetric else "pooled"
 
     def level(self, speed_abs, group: str) -> np.ndarray:
-        """The selected map's level ``|F|`` at speeds ``|v|`` for one group."""
+        """The selected map's level ``|F|`` at speeds ``|v|`` for one group (held at 0 from below)."""
         s = np.abs(np.asarray(speed_abs, dtype=float))
         if group in self.stribeck:
             p = {k: e.value for k, e in self.stribeck[group].items()}
-            return p["Fc"] + (p["Fs"] - p["Fc"]) * np.exp(-(s / p["Vs"]) ** self.stribeck_delta) + p["sigma2"] * s
-        cv = self.coulomb_viscous[group]
-        sigma2 = cv["sigma2"].value if np.isfinite(cv["sigma2"].value) else 0.0
-        return cv["Fc"].value + sigma2 * s
+            out = p["Fc"] + (p["Fs"] - p["Fc"]) * np.exp(-(s / p["Vs"]) ** self.stribeck_delta) + p["sigma2"] * s
+        else:
+            cv = self.coulomb_viscous[group]
+            sigma2 = cv["sigma2"].value if np.isfinite(cv["sigma2"].value) else 0.0
+            out = cv["Fc"].value + sigma2 * s
+        return np.maximum(out, 0.0)
 
     def curve(self, v) -> np.ndarray:
         """The selected map ``F(v)`` (0 at ``v = 0``)."""
@@ -220,8 +191,24 @@ class StaticMaps:
         """Point force minus the selected map at the point's speed."""
         return self.points.force - self.curve(self.points.speed)
 
+    @property
+    def model_name(self) -> str:
+        """The selected map in words, e.g. "Coulomb + viscous, offset (shared slope, a Coulomb level per
+        direction)"."""
+        kind = {"symmetric": "one map for both directions", "offset": "shared slope, a Coulomb level per direction",
+                "slopes": "a line per direction"}[self.direction_model]
+        maps = sorted({"Stribeck" if g in self.stribeck else "Coulomb + viscous" for g in self.groups()})
+        return f"{' and '.join(maps)}, {self.direction_model} ({kind})"
+
+    def explanation(self) -> str:
+        """Which map was chosen and why (the direction model's F-tests, and per group Stribeck or not)."""
+        parts = [f"{self.model_name}. Directions: {self.direction_reason}."]
+        for group in self.groups():
+            parts.append(f"Stribeck ({group}): {self.stribeck_reasons.get(group, 'fitted')}.")
+        return " ".join(parts)
+
     def table(self) -> pd.DataFrame:
-        """Every map parameter with its bootstrap std and interval, and the asymmetry test."""
+        """Every map parameter with its bootstrap std and interval, and the asymmetry."""
         su, fu = self.points.speed_unit, self.points.force_unit
         units = {"Fc": fu, "Fs": fu, "Vs": su, "delta": "-", "sigma2": f"{fu}/({su})", "dFc": fu,
                  "dsigma2": f"{fu}/({su})"}
@@ -239,21 +226,38 @@ class StaticMaps:
         return table.astype({c: object for c in ("map", "direction", "parameter", "unit")})
 
 
-def _excludes_zero(e: Estimate) -> bool:
-    """The interval exists and excludes 0."""
-    return bool(np.isfinite(e.ci_low) and np.isfinite(e.ci_high) and not e.ci_low <= 0.0 <= e.ci_high)
+def _lines(model: str, sign, s, y, ok) -> dict:
+    """``{"pooled": (Fc, sigma2), "+": ..., "-": ...}``: the symmetric line and the per-direction model's."""
+    out = {"pooled": ms.per_direction("symmetric", ms.fit_direction_model("symmetric", sign, s, y, ok)[0])["+"]}
+    if np.any(sign > 0) and np.any(sign < 0):
+        out.update(ms.per_direction(model, ms.fit_direction_model(model, sign, s, y, ok)[0]))
+    else:
+        d = "+" if np.any(sign > 0) else "-"
+        out[d] = out["pooled"]
+    return out
 
 
 def fit_static_maps(points: SlidingPoints, settings: RecordSettings | None = None) -> StaticMaps:
-    """Fit the static maps to sliding points, with cluster-bootstrap intervals (module docstring)."""
+    """Fit the static maps to sliding points, with cluster-bootstrap intervals (module docstring).
+
+    Raises ``ValueError`` when the sliding friction pushes along the motion (a negative level at most points):
+    the force or the position (speed) sign looks flipped.
+    """
     settings = check_settings(settings)
     instance("points", points, SlidingPoints)
     sign = np.sign(points.speed).astype(int)
     level, speed_abs = points.force * sign, np.abs(points.speed)
-    min_ratio = 1.0 + settings.speed_tolerance
+    if np.median(level) <= 0:
+        raise ValueError(f"the sliding friction pushes along the motion at {int(np.sum(level <= 0))} of "
+                         f"{level.size} sliding points (median level {np.median(level):.4g} {points.force_unit}): the "
+                         "force or the position sign looks flipped (friction must oppose the velocity: u = m a + F "
+                         "with F of the sign of v)")
     present = [d for d in (1, -1) if np.any(sign == d)]
-    groups = {DIRECTIONS[d]: np.flatnonzero(sign == d) for d in present}
-    groups["pooled"] = np.arange(points.speed.size)
+    tol = settings.speed_tolerance
+    model, selection, reason = ms.direction_models(sign, speed_abs, level, tol, settings.selection_level)
+    per_dir = "slopes" if model == "slopes" else "offset"
+    ok = ms.levels_identified(sign, speed_abs, tol)
+    lines = _lines(per_dir, sign, speed_abs, level, ok)
     # cluster bootstrap within each direction: replicate b uses indices boot_index[b]
     rng = np.random.default_rng((settings.bootstrap_seed, MAPS_STREAM))
     boot_index = []
@@ -264,52 +268,53 @@ def fit_static_maps(points: SlidingPoints, settings: RecordSettings | None = Non
             for c in rng.choice(clusters, clusters.size):
                 picked.append(np.flatnonzero((points.cluster == c) & (sign == d)))
         boot_index.append(np.concatenate(picked))
-
-    def members(name: str, b: int | None) -> np.ndarray:
-        """Indices of a group's points on the data (``b=None``) or in bootstrap replicate ``b``."""
-        if b is None:
-            return groups[name]
-        idx = boot_index[b]
-        d = GROUP_DIRECTION[name]
-        return idx if d is None else idx[sign[idx] == d]
-
-    lines = {name: np.array(_line_fit(speed_abs[members(name, None)], level[members(name, None)], min_ratio))
-             for name in groups}
-    line_reps = {name: np.array([_line_fit(speed_abs[members(name, b)], level[members(name, b)], min_ratio)
-                                 for b in range(settings.n_bootstrap)]) for name in groups}
-    for name in groups:                       # one cluster in a direction: nothing to resample, no interval
-        if any(np.unique(points.cluster[sign == d]).size < 2 for d in present
-               if GROUP_DIRECTION[name] in (None, d)):
-            line_reps[name][:] = np.nan
+    single = any(np.unique(points.cluster[sign == d]).size < 2 for d in present)
+    nan_line = (np.nan, np.nan)
+    reps = []
+    for idx in boot_index:
+        if single:                  # one cluster in a direction: nothing to resample, no interval
+            reps.append({g: nan_line for g in lines})
+            continue
+        fit = _lines(per_dir, sign[idx], speed_abs[idx], level[idx], ok)
+        reps.append({g: fit.get(g, nan_line) for g in lines})
     conf = settings.confidence
-    coulomb_viscous = {name: {"Fc": Estimate.from_replicates(lines[name][0], line_reps[name][:, 0], conf),
-                              "sigma2": Estimate.from_replicates(lines[name][1], line_reps[name][:, 1], conf)}
-                       for name in groups}
-    asymmetry, asymmetric = {}, False
+    coulomb_viscous = {}
+    for g in ("+", "-", "pooled"):
+        if g not in lines:
+            continue
+        rep = np.array([r[g] for r in reps], dtype=float).reshape(-1, 2)
+        identified = np.isfinite(lines[g][1])
+        coulomb_viscous[g] = {"Fc": Estimate.from_replicates(lines[g][0], rep[:, 0], conf),
+                              "sigma2": Estimate.from_replicates(lines[g][1], rep[:, 1] if identified else [], conf)}
+    asymmetry = {}
     if len(present) == 2:
-        d_fc = Estimate.from_replicates(lines["+"][0] - lines["-"][0], line_reps["+"][:, 0] - line_reps["-"][:, 0],
-                                        conf)
-        asymmetry["dFc"] = d_fc
-        asymmetric = _excludes_zero(d_fc)
-        if np.isfinite(lines["+"][1]) and np.isfinite(lines["-"][1]):
-            d_s2 = Estimate.from_replicates(lines["+"][1] - lines["-"][1],
-                                            line_reps["+"][:, 1] - line_reps["-"][:, 1], conf)
-            asymmetry["dsigma2"] = d_s2
-            asymmetric = asymmetric or _excludes_zero(d_s2)
+        rep = np.array([[r["+"][0] - r["-"][0], r["+"][1] - r["-"][1]] for r in reps], dtype=float).reshape(-1, 2)
+        asymmetry["dFc"] = Estimate.from_replicates(lines["+"][0] - lines["-"][0], rep[:, 0], conf)
+        if per_dir == "slopes" and np.isfinite(lines["+"][1]) and np.isfinite(lines["-"][1]):
+            asymmetry["dsigma2"] = Estimate.from_replicates(lines["+"][1] - lines["-"][1], rep[:, 1], conf)
+    asymmetric = model != "symmetric"
     selected = [DIRECTIONS[d] for d in present] if asymmetric else ["pooled"]
+    groups = {DIRECTIONS[d]: sign == d for d in present}
+    groups["pooled"] = np.ones(sign.size, dtype=bool)
     stribeck, reasons = {}, {}
     for name in selected:
-        idx = groups[name]
-        reason = _stribeck_reason(speed_abs[idx], settings)
-        if reason is not None:
-            reasons[name] = reason
+        sel = groups[name]
+        value, why = ms.stribeck_candidate(speed_abs[sel], level[sel], settings)
+        reasons[name] = why
+        if value is None:
             continue
-        delta = settings.stribeck_delta
-        value = fit_stribeck_map(speed_abs[idx], level[idx], delta)
-        reps = [fit_stribeck_map(speed_abs[members(name, b)], level[members(name, b)], delta)
-                for b in range(settings.n_bootstrap)]
-        reps = np.array(reps)
-        stribeck[name] = {k: Estimate.from_replicates(value[i], reps[:, i], conf) for i, k in enumerate(STRIBECK_NAMES)}
+        d = GROUP_DIRECTION[name]
+        rep = []
+        for idx in boot_index:
+            idx = idx if d is None else idx[sign[idx] == d]
+            rep.append(np.full(4, np.nan) if single else
+                       ms.fit_stribeck_constrained(speed_abs[idx], level[idx], settings.stribeck_delta)[0])
+        rep = np.array(rep)
+        stribeck[name] = {k: Estimate.from_replicates(value[i], rep[:, i], conf) for i, k in enumerate(STRIBECK_NAMES)}
     return StaticMaps(coulomb_viscous=coulomb_viscous, stribeck=stribeck, stribeck_reasons=reasons,
                       asymmetric=asymmetric, asymmetry=asymmetry, points=points,
-                      stribeck_delta=settings.stribeck_delta)
+                      stribeck_delta=settings.stribeck_delta, direction_model=model, selection=selection,
+                      direction_reason=reason)
+
+
+__all__ = ["SlidingPoints", "StaticMaps", "fit_static_maps"]

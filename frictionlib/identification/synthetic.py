@@ -16,12 +16,23 @@ controller), and every stroke is scaled to cover exactly ``stroke``.
 rounds the position to ``position_resolution``, and adds white force noise of
 ``force_noise_std``, all from ``seed``. With a mass it
 records the drive force ``u = m*a + F`` instead of the friction, with ``a`` the
-mean acceleration over the following sample interval: the force a digital
-controller holds over that interval to produce the motion.
+mean acceleration over the following sample interval and ``F`` the friction's
+mean over it: the force a digital controller holds over that interval to
+produce the motion while the friction acts continuously.
 
 The book's settings (the tribometer's sampling, stroke, dwells, speeds,
 position resolution and force noise, and the seeds) are in
 ``data/synthetic_tribometer.json``.
+
+:func:`stroke_motion` builds the motion of an ordinary servo log instead
+(:class:`StrokeMotion`): strokes that each hold a sequence of constant-speed
+plateaus (one cruise, several speed levels in one stroke, or the levels spread
+over the strokes), raised-cosine ramps between them, dwells between strokes,
+and the stroke directions repeating ``directions`` (alternating for a
+reciprocating axis, ``(1, 1, -1, -1)`` for start-stop moves that stop and go
+on in the same direction). :data:`PROFILES` holds one of each kind, at slow
+and fast sampling; ``simulate_record(..., offset=...)`` adds a constant force
+(a gravity or cable load) to the drive force.
 """
 from __future__ import annotations
 
@@ -117,13 +128,97 @@ def reciprocating_motion(motion: ReciprocatingMotion) -> tuple[np.ndarray, np.nd
     return h * np.arange(position.size), position
 
 
+@dataclass(frozen=True)
+class StrokeMotion(ParameterSet):
+    """A servo axis' motion (SI; module docstring).
+
+    period : sampling period [s]; substeps : simulation steps per sample
+    plateaus : per stroke, the speeds [m/s] of its plateaus in order (a tuple of tuples; the strokes
+        repeat it cyclically); plateau_time : duration of each plateau [s]
+    ramp_time : duration of every speed change [s]; dwell : rest between strokes [s]; lead_in : rest
+        before the first stroke [s]; n_strokes : strokes; directions : their directions, repeated
+    """
+
+    period: float = 0.005
+    substeps: int = 10
+    plateaus: tuple = ((0.02, 0.05, 0.1),)
+    plateau_time: float = 1.0
+    ramp_time: float = 0.05
+    dwell: float = 0.5
+    lead_in: float = 0.5
+    n_strokes: int = 6
+    directions: tuple = (1, -1)
+
+    def __post_init__(self):
+        for name in ("period", "plateau_time", "ramp_time"):
+            object.__setattr__(self, name, positive(name, getattr(self, name)))
+        for name in ("dwell", "lead_in"):
+            object.__setattr__(self, name, nonnegative(name, getattr(self, name)))
+        for name in ("substeps", "n_strokes"):
+            object.__setattr__(self, name, positive_int(name, getattr(self, name)))
+        plateaus = tuple(tuple(positive("plateaus", v) for v in stroke) for stroke in self.plateaus)
+        if not plateaus or not all(plateaus):
+            raise ValueError(f"plateaus must hold at least one stroke of at least one speed, got {self.plateaus!r}")
+        object.__setattr__(self, "plateaus", plateaus)
+        directions = tuple(int(d) for d in self.directions)
+        if not directions or any(d not in (1, -1) for d in directions):
+            raise ValueError(f"directions must be a non-empty sequence of +1 and -1, got {self.directions!r}")
+        object.__setattr__(self, "directions", directions)
+
+    @property
+    def step(self) -> float:
+        """The fine simulation step [s]."""
+        return self.period / self.substeps
+
+
+def stroke_motion(motion: StrokeMotion) -> tuple[np.ndarray, np.ndarray]:
+    """(time, position) of the motion at the fine step ``motion.step``; the position starts at 0. The
+    acceleration is held over each sample interval, as in :func:`reciprocating_motion`."""
+    validation.instance("motion", motion, StrokeMotion)
+    h, m = motion.step, motion.substeps
+    parts = [np.zeros(m * int(round(motion.lead_in / motion.period)))]
+    rest = np.zeros(m * int(round(motion.dwell / motion.period)))
+    for k in range(motion.n_strokes):
+        speeds = (0.0, *motion.plateaus[k % len(motion.plateaus)], 0.0)
+        profile = []
+        for j in range(1, len(speeds)):
+            profile.append(_ramp(speeds[j - 1], speeds[j], motion.ramp_time, h))
+            if j < len(speeds) - 1:
+                profile.append(np.full(int(round(motion.plateau_time / h)), speeds[j]))
+        profile = np.concatenate(profile)
+        n_samples = int(np.ceil(profile.size / m))
+        coarse = np.concatenate([[0.0], np.pad(profile, (0, n_samples * m - profile.size))[m - 1::m]])
+        profile = np.interp(np.arange(1, n_samples * m + 1), m * np.arange(n_samples + 1), coarse)
+        parts += [motion.directions[k % len(motion.directions)] * profile, rest]
+    velocity = np.concatenate([[0.0], *parts])
+    position = np.concatenate([[0.0], np.cumsum(0.5 * (velocity[1:] + velocity[:-1])) * h])
+    return h * np.arange(position.size), position
+
+
+#: stroke profiles of an ordinary servo log (module docstring): plateaus inside a stroke at 200 Hz, one speed
+#: per stroke at several speeds, start-stop moves, slow (25 Hz) and fast (2 kHz) sampling
+PROFILES = {
+    "plateaus in a stroke": StrokeMotion(period=0.005, plateaus=((0.02, 0.05, 0.1),), n_strokes=6),
+    "one speed per stroke": StrokeMotion(period=0.005, plateaus=((0.02,), (0.02,), (0.05,), (0.05,), (0.1,), (0.1,)),
+                                         plateau_time=1.5, n_strokes=12),
+    "start-stop moves": StrokeMotion(period=0.002, plateaus=((0.05,), (0.05,), (0.1,), (0.1,)), plateau_time=0.8,
+                                     directions=(1, 1, -1, -1), n_strokes=8, dwell=0.3),
+    "slow sampling": StrokeMotion(period=0.04, substeps=40, plateaus=((0.03,), (0.03,), (0.1,), (0.1,)),
+                                  plateau_time=4.0, ramp_time=0.3, dwell=1.0, n_strokes=8),
+    "fast sampling": StrokeMotion(period=0.0005, substeps=4, plateaus=((0.02, 0.05, 0.1),), plateau_time=0.6,
+                                  ramp_time=0.03, dwell=0.2, n_strokes=4),
+    "Stribeck levels": StrokeMotion(period=0.005, plateaus=((0.002, 0.004, 0.008, 0.016, 0.032, 0.064),),
+                                    plateau_time=0.8, ramp_time=0.05, n_strokes=6),
+}
+
+
 def simulate_record(model: FrictionModel, time, position, substeps: int, position_resolution: float,
                     force_noise_std: float, seed: int, mass: float | None = None, position_noise_std: float = 0.0,
-                    name: str = "simulated record") -> tuple[MotionRecord, np.ndarray]:
+                    name: str = "simulated record", offset: float = 0.0) -> tuple[MotionRecord, np.ndarray]:
     """Drive ``model`` along the fine motion, sample it and add the measurement effects (module docstring).
 
     Returns ``(record, true_friction)``: the record (measured friction, or the drive force when ``mass``
-    is given) and the noise-free friction at the record's samples.
+    is given; both plus ``offset``, a constant force) and the noise-free friction at the record's samples.
     """
     validation.instance("model", model, FrictionModel)
     if model.n_param_rows != 1:
@@ -133,6 +228,7 @@ def simulate_record(model: FrictionModel, time, position, substeps: int, positio
     noise = nonnegative("force_noise_std", force_noise_std)
     position_noise = nonnegative("position_noise_std", position_noise_std)
     seed = validation.seed("seed", seed)
+    offset = validation.finite("offset", offset)
     time = np.asarray(time, dtype=float)
     position = np.asarray(position, dtype=float)
     h = float(time[1] - time[0])
@@ -143,7 +239,7 @@ def simulate_record(model: FrictionModel, time, position, substeps: int, positio
     if resolution > 0:
         x = resolution * np.round(x / resolution)
     true_friction = friction[pick]
-    force = true_friction + noise * rng.standard_normal(pick.size)
+    force = true_friction + offset + noise * rng.standard_normal(pick.size)
     if mass is None:
         record = MotionRecord(time=time[pick], position=x, friction=force, name=name)
     else:
@@ -155,6 +251,11 @@ def simulate_record(model: FrictionModel, time, position, substeps: int, positio
             velocity[j] = 2.0 * step[j - 1] / h - velocity[j - 1]
         sampled = velocity[pick]
         acceleration = np.concatenate([np.diff(sampled) / (substeps * h), [0.0]])
-        record = MotionRecord(time=time[pick], position=x, drive_force=force + positive("mass", mass) * acceleration,
+        # the friction acts continuously while the force is held: over [t_k, t_k+1) the held force balances
+        # m a_k plus the friction's mean over the interval (the fine steps k m + 1 .. (k + 1) m)
+        fine = np.concatenate([friction[1:], np.repeat(friction[-1], substeps)])
+        mean_friction = fine[:pick.size * substeps].reshape(pick.size, substeps).mean(axis=1)
+        drive = mean_friction + offset + noise * rng.standard_normal(pick.size)
+        record = MotionRecord(time=time[pick], position=x, drive_force=drive + positive("mass", mass) * acceleration,
                               name=name)
     return record, true_friction
