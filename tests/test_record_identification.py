@@ -17,6 +17,7 @@ from frictionlib.friction import GMS, GMSParams, LuGre, LuGreParams
 from frictionlib.identification import (MotionRecord, RecordSettings, estimate_mass, fit_gms, fit_static_maps,
                                         holdout_validation, identify_constant_speed_runs, identify_record,
                                         segment_record)
+from frictionlib.identification.outcomes import identified
 from frictionlib.identification.static_maps import SlidingPoints
 from frictionlib.identification.synthetic import ReciprocatingMotion, reciprocating_motion, simulate_record
 from frictionlib.config import BookConfig
@@ -248,14 +249,22 @@ def test_records_it_cannot_support_are_refused(gms_case):
     with pytest.raises(ValueError, match="sampling too coarse for the smoothing window"):
         identify_record(record, dataclasses.replace(SETTINGS, smoothing_window=0.011))
     first_stroke = MOTION.lead_in + MOTION.stroke / np.mean(MOTION.speeds) + 0.5 * MOTION.dwell
-    with pytest.raises(ValueError, match="no velocity reversal"):
-        identify_record(record.part(0.0, first_stroke), SETTINGS)
+    # one stroke, no reversal: the sliding part is identified, the rest is not, each with its reason
+    one = identify_record(record.part(0.0, first_stroke), dataclasses.replace(SETTINGS, fit_models=False))
+    assert _covers(one.smc.static_friction, GMS_TRUE.Fc)
+    assert one.maps.coulomb_viscous["pooled"]["Fc"].value == pytest.approx(GMS_TRUE.Fc, rel=1e-4)
+    assert "0 reversals" in one.not_identified["presliding distance d"]
+    assert "no complete branch" in one.not_identified["v1 (measured on the record)"]
+    assert not identified(one.smc.v1) and np.isnan(one.smc.v1.value) and one.smc.law is None
     short_strokes = dataclasses.replace(MOTION, stroke=60e-6, n_strokes=6)
     with pytest.raises(ValueError, match="has no sliding"):
         identify_record(_record(GMS(GMS_TRUE), motion=short_strokes)[0], SETTINGS)
     drive = MotionRecord(time=record.time, position=record.position, drive_force=record.friction)
-    with pytest.raises(ValueError, match="does not identify the mass"):
-        identify_record(drive, SETTINGS)
+    # a drive force without inertia: the mass is not identified, the sliding part still is (inertia neglected)
+    partial = identify_record(drive, SETTINGS)
+    assert "does not identify the mass" in partial.not_identified["mass"] and partial.mass is None
+    assert partial.gms is None and "needs the mass" in partial.not_identified["GMS"]
+    assert _covers(partial.smc.static_friction, GMS_TRUE.Fc) and "inertia neglected" in partial.friction_basis
     still = MotionRecord(time=record.time, position=np.zeros_like(record.time), friction=record.friction)
     with pytest.raises(ValueError, match="position never changes"):
         identify_record(still, SETTINGS)
@@ -304,13 +313,16 @@ def test_a_coarse_real_start_stop_run_is_identified_or_refused_honestly():
     # 25 Hz of an averaged velocity: the accelerations do not identify the inertia
     with pytest.raises(ValueError, match="does not identify the mass"):
         estimate_mass(record, coarse)
-    ident = identify_record(record, dataclasses.replace(coarse, mass=2.2e-6))
+    with pytest.warns(UserWarning, match="presliding distance not resolved"):
+        ident = identify_record(record, dataclasses.replace(coarse, mass=2.2e-6))
     seg = ident.segmentation
     assert seg.strokes.n == 2 and seg.n_reversals == 1 and len(seg.sliding) == 2
     # one reversal: no complete branch between two reversals, so no measured v1
     assert np.isnan(ident.smc.v1.value) and ident.smc.v1_branches.size == 0
-    # the presliding distance is not resolved: below one sample of travel at 200 rpm
-    assert 0 < ident.smc.presliding_distance.value < 200 * 2 * np.pi / 60 * record.period
+    # the presliding distance is not resolved: below one sample of travel at 200 rpm; flagged, with its bound
+    d = ident.smc.presliding_distance
+    assert not identified(d) and "not resolved" in d.reason and any("not resolved" in w for w in ident.warnings)
+    assert 0 < d.bound < 200 * 2 * np.pi / 60 * record.period
     assert ident.maps.table()["unit"].iloc[0] == "N m"
 
 

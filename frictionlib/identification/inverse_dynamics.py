@@ -14,8 +14,17 @@ sample as a digital controller applies it): the filter that ``S2[x]`` applies
 to the acceleration, so both sides are filtered alike (with ``S0[u]`` instead
 the two kernels differ at every speed change, and the mass of a simulated
 record came out several per cent off). The interval is a cluster bootstrap
-over the strokes. A record whose accelerations outside the transitions do not
-identify ``m`` (the interval reaches 0) is refused with a message saying so.
+over the strokes (the noise and the strokes' spread, not the choice of the
+smoothing or of the friction basis). A record whose accelerations outside
+the transitions do not identify ``m`` (the interval reaches 0, or the estimate is negative while
+the friction coefficients oppose the motion: distorted accelerations, such
+as an averaged velocity) is refused with :class:`MassNotIdentified` saying
+so; a negative estimate with friction along the motion means ``u`` and ``x``
+disagree in sign (the force or the position sign is flipped), and an estimate whose inertial force ``m S2[x]``
+exceeds the drive force many times (:data:`IMPLAUSIBLE_INERTIA`) means a
+unit is wrong: both are refused with a ``ValueError`` that says so. A
+direction without rows drops out of the estimate with an
+:class:`~frictionlib.identification.outcomes.IdentificationWarning`.
 """
 from __future__ import annotations
 
@@ -25,11 +34,31 @@ import numpy as np
 import pandas as pd
 import scipy.signal
 
+from .outcomes import warn
 from .records import MotionRecord, RecordSettings, Segmentation, check_settings, segment_record
 from .smc_variables import Estimate
 
 #: bootstrap stream id (with the caller's seed) of the mass estimate
 MASS_STREAM = 1
+#: an inertial force ``m S2[x]`` this many times the drive force (95th percentiles of their magnitudes) is
+#: not physical for a record of ``u = m a + F``: a unit (of the position, the time or the mass) is wrong
+IMPLAUSIBLE_INERTIA = 10.0
+
+
+class MassNotIdentified(ValueError):
+    """The record's accelerations do not identify the mass (it is not wrong, only not known)."""
+
+
+def check_inertia(record: MotionRecord, seg: Segmentation, mass: float, what: str) -> None:
+    """Refuse a mass whose inertial force exceeds the record's drive force :data:`IMPLAUSIBLE_INERTIA` times."""
+    inertial = float(np.quantile(np.abs(mass * seg.acceleration), 0.95))
+    drive = float(np.quantile(np.abs(record.drive_force), 0.95))
+    if inertial > IMPLAUSIBLE_INERTIA * drive:
+        raise ValueError(f"record {record.name!r}: {what} {mass:.4g} {record.mass_unit} makes the inertial force m*a "
+                         f"{inertial / max(drive, 1e-300):.3g} times the drive force (95th percentiles "
+                         f"{inertial:.3g} against {drive:.3g} {record.force_unit}), impossible for u = m a + F: check "
+                         f"the mass and its unit ({record.mass_unit}), and the units of the position "
+                         f"({record.position_unit}), the time (s) and the force ({record.force_unit})")
 
 
 @dataclass(frozen=True, eq=False)
@@ -37,7 +66,9 @@ class MassEstimate:
     """The moving mass from inverse-dynamics least squares (module docstring).
 
     estimate : :class:`~frictionlib.identification.smc_variables.Estimate` of ``m``
-    coefficients : the friction basis coefficients (``Fc+``, ``Fc-``, ``sigma2+``, ``sigma2-``)
+    coefficients : the coefficients of the mass fit's own friction basis (``Fc+``, ``Fc-``, ``sigma2+``,
+        ``sigma2-``; fitted over every moving sample with the mass): not the static maps, which are fitted
+        to the sliding points and are the record's friction
     n_rows : samples used; relative_excitation : ``std(m S2[x]) / std(S0[u])`` over them
     """
 
@@ -95,11 +126,17 @@ def estimate_mass(record: MotionRecord, settings: RecordSettings | None = None) 
     rows, cluster = _mass_rows(seg)
     X = _mass_design(seg, rows)
     keep = np.any(X[:, 1:3] != 0, axis=0)
+    if rows.size and not keep.all():
+        missing = "+" if not keep[0] else "-"
+        warn(f"record {record.name!r}: direction {missing} has no moving samples outside the transitions; the mass "
+             f"is estimated from direction {'-' if missing == '+' else '+'} only")
     X = np.column_stack([X[:, 0], X[:, 1:3][:, keep], X[:, 3:][:, keep]])
     y = _matched_force(record, settings)[rows]
     if rows.size < 10 * X.shape[1] or np.linalg.matrix_rank(X) < X.shape[1]:
-        raise ValueError(f"record {record.name!r} does not identify the mass: {rows.size} moving samples outside the "
-                         "transitions, too few or without acceleration; give settings.mass")
+        raise MassNotIdentified(f"record {record.name!r} does not identify the mass: {rows.size} moving samples "
+                                f"outside the transitions ({seg.strokes.n} strokes, "
+                                f"{int(seg.strokes.reaches_sliding.sum())} reaching steady sliding), too few or "
+                                "without acceleration; give settings.mass")
     coef = np.linalg.lstsq(X, y, rcond=None)[0]
     clusters = np.unique(cluster[rows])
     rng = np.random.default_rng((settings.bootstrap_seed, MASS_STREAM))
@@ -111,10 +148,23 @@ def estimate_mass(record: MotionRecord, settings: RecordSettings | None = None) 
         boot[b] = sol[0]
     estimate = Estimate.from_replicates(coef[0], boot, settings.confidence)
     excitation = float(np.std(coef[0] * X[:, 0]) / max(np.std(y), 1e-300))
+    interval = (f"estimate {estimate.value:.4g} {record.mass_unit}, {settings.confidence:.0%} interval "
+                f"[{estimate.ci_low:.4g}, {estimate.ci_high:.4g}]")
+    coulomb = coef[1:1 + int(keep.sum())]
+    if estimate.value < 0 and estimate.ci_high < 0 and np.all(coulomb > 0):
+        raise MassNotIdentified(f"record {record.name!r} does not identify the mass: the estimate is negative "
+                                f"({interval}) while the friction opposes the motion, so the signs agree and the "
+                                "accelerations are distorted (a filtered, averaged or delayed velocity or force, or "
+                                "sampling too coarse for the speed changes); give settings.mass")
+    if estimate.value < 0 and estimate.ci_high < 0:
+        raise ValueError(f"record {record.name!r}: the mass estimate is negative ({interval}): the force or the "
+                         "position sign looks flipped (u = m a + F needs the drive force positive in the direction "
+                         "of positive position); negate one of them")
     if not estimate.value > 0 or not estimate.ci_low > 0:
-        raise ValueError(f"record {record.name!r} does not identify the mass: estimate {estimate.value:.4g}, "
-                         f"{settings.confidence:.0%} interval [{estimate.ci_low:.4g}, {estimate.ci_high:.4g}] "
-                         "reaches 0 (the accelerations outside the transitions are too small); give settings.mass")
+        raise MassNotIdentified(f"record {record.name!r} does not identify the mass: {interval} includes 0 (the "
+                                "accelerations outside the transitions are too small against the noise); give "
+                                "settings.mass")
+    check_inertia(record, seg, estimate.value, "the estimated mass")
     names = ["Fc+", "Fc-"]
     names = [nm for nm, k in zip(names, keep) if k]
     names += [f"sigma2{nm[2:]}" for nm in names]

@@ -39,12 +39,24 @@ of to designed experiments:
   design rule that turns ``d`` into the ``v1`` of any reference
   (:meth:`RecordSMCVariables.designed_v1`).
 
+What the record does not identify is a
+:class:`~frictionlib.identification.outcomes.NotIdentified` with its reason
+in place of the estimate: ``f_s`` when no transition enters the band, ``v1``
+without a complete branch (two reversals), the presliding distance (and
+``kappa``, the law) without a reversal that enters the band, or when it is
+shorter than ``min_presliding_samples`` samples of travel at the sliding
+speed (*not resolved*: its ``bound`` is the measured distance, an upper
+bound, and an
+:class:`~frictionlib.identification.outcomes.IdentificationWarning` says so).
+
 :func:`identify_constant_speed_runs` does the sliding part (maps, ``F_s``,
 ``f_p``) for a set of constant-speed runs, such as a screw drive's
 steady-state folder, which hold no reversal.
 """
 from __future__ import annotations
 
+import dataclasses
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -52,9 +64,9 @@ import pandas as pd
 
 from .. import uncertainty_band as ub
 from .model_fit import ModelFit, fit_gms, fit_lugre, validate
-from .inverse_dynamics import MassEstimate, estimate_mass
-from .records import (MotionRecord, RecordSettings, Segmentation, check_record, check_settings, require_regimes,
-                      segment_record)
+from .inverse_dynamics import MassEstimate, MassNotIdentified, check_inertia, estimate_mass
+from .outcomes import IdentificationWarning, NotIdentified, identified, warn
+from .records import MotionRecord, RecordSettings, Segmentation, check_record, check_settings, segment_record
 from .smc_variables import Estimate, SlidingRuns, block_statistics
 from .static_maps import SlidingPoints, StaticMaps, fit_static_maps
 
@@ -102,8 +114,10 @@ class RecordSMCVariables:
     """The SMC variables of a record (module docstring).
 
     sliding : the band's per-segment statistics; static_friction ``F_s``, sliding_uncertainty ``f_p``,
-    presliding_uncertainty ``f_s``, v1 (measured), presliding_distance ``d``, kappa : Estimates
-    law : the :class:`~frictionlib.uncertainty_band.V1Law` of ``d``; kappa_replicates : its bootstrap values
+    presliding_uncertainty ``f_s``, v1 (measured), presliding_distance ``d``, kappa : Estimates, or
+    :class:`~frictionlib.identification.outcomes.NotIdentified` with the reason
+    law : the :class:`~frictionlib.uncertainty_band.V1Law` of ``d`` (``None`` without ``d``);
+    kappa_replicates : its bootstrap values
     v1_branches : per-branch v1; transitions : DataFrame per transition
     """
 
@@ -116,27 +130,41 @@ class RecordSMCVariables:
     presliding_distance: Estimate
     kappa: Estimate
     kappa_replicates: np.ndarray
-    law: ub.V1Law
+    law: ub.V1Law | None
     transitions: pd.DataFrame
     speed_unit: str = "m/s"
     force_unit: str = "N"
     position_unit: str = "m"
 
+    def quantities(self) -> dict:
+        """Name -> Estimate or NotIdentified, in the order of :meth:`table`."""
+        return {"F_s": self.static_friction, "f_p": self.sliding_uncertainty, "f_s": self.presliding_uncertainty,
+                "v1 (measured on the record)": self.v1, "presliding distance d": self.presliding_distance,
+                "kappa = 2 pi sqrt(2 d)": self.kappa}
+
+    @property
+    def not_identified(self) -> dict:
+        """Name -> reason, for every variable the record does not identify."""
+        return {name: q.reason for name, q in self.quantities().items() if not identified(q)}
+
     def designed_v1(self, reference_position, period: float, velocity=None, acceleration=None,
                     method: str = "rms", confidence: float = 0.95) -> tuple[np.ndarray, list]:
         """Chapter 4's design rule with this record's law: ``v1`` per reference run, and an Estimate of each
         from the law's bootstrap replicates."""
+        if self.law is None:
+            raise ValueError(f"the record gives no v1 law: {self.presliding_distance.reason}")
         v1 = ub.design_v1(self.law, reference_position, period, velocity, acceleration, method)
         amplitude, frequency = ub.equivalent_sinusoid(reference_position, period, velocity, acceleration, method)
         reps = self.kappa_replicates[:, None] * frequency[None, :] * np.sqrt(amplitude)[None, :]
         return v1, [Estimate.from_replicates(v, reps[:, i], confidence) for i, v in enumerate(v1)]
 
     def table(self) -> pd.DataFrame:
+        """Every variable with its interval; NaN and the reason (column ``note``) for those not identified."""
         f, x, v = self.force_unit, self.position_unit, self.speed_unit
-        return _estimate_table([("F_s", self.static_friction, f), ("f_p", self.sliding_uncertainty, f),
-                                ("f_s", self.presliding_uncertainty, f), ("v1 (measured on the record)", self.v1, v),
-                                ("presliding distance d", self.presliding_distance, x),
-                                ("kappa = 2 pi sqrt(2 d)", self.kappa, f"{x}^0.5")])
+        units = dict(zip(self.quantities(), (f, f, f, v, x, f"{x}^0.5")))
+        table = _estimate_table([(name, q, units[name]) for name, q in self.quantities().items()])
+        table["note"] = [getattr(q, "reason", "") for q in self.quantities().values()]
+        return table.astype({"note": object})
 
 
 def _transitions(record: MotionRecord, seg: Segmentation, F_s: float, f_p: float) -> pd.DataFrame:
@@ -163,11 +191,16 @@ def _resample(values: np.ndarray, statistic, rng, n_bootstrap: int) -> np.ndarra
     return statistic(values[rng.integers(0, values.size, (n_bootstrap, values.size))], axis=1)
 
 
-def smc_variables(record: MotionRecord, seg: Segmentation, settings: RecordSettings | None = None
-                  ) -> RecordSMCVariables:
-    """``F_s, f_p, f_s, v1``, the presliding distance and its law for a segmented record (module docstring)."""
+def smc_variables(record: MotionRecord, seg: Segmentation, settings: RecordSettings | None = None,
+                  transitions_known: str | None = None) -> RecordSMCVariables:
+    """``F_s, f_p, f_s, v1``, the presliding distance and its law for a segmented record (module docstring).
+
+    Raises ``ValueError`` for a record without sliding; every other variable the record does not identify is a
+    :class:`~frictionlib.identification.outcomes.NotIdentified`. ``transitions_known``: a reason why the friction
+    in the transitions is not known (the mass is not identified); then only ``F_s`` and ``f_p`` are identified.
+    """
     settings = check_settings(settings)
-    require_regimes(record, seg)
+    require_sliding(record, seg)
     rng = np.random.default_rng((settings.bootstrap_seed, SMC_STREAM))
     conf = settings.confidence
     segs = seg.sliding
@@ -175,38 +208,81 @@ def smc_variables(record: MotionRecord, seg: Segmentation, settings: RecordSetti
     runs = sliding_runs([seg.velocity[a:b] for a, b in zip(segs["start"], segs["stop"])],
                         [seg.friction[a:b] for a, b in zip(segs["start"], segs["stop"])], settings, rng, labels)
     F_s, f_p = band_estimates(runs, conf)
+    if F_s.value <= 0:
+        raise ValueError(f"record {record.name!r}: the sliding band's centre F_s = {F_s.value:.4g} {record.force_unit} "
+                         "is not positive: the force or the position sign looks flipped, or the given mass is wrong")
     # the tolerance about the band: its half width, at least a millionth of F_s (a noise-free record's band
     # has no width)
     tolerance = max(f_p.value, BAND_FLOOR * abs(F_s.value))
     transitions = _transitions(record, seg, F_s.value, tolerance)
+    common = dict(sliding=runs, static_friction=F_s, sliding_uncertainty=f_p, transitions=transitions,
+                  speed_unit=record.speed_unit, force_unit=record.force_unit, position_unit=record.position_unit)
+    if transitions_known is not None:
+        missing = NotIdentified(transitions_known)
+        return RecordSMCVariables(presliding_uncertainty=missing, v1=missing, v1_branches=np.array([]),
+                                  presliding_distance=missing, kappa=missing, kappa_replicates=np.array([]), law=None,
+                                  **common)
     peaks = transitions.loc[transitions["enters_band"], "peak_abs_friction"].to_numpy()
-    if peaks.size == 0:
-        raise ValueError(f"record {record.name!r}: no transition enters the sliding band; f_s is undefined")
-    boot_fs = _resample(peaks, np.max, rng, settings.n_bootstrap)
-    f_s = Estimate.from_replicates(peaks.max(), boot_fs, conf)
+    if peaks.size:
+        f_s = Estimate.from_replicates(peaks.max(), _resample(peaks, np.max, rng, settings.n_bootstrap), conf)
+    else:
+        f_s = NotIdentified("no transition enters the sliding band |F - F_s sign(v)| <= f_p")
     band = lambda v: F_s.value * np.sign(v)  # noqa: E731
     v1, branches = ub.measure_v1(seg.velocity, seg.friction, band, tolerance, statistic=settings.v1_statistic,
                                  hysteresis=settings.reversal_fraction * seg.speed_scale, return_branches=True)
     branches = branches[0][np.isfinite(branches[0])]
-    reduce = {"median": np.median, "mean": np.mean, "max": np.max}[settings.v1_statistic]
-    boot_v1 = _resample(branches, reduce, rng, settings.n_bootstrap)
-    v1_estimate = Estimate.from_replicates(v1[0], boot_v1, conf)
-    reversals = transitions.loc[transitions["enters_band"] & transitions["after_reversal"], "distance"].to_numpy()
-    if reversals.size == 0 or not np.all(reversals > 0):
-        raise ValueError(f"record {record.name!r}: no reversal is followed by an entry into the sliding band at a "
-                         "positive distance; the presliding distance is undefined")
-    boot_d = _resample(reversals, np.median, rng, settings.n_bootstrap)
+    if np.isfinite(v1[0]) and branches.size:
+        reduce = {"median": np.median, "mean": np.mean, "max": np.max}[settings.v1_statistic]
+        v1_estimate = Estimate.from_replicates(v1[0], _resample(branches, reduce, rng, settings.n_bootstrap), conf)
+    else:
+        v1_estimate = NotIdentified(f"no complete branch: v1 is measured between two velocity reversals, the record "
+                                    f"has {seg.n_reversals} (a branch must enter the sliding band)")
+    d, kappa, kappa_reps, law = _presliding(record, seg, transitions, settings, rng)
+    return RecordSMCVariables(presliding_uncertainty=f_s, v1=v1_estimate, v1_branches=branches,
+                              presliding_distance=d, kappa=kappa, kappa_replicates=kappa_reps, law=law, **common)
+
+
+def _presliding(record, seg, transitions, settings, rng):
+    """``(d, kappa, kappa_replicates, law)``: the presliding distance and the law it implies, or NotIdentified."""
+    conf = settings.confidence
+    after = transitions["enters_band"] & transitions["after_reversal"]
+    reversals = transitions.loc[after, "distance"].to_numpy()
+    if reversals.size == 0:
+        missing = NotIdentified(f"no reversal is followed by an entry into the sliding band (the record has "
+                                f"{seg.n_reversals} reversals)")
+        return missing, missing, np.array([]), None
     d = float(np.median(reversals))
+    # the travel of one sample at the sliding speed after each reversal
+    strokes = transitions.loc[after, "stroke"].to_numpy()
+    speeds = [np.abs(seg.sliding.loc[seg.sliding["stroke"] == k, "speed"]) for k in strokes]
+    speed = float(np.median([s.iloc[0] for s in speeds if len(s)])) if any(len(s) for s in speeds) else \
+        seg.speed_scale
+    samples = d / (speed * record.period)
+    if samples < settings.min_presliding_samples:
+        reason = (f"not resolved: the transition after a reversal spans {samples:.2g} samples of travel at the "
+                  f"sliding speed ({d:.3g} {record.position_unit}), fewer than min_presliding_samples "
+                  f"{settings.min_presliding_samples}; the distance is at most that (sample faster to resolve it)")
+        warn(f"record {record.name!r}: presliding distance {reason}")
+        missing = NotIdentified(reason, bound=d)
+        return missing, NotIdentified(f"needs the presliding distance, {reason}"), np.array([]), None
+    boot_d = _resample(reversals, np.median, rng, settings.n_bootstrap)
     kappa_reps = np.full(boot_d.shape, np.nan)
     usable = np.isfinite(boot_d) & (boot_d > 0)
     if np.any(usable):
         kappa_reps[usable] = ub.law_coefficient_from_presliding_distance(boot_d[usable])
-    return RecordSMCVariables(
-        sliding=runs, static_friction=F_s, sliding_uncertainty=f_p, presliding_uncertainty=f_s, v1=v1_estimate,
-        v1_branches=branches, presliding_distance=Estimate.from_replicates(d, boot_d, conf),
-        kappa=Estimate.from_replicates(ub.law_coefficient_from_presliding_distance(d), kappa_reps, conf),
-        kappa_replicates=np.asarray(kappa_reps), law=ub.V1Law.from_presliding_distance(d), transitions=transitions,
-        speed_unit=record.speed_unit, force_unit=record.force_unit, position_unit=record.position_unit)
+    return (Estimate.from_replicates(d, boot_d, conf),
+            Estimate.from_replicates(ub.law_coefficient_from_presliding_distance(d), kappa_reps, conf),
+            np.asarray(kappa_reps), ub.V1Law.from_presliding_distance(d))
+
+
+def require_sliding(record: MotionRecord, seg: Segmentation) -> None:
+    """Refuse a record without sliding, saying what is missing."""
+    if len(seg.sliding) == 0:
+        s = seg.strokes
+        raise ValueError(f"record {record.name!r} has no sliding: of its {s.n} strokes, {int(s.reaches_sliding.sum())} "
+                         f"reach a steady friction at steady speed, and none holds sliding_blocks smoothing windows "
+                         f"({seg.window} samples each) at steady speed after its transition; record longer steady "
+                         "stretches, or lower sliding_blocks")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -214,8 +290,14 @@ def smc_variables(record: MotionRecord, seg: Segmentation, settings: RecordSetti
 
 @dataclass(frozen=True, eq=False)
 class RecordIdentification:
-    """The result of :func:`identify_record`: the segmentation, the mass (given, estimated or not needed),
-    the static maps, the SMC variables and the GMS and LuGre fits (``None`` without ``fit_models``)."""
+    """The result of :func:`identify_record`: the segmentation, the mass (given, estimated, not needed or not
+    identified), the static maps, the SMC variables and the GMS and LuGre fits (``None`` without
+    ``fit_models``, ``None`` too when not identified: see ``not_identified``).
+
+    friction_basis : how the friction was obtained (measured; ``u - m a`` with the given or the estimated mass;
+        ``u`` with inertia neglected when the mass is not identified), one basis for every quantity
+    not_identified : quantity -> the reason it is not identified; warnings : what the caller should know
+    """
 
     record_name: str
     settings: RecordSettings
@@ -226,51 +308,104 @@ class RecordIdentification:
     smc: RecordSMCVariables
     gms: ModelFit | None
     lugre: ModelFit | None
+    friction_basis: str = ""
+    not_identified: dict = dataclasses.field(default_factory=dict)
+    warnings: tuple = ()
+    mass_unit: str = "kg"
 
     def table(self) -> pd.DataFrame:
-        """The headline numbers: SMC variables, Coulomb levels and the fits' normalised RMS error."""
+        """The headline numbers: SMC variables, Coulomb levels, the fits' normalised RMS error and the mass; a
+        quantity not identified has NaN and its reason in ``note``."""
         rows = [{"quantity": r["variable"], "value": r["value"], "ci low": r["ci low"], "ci high": r["ci high"],
-                 "unit": r["unit"]} for _, r in self.smc.table().iterrows()]
+                 "unit": r["unit"], "note": r["note"]} for _, r in self.smc.table().iterrows()]
         for group, params in self.maps.coulomb_viscous.items():
             e = params["Fc"]
             rows.append({"quantity": f"Coulomb level Fc ({group})", "value": e.value, "ci low": e.ci_low,
-                         "ci high": e.ci_high, "unit": self.smc.force_unit})
-        for fit in (self.gms, self.lugre):
+                         "ci high": e.ci_high, "unit": self.smc.force_unit, "note": ""})
+        for kind, fit in (("GMS", self.gms), ("LuGre", self.lugre)):
             if fit is not None:
                 rows.append({"quantity": f"{fit.kind} normalised rms error (fitted record)", "value": fit.nrmse,
-                             "ci low": np.nan, "ci high": np.nan, "unit": "-"})
+                             "ci low": np.nan, "ci high": np.nan, "unit": "-", "note": ""})
+            elif kind in self.not_identified:
+                rows.append({"quantity": f"{kind} normalised rms error (fitted record)", "value": np.nan,
+                             "ci low": np.nan, "ci high": np.nan, "unit": "-", "note": self.not_identified[kind]})
         if self.mass_estimate is not None:
             e = self.mass_estimate.estimate
             rows.append({"quantity": "mass (estimated)", "value": e.value, "ci low": e.ci_low, "ci high": e.ci_high,
-                         "unit": "kg" if self.smc.position_unit == "m" else "kg m^2"})
-        return pd.DataFrame(rows).astype({"quantity": object, "unit": object})
+                         "unit": self.mass_unit, "note": ""})
+        elif "mass" in self.not_identified:
+            rows.append({"quantity": "mass (estimated)", "value": np.nan, "ci low": np.nan, "ci high": np.nan,
+                         "unit": self.mass_unit, "note": self.not_identified["mass"]})
+        return pd.DataFrame(rows).astype({"quantity": object, "unit": object, "note": object})
 
 
 def identify_record(record: MotionRecord, settings: RecordSettings | None = None) -> RecordIdentification:
     """Identify everything the book needs from one record (this package's module docstrings).
 
-    Refuses (``ValueError`` saying what is missing) a record that is too short, sampled too coarsely for the
-    smoothing window, without a reversal, without sliding, or whose mass must be estimated and is not
-    identified by it.
+    Returns every quantity the record identifies; each one it does not is left out (``None``, or a
+    :class:`~frictionlib.identification.outcomes.NotIdentified`) with its reason in ``not_identified``: the
+    mass when the accelerations do not identify it (then the friction is ``u`` with inertia neglected, which
+    holds in steady sliding: the maps, ``F_s`` and ``f_p`` are identified, the transitions and the models are
+    not), ``f_s``, ``v1``, the presliding distance, and GMS and LuGre when their fit fails.
+
+    Raises ``ValueError`` (saying what is wrong and what to check) for a record that is too short, sampled too
+    coarsely for the smoothing window, without motion or without sliding; whose friction pushes along the
+    motion or whose mass comes out negative (the force or the position sign looks flipped); or whose given
+    or estimated mass is implausible for its forces (a unit is wrong).
     """
     settings = check_settings(settings)
     check_record(record, settings)
-    mass_estimate = None
+    mass_estimate, not_found, notes = None, {}, []
     if record.has_measured_friction:
-        mass = None
+        mass, basis = None, "the measured friction force (smoothed)"
     elif settings.mass is not None:
-        mass = settings.mass
+        mass, basis = settings.mass, f"u - m a with the given mass m = {settings.mass:.4g} {record.mass_unit}"
     else:
-        mass_estimate = estimate_mass(record, settings)
-        mass = mass_estimate.estimate.value
+        try:
+            mass_estimate = estimate_mass(record, settings)
+        except MassNotIdentified as exc:
+            mass, basis = None, ("u with inertia neglected (the mass is not identified): valid in steady sliding "
+                                 "only")
+            not_found["mass"] = _reason(exc)
+        else:
+            mass = mass_estimate.estimate.value
+            basis = f"u - m a with the estimated mass m = {mass:.4g} {record.mass_unit}"
     seg = segment_record(record, settings, mass=mass)
-    require_regimes(record, seg)
+    if settings.mass is not None and not record.has_measured_friction:
+        check_inertia(record, seg, settings.mass, "settings.mass =")
+    require_sliding(record, seg)
     maps = fit_static_maps(SlidingPoints.from_segmentation(seg, record.speed_unit, record.force_unit), settings)
-    smc = smc_variables(record, seg, settings)
-    gms = fit_gms(record, maps, settings, seg) if settings.fit_models else None
-    lugre = fit_lugre(record, maps, settings, seg) if settings.fit_models else None
+    no_mass = None if "mass" not in not_found else f"needs the mass in the transitions ({not_found['mass']})"
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", IdentificationWarning)
+        smc = smc_variables(record, seg, settings, transitions_known=no_mass)
+    for w in caught:
+        warn(str(w.message), notes)
+    not_found.update(smc.not_identified)
+    fits = {"GMS": None, "LuGre": None}
+    if settings.fit_models:
+        for kind, fit in (("GMS", fit_gms), ("LuGre", fit_lugre)):
+            if no_mass is not None:
+                not_found[kind] = no_mass
+                continue
+            try:
+                fits[kind] = fit(record, maps, settings, seg)
+            except ValueError as exc:
+                not_found[kind] = _reason(exc)
     return RecordIdentification(record_name=record.name, settings=settings, segmentation=seg, mass=mass,
-                                mass_estimate=mass_estimate, maps=maps, smc=smc, gms=gms, lugre=lugre)
+                                mass_estimate=mass_estimate, maps=maps, smc=smc, gms=fits["GMS"], lugre=fits["LuGre"],
+                                friction_basis=basis, not_identified=not_found, warnings=tuple(notes),
+                                mass_unit=record.mass_unit)
+
+
+def _reason(exc: Exception) -> str:
+    """An error's message without its leading "record '...': " (the result names the record)."""
+    text = str(exc)
+    if text.startswith("record ") and ": " in text:
+        head, rest = text.split(": ", 1)
+        if head.startswith("record '") and head.endswith("'") and head.count("'") == 2:
+            return rest
+    return text
 
 
 @dataclass(frozen=True, eq=False)
@@ -293,7 +428,7 @@ def holdout_validation(record: MotionRecord, settings: RecordSettings | None = N
         raise ValueError("settings.fit_models must be True for a hold-out validation")
     first, second = record.split(fraction)
     ident = identify_record(first, settings)
-    validations = tuple(validate(fit, part, settings) for fit in (ident.gms, ident.lugre)
+    validations = tuple(validate(fit, part, settings) for fit in (ident.gms, ident.lugre) if fit is not None
                         for part in (first, second))
     return HoldoutValidation(identification=ident, validations=validations)
 

@@ -91,6 +91,9 @@ from .smc_variables import MeasuredRuns, check_shared_settings, estimate_frictio
 DEFAULT_WINDOW = 0.05
 #: with ``stiffness_fraction=None``, a window of at least this many samples uses the tangent-stiffness test
 FINE_WINDOW = 9
+#: a position whose second differences vary more than this times its first differences is noise (white noise
+#: gives sqrt(3)), not a sampled motion (the shipped and simulated records: 0.006 to 0.19)
+NOISE_ROUGHNESS = 0.5
 #: the stiffness fraction of the knee test on a finely sampled record (``stiffness_fraction=None``)
 KNEE_STIFFNESS = 0.05
 
@@ -231,6 +234,14 @@ def check_record(record, settings: RecordSettings) -> int:
                          f"need at least {MIN_WINDOWS} smoothing windows ({MIN_WINDOWS * w} samples)")
     if np.ptp(record.position) == 0:
         raise ValueError(f"record {record.name!r}: the position never changes (no motion)")
+    steps = np.diff(record.position)
+    roughness = float(np.std(np.diff(steps)) / max(np.std(steps), 1e-300))
+    if roughness > NOISE_ROUGHNESS:
+        raise ValueError(f"record {record.name!r}: the position changes like noise, not like a motion (std of its "
+                         f"second differences {roughness:.2f} times that of its first differences, above "
+                         f"{NOISE_ROUGHNESS:g}; a sampled motion is smooth): is the position column the position (not "
+                         "the force: columns swapped?) and the time column the time? (A position that moves less than "
+                         "its resolution per sample looks like noise too: it cannot resolve the velocity.)")
     return w
 
 
@@ -417,6 +428,22 @@ def _sliding_segments(velocity, strokes: Strokes, w: int, settings: RecordSettin
         {"start": int, "stop": int, "stroke": int, "direction": int})
 
 
+def _check_friction_sign(record, velocity, friction, speed, mass) -> None:
+    """Refuse a record whose friction, over the samples moving faster than ``speed``, mostly pushes along the
+    motion: its force or position sign is flipped (or a given mass is far off)."""
+    moving = np.abs(velocity) > speed
+    if not np.any(moving):
+        return
+    level = friction[moving] * np.sign(velocity[moving])
+    if np.median(level) < 0:
+        which = "measured friction" if record.has_measured_friction else "drive force"
+        hint = f", or the mass {mass:g} {record.mass_unit} is wrong" if mass else ""
+        raise ValueError(f"record {record.name!r}: the friction pushes along the motion at "
+                         f"{np.mean(level < 0):.0%} of the moving samples (median F*sign(v) {np.median(level):.4g} "
+                         f"{record.force_unit}): the {which} or the position sign looks flipped{hint}; friction must "
+                         "oppose the velocity (u = m a + F with F of the sign of v)")
+
+
 def segment_record(record: MotionRecord, settings: RecordSettings | None = None,
                    mass: float | None = None) -> Segmentation:
     """The friction estimate and the regimes of ``record`` (definitions in the module docstring).
@@ -436,6 +463,7 @@ def segment_record(record: MotionRecord, settings: RecordSettings | None = None,
     if speed_scale <= 0:
         raise ValueError(f"record {record.name!r}: no motion (the 95th percentile of |v| is 0)")
     moving_speed = settings.dwell_fraction * speed_scale
+    _check_friction_sign(record, velocity, friction, settings.reversal_fraction * speed_scale, mass)
     direction = _hysteresis_direction(velocity, settings.reversal_fraction * speed_scale)
     strokes = _strokes(record.position, velocity, friction, direction, moving_speed,
                        settings.reversal_fraction * speed_scale, record.period, w, settings)
@@ -447,15 +475,3 @@ def segment_record(record: MotionRecord, settings: RecordSettings | None = None,
     return Segmentation(velocity=velocity, acceleration=acceleration, friction=friction, mass=mass, window=w,
                         speed_scale=speed_scale, direction=direction, strokes=strokes, sliding=sliding,
                         dwells=dwells, period=record.period, moving_speed=moving_speed)
-
-
-def require_regimes(record: MotionRecord, seg: Segmentation) -> None:
-    """Refuse a record without a reversal or without sliding, saying what is missing."""
-    if seg.n_reversals == 0:
-        raise ValueError(f"record {record.name!r} has no velocity reversal (the motion keeps one direction beyond "
-                         f"{seg.speed_scale:g} {record.speed_unit} * reversal_fraction): presliding, f_s and v1 need "
-                         "at least one reversal")
-    if len(seg.sliding) == 0:
-        raise ValueError(f"record {record.name!r} has no sliding: no stroke reaches a steady friction at near-"
-                         "constant speed for sliding_blocks smoothing windows after its transition; record longer "
-                         "strokes or lower sliding_blocks")
