@@ -167,6 +167,8 @@ def direction_models(sign, s, y, tolerance: float, level: float) -> tuple[str, p
         rows.append({"model": model, "parameters": p1, "rss": rss1, "tested against": base, "F": F, "p": p})
         if p1 <= p0:
             why.append(f"{model!r} adds no parameter the speed levels identify")
+        elif y.size <= p1:
+            why.append(f"{model!r} cannot be tested against {base!r}: {y.size} sliding points for {p1} parameters")
         elif p < level:
             why.append(f"{model!r} against {base!r}: F = {F:.3g}, p = {p:.2g} < selection_level {level:g}")
             chosen = model

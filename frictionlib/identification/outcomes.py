@@ -33,13 +33,12 @@ class IdentificationWarning(UserWarning):
 @dataclass(frozen=True)
 class NotIdentified:
     """A quantity the record does not identify: ``reason`` in words; ``bound``, for a quantity that is not
-    resolved, the largest value the record allows (``None`` otherwise). ``value``, ``std``, ``ci_low`` and
-    ``ci_high`` are NaN."""
+    resolved, the largest value the record allows (``None`` otherwise). ``std``, ``ci_low`` and ``ci_high``
+    are NaN, and ``value`` too unless there is a bound (then it is the bound: see :attr:`value`)."""
 
     reason: str
     bound: float | None = None
 
-    value = _NAN
     std = _NAN
     ci_low = _NAN
     ci_high = _NAN
@@ -50,6 +49,12 @@ class NotIdentified:
 
     def __bool__(self) -> bool:
         return False
+
+    @property
+    def value(self) -> float:
+        """NaN; for a quantity that is not resolved, its bound (the largest value the record allows), which is
+        not an estimate (no interval; :func:`identified` is False)."""
+        return _NAN if self.bound is None else float(self.bound)
 
 
 def identified(quantity) -> bool:

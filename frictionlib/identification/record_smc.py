@@ -56,6 +56,7 @@ steady-state folder, which hold no reversal.
 from __future__ import annotations
 
 import dataclasses
+import re
 import warnings
 from dataclasses import dataclass
 
@@ -162,7 +163,8 @@ class RecordSMCVariables:
         """Every variable with its interval; NaN and the reason (column ``note``) for those not identified."""
         f, x, v = self.force_unit, self.position_unit, self.speed_unit
         units = dict(zip(self.quantities(), (f, f, f, v, x, f"{x}^0.5")))
-        table = _estimate_table([(name, q, units[name]) for name, q in self.quantities().items()])
+        table = _estimate_table([(name, q if identified(q) else NotIdentified(q.reason), units[name])
+                                 for name, q in self.quantities().items()])
         table["note"] = [getattr(q, "reason", "") for q in self.quantities().values()]
         return table.astype({"note": object})
 
@@ -375,7 +377,7 @@ def identify_record(record: MotionRecord, settings: RecordSettings | None = None
         check_inertia(record, seg, settings.mass, "settings.mass =")
     require_sliding(record, seg)
     maps = fit_static_maps(SlidingPoints.from_segmentation(seg, record.speed_unit, record.force_unit), settings)
-    no_mass = None if "mass" not in not_found else f"needs the mass in the transitions ({not_found['mass']})"
+    no_mass = None if "mass" not in not_found else "needs the mass in the transitions (not identified)"
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", IdentificationWarning)
         smc = smc_variables(record, seg, settings, transitions_known=no_mass)
@@ -386,7 +388,7 @@ def identify_record(record: MotionRecord, settings: RecordSettings | None = None
     if settings.fit_models:
         for kind, fit in (("GMS", fit_gms), ("LuGre", fit_lugre)):
             if no_mass is not None:
-                not_found[kind] = no_mass
+                not_found[kind] = "needs the mass (not identified)"
                 continue
             try:
                 fits[kind] = fit(record, maps, settings, seg)
@@ -399,13 +401,8 @@ def identify_record(record: MotionRecord, settings: RecordSettings | None = None
 
 
 def _reason(exc: Exception) -> str:
-    """An error's message without its leading "record '...': " (the result names the record)."""
-    text = str(exc)
-    if text.startswith("record ") and ": " in text:
-        head, rest = text.split(": ", 1)
-        if head.startswith("record '") and head.endswith("'") and head.count("'") == 2:
-            return rest
-    return text
+    """An error's message without its leading "record '...'" (the result names the record)."""
+    return re.sub(r"^record '[^']*'(: | )", "", str(exc))
 
 
 @dataclass(frozen=True, eq=False)
