@@ -95,14 +95,18 @@ def read_record(args) -> MotionRecord:
     position = _column(table, "position", args.position) * _scale("position-scale", args.position_scale)
     kind = "force" if args.force is not None else "friction"
     force = _column(table, kind, getattr(args, kind)) * _scale("force-scale", args.force_scale)
+    keep = np.ones(time.size, dtype=bool)
+    if args.start is not None:
+        keep &= time >= args.start
+    if args.stop is not None:
+        keep &= time <= args.stop
+    if keep.sum() < 3:
+        raise ValueError(f"--start {args.start} and --stop {args.stop} keep {int(keep.sum())} samples of the record "
+                         f"({time[0]:g} s to {time[-1]:g} s)")
     units = ("rad", "N m") if args.rotary else ("m", "N")
-    record = MotionRecord(time=time, position=position, drive_force=force if kind == "force" else None,
-                          friction=force if kind == "friction" else None, position_unit=units[0],
-                          force_unit=units[1], name=args.name or path.name)
-    if args.start is not None or args.stop is not None:
-        record = record.part(time[0] if args.start is None else args.start,
-                             time[-1] if args.stop is None else args.stop)
-    return record
+    return MotionRecord(time=time[keep], position=position[keep], drive_force=force[keep] if kind == "force" else None,
+                        friction=force[keep] if kind == "friction" else None, position_unit=units[0],
+                        force_unit=units[1], name=args.name or path.name)
 
 
 def main(argv=None) -> int:

@@ -165,6 +165,14 @@ def direction_models(sign, s, y, tolerance: float, level: float) -> tuple[str, p
         (_, rss0, p0), (_, rss1, p1) = fits[base], fits[model]
         F, p = f_test(rss0, p0, rss1, p1, y.size)
         rows.append({"model": model, "parameters": p1, "rss": rss1, "tested against": base, "F": F, "p": p})
+        if model == "slopes" and p1 == fits["offset"][2]:
+            why.append("'slopes' adds no slope to 'offset' that the speed levels identify")
+            continue
+        if model == "offset" and p1 == p0 and ok["pooled"] and not (ok["+"] or ok["-"]):
+            why.append("an offset and a slope are confounded: each direction holds one speed level, the "
+                       "directions at different speeds; the symmetric line is kept and its slope may hold an offset "
+                       "(record both directions at two speeds to tell them apart)")
+            continue
         if p1 <= p0:
             why.append(f"{model!r} adds no parameter the speed levels identify")
         elif y.size <= p1:

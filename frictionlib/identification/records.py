@@ -39,12 +39,14 @@ is the sign of the last sample with ``|v| > reversal_fraction*V`` (a
 hysteresis, so noise at rest is no reversal); a *reversal* is a change of
 that direction. A *stroke* is the motion in one direction: from its *onset*
 (the last sample, before the direction is established, whose velocity is not
-yet in the new direction) to its last moving sample.
+yet in the new direction) to its last moving sample; a move that starts again
+in the same direction after a dwell (a start-stop move) is a stroke of its
+own, a start from rest, not a reversal.
 
 Steady pieces. From a start sample on, the stroke is cut into blocks of one
 smoothing window; a *steady piece* is a run of consecutive blocks whose mean
 speeds stay within ``speed_tolerance`` of the run's first block, in the
-stroke's direction. A stroke may hold any number of them (one cruise, speed
+stroke's direction and faster than the moving threshold. A stroke may hold any number of them (one cruise, speed
 plateaus inside the stroke, a start-stop move), at any speeds.
 
 Transition. The stroke's *reference level* is the median of ``F*direction``
@@ -345,9 +347,10 @@ def _runs(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def steady_pieces(velocity: np.ndarray, start: int, stop: int, w: int, direction: int, tolerance: float,
-                  min_blocks: int) -> list[tuple[int, int]]:
-    """The steady pieces (module docstring) of ``velocity[start:stop]`` in ``direction``, blocks of ``w``
-    samples from ``start``, each at least ``min_blocks`` blocks long: ``[(first sample, stop), ...]``."""
+                  min_blocks: int, min_speed: float = 0.0) -> list[tuple[int, int]]:
+    """The steady pieces (module docstring) of ``velocity[start:stop]`` in ``direction``, faster than
+    ``min_speed``, blocks of ``w`` samples from ``start``, each at least ``min_blocks`` blocks long:
+    ``[(first sample, stop), ...]``."""
     n_blocks = (stop - start) // w
     if n_blocks < min_blocks:
         return []
@@ -355,7 +358,7 @@ def steady_pieces(velocity: np.ndarray, start: int, stop: int, w: int, direction
     pieces, first = [], 0
     for j in range(1, n_blocks + 1):
         if j == n_blocks or abs(speeds[j] - speeds[first]) > tolerance * abs(speeds[first]):
-            if j - first >= min_blocks and speeds[first] * direction > 0:
+            if j - first >= min_blocks and speeds[first] * direction > min_speed:
                 pieces.append((start + first * w, start + j * w))
             first = j
     return pieces
@@ -380,6 +383,14 @@ def _strokes(position, velocity, friction, direction, moving_speed, fast_speed, 
     stiffness[fast] = np.gradient(friction, period)[fast] / velocity[fast]
     starts = np.flatnonzero(np.diff(direction.astype(int), prepend=0) != 0)   # first sample of each direction
     starts = starts[direction[starts] != 0]
+    # a move that starts again in the same direction after a dwell is a stroke of its own (start-stop moves)
+    rest_a, rest_b = _runs(np.abs(velocity) <= moving_speed)
+    for a, b in zip(rest_a, rest_b):
+        if b - a >= 2 * w and a > 0 and direction[a - 1] != 0:
+            ahead = np.flatnonzero(np.abs(velocity[b:]) > fast_speed)
+            if ahead.size and direction[b + ahead[0]] == direction[a - 1]:
+                starts = np.append(starts, b + ahead[0])
+    starts = np.unique(starts)
     out = {k: [] for k in ("direction", "onset", "transition_end", "stop", "after_reversal", "reaches_sliding",
                            "plateau")}
     for i, r in enumerate(starts):
@@ -391,7 +402,7 @@ def _strokes(position, velocity, friction, direction, moving_speed, fast_speed, 
         ahead = np.flatnonzero(velocity[r:end] * d > moving_speed)
         stop = r + int(ahead[-1]) + 1 if ahead.size else r + 1
         level = friction[onset:stop] * d
-        pieces = steady_pieces(velocity, onset, stop, w, d, settings.speed_tolerance, 2)
+        pieces = steady_pieces(velocity, onset, stop, w, d, settings.speed_tolerance, 2, moving_speed)
         levels = [_steady_level(friction[a:b] * d, tolerance) for a, b in pieces]
         steady = [v for v in levels if v is not None]
         reference = steady[0] if steady else float("nan")
@@ -408,20 +419,22 @@ def _strokes(position, velocity, friction, direction, moving_speed, fast_speed, 
             inside = np.flatnonzero(near & soft & (secant > 0)) if not near[0] else np.array([0])
         reaches = bool(inside.size)
         transition_end = onset + int(inside[0]) if reaches else stop
+        reversal = i > 0 and int(direction[starts[i - 1]]) != d
         for key, value in (("direction", d), ("onset", onset), ("transition_end", transition_end), ("stop", stop),
-                           ("after_reversal", i > 0), ("reaches_sliding", reaches), ("plateau", plateau)):
+                           ("after_reversal", reversal), ("reaches_sliding", reaches), ("plateau", plateau)):
             out[key].append(value)
     return Strokes(**{k: np.array(v) for k, v in out.items()})
 
 
-def _sliding_segments(velocity, strokes: Strokes, w: int, settings: RecordSettings) -> pd.DataFrame:
+def _sliding_segments(velocity, strokes: Strokes, w: int, settings: RecordSettings,
+                      moving_speed: float) -> pd.DataFrame:
     rows = []
     for k in range(strokes.n):
         if not strokes.reaches_sliding[k]:
             continue
         d = int(strokes.direction[k])
         for start, stop in steady_pieces(velocity, int(strokes.transition_end[k]) + w, int(strokes.stop[k]) - w, w,
-                                         d, settings.speed_tolerance, settings.sliding_blocks):
+                                         d, settings.speed_tolerance, settings.sliding_blocks, moving_speed):
             rows.append({"start": start, "stop": stop, "stroke": k, "direction": d,
                          "speed": float(velocity[start:stop].mean())})
     return pd.DataFrame(rows, columns=["start", "stop", "stroke", "direction", "speed"]).astype(
@@ -467,7 +480,7 @@ def segment_record(record: MotionRecord, settings: RecordSettings | None = None,
     direction = _hysteresis_direction(velocity, settings.reversal_fraction * speed_scale)
     strokes = _strokes(record.position, velocity, friction, direction, moving_speed,
                        settings.reversal_fraction * speed_scale, record.period, w, settings)
-    sliding = _sliding_segments(velocity, strokes, w, settings)
+    sliding = _sliding_segments(velocity, strokes, w, settings, moving_speed)
     starts, stops = _runs(np.abs(velocity) <= moving_speed)
     long = (stops - starts) >= 2 * w
     dwells = pd.DataFrame({"start": starts[long], "stop": stops[long],

@@ -22,6 +22,9 @@ Maps (:func:`fit_static_maps`), fitted to the level ``F*sign(v)`` against
   ``asymmetric`` is True when the chosen model is not ``"symmetric"``;
   ``asymmetry`` holds ``Fc+ - Fc-`` (and ``sigma2+ - sigma2-`` for
   ``"slopes"``) of the per-direction model.
+  The bootstrap refits the chosen models in every replicate; a replicate
+  that loses a speed level a slope needs gives no value (the interval comes
+  from the others).
 - **Stribeck** ``Fc + (Fs - Fc) exp(-(|v|/Vs)^delta) + sigma2*|v|`` with the
   exponent ``delta`` fixed (``stribeck_delta``, 2 by default: with a dozen
   points per direction a free exponent is not identified), fitted in each
@@ -273,6 +276,9 @@ def fit_static_maps(points: SlidingPoints, settings: RecordSettings | None = Non
     reps = []
     for idx in boot_index:
         if single:                  # one cluster in a direction: nothing to resample, no interval
+            reps.append({g: nan_line for g in lines})
+            continue
+        if ms.levels_identified(sign[idx], speed_abs[idx], tol) != ok:     # a replicate without a slope's levels
             reps.append({g: nan_line for g in lines})
             continue
         fit = _lines(per_dir, sign[idx], speed_abs[idx], level[idx], ok)

@@ -201,7 +201,7 @@ PROFILES = {
     "plateaus in a stroke": StrokeMotion(period=0.005, plateaus=((0.02, 0.05, 0.1),), n_strokes=6),
     "one speed per stroke": StrokeMotion(period=0.005, plateaus=((0.02,), (0.02,), (0.05,), (0.05,), (0.1,), (0.1,)),
                                          plateau_time=1.5, n_strokes=12),
-    "start-stop moves": StrokeMotion(period=0.002, plateaus=((0.05,), (0.05,), (0.1,), (0.1,)), plateau_time=0.8,
+    "start-stop moves": StrokeMotion(period=0.002, plateaus=((0.05,), (0.1,)), plateau_time=0.8,
                                      directions=(1, 1, -1, -1), n_strokes=8, dwell=0.3),
     "slow sampling": StrokeMotion(period=0.04, substeps=40, plateaus=((0.03,), (0.03,), (0.1,), (0.1,)),
                                   plateau_time=4.0, ramp_time=0.3, dwell=1.0, n_strokes=8),
