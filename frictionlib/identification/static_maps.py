@@ -110,7 +110,8 @@ class SlidingPoints:
             f = as_finite_array(f"force_runs[{i}]", f, ndim=1)
             if v.shape != f.shape or v.size < 2:
                 raise ValueError(f"run {i}: velocity {v.shape} and force {f.shape} must have one length >= 2")
-            rows.append((v.mean(), f.mean(), f.std(), v.size, i))
+            with np.errstate(over="ignore", invalid="ignore"):
+                rows.append((v.mean(), f.mean(), f.std(), v.size, i))
         speed, force, spread, n, cluster = map(np.array, zip(*rows))
         _check_summaries("velocity_runs and force_runs", speed, force, spread)
         return cls(speed, force, spread, n, cluster, speed_unit, force_unit)
