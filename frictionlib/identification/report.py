@@ -52,17 +52,18 @@ def _estimate(e, unit: str) -> dict:
 
 def _maps(ident: RecordIdentification, fu: str, su: str) -> dict:
     maps = ident.maps
+    viscous = maps.points.viscous_unit
     groups = {}
     for group in maps.groups():
         if group in maps.stribeck:
-            params = {name: _estimate(e, {"Fc": fu, "Fs": fu, "Vs": su, "sigma2": f"{fu}/({su})"}[name])
+            params = {name: _estimate(e, {"Fc": fu, "Fs": fu, "Vs": su, "sigma2": viscous}[name])
                       for name, e in maps.stribeck[group].items()}
             kind = "Stribeck"
         else:
             cv = maps.coulomb_viscous[group]
             params = {"Fc": _estimate(cv["Fc"], fu)}
             if np.isfinite(cv["sigma2"].value):
-                params["sigma2"] = _estimate(cv["sigma2"], f"{fu}/({su})")
+                params["sigma2"] = _estimate(cv["sigma2"], viscous)
             kind = "Coulomb + viscous"
         groups[group] = {"map": kind, "parameters": params}
     out = {"model": maps.model_name, "why": maps.explanation(), "direction model": maps.direction_model,

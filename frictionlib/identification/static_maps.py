@@ -86,6 +86,12 @@ class SlidingPoints:
             object.__setattr__(self, name, arr.astype(int) if name in ("n_samples", "cluster") else arr)
         object.__setattr__(self, "speed", speed)
 
+    @property
+    def viscous_unit(self) -> str:
+        """The unit of a viscous coefficient, written as the GMS and LuGre tables write it ("N s/m")."""
+        position = self.speed_unit[:-2] if self.speed_unit.endswith("/s") else f"({self.speed_unit}) s"
+        return f"{self.force_unit} s/{position}"
+
     @classmethod
     def from_segmentation(cls, seg: Segmentation, speed_unit: str = "m/s", force_unit: str = "N") -> "SlidingPoints":
         """One point per sliding segment of a record, clustered by stroke."""
@@ -214,8 +220,8 @@ class StaticMaps:
     def table(self) -> pd.DataFrame:
         """Every map parameter with its bootstrap std and interval, and the asymmetry."""
         su, fu = self.points.speed_unit, self.points.force_unit
-        units = {"Fc": fu, "Fs": fu, "Vs": su, "delta": "-", "sigma2": f"{fu}/({su})", "dFc": fu,
-                 "dsigma2": f"{fu}/({su})"}
+        units = {"Fc": fu, "Fs": fu, "Vs": su, "delta": "-", "sigma2": self.points.viscous_unit, "dFc": fu,
+                 "dsigma2": self.points.viscous_unit}
         rows = []
         for group, params in self.coulomb_viscous.items():
             for name, e in params.items():
