@@ -120,6 +120,8 @@ def main(argv=None) -> int:
     except (ValueError, TypeError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    # the library names its settings; the command names its options
+    report = json.loads(json.dumps(report, allow_nan=False).replace("settings.mass", "--mass"))
     print(format_report(report))
     if args.out:
         Path(args.out).write_text(json.dumps(report, indent=1, allow_nan=False) + "\n")

@@ -193,7 +193,7 @@ def test_partial_results_say_what_is_missing_and_why():
     record = load_start_stop_run(path, "driveNo1").motion_record()
     ident = identify_record(record)                       # the defaults: 25 Hz, one reversal, averaged velocity
     assert ident.settings.window_seconds(record.period) == pytest.approx(0.2)
-    assert "does not identify the mass" in ident.not_identified["mass"] and ident.mass is None
+    assert "give settings.mass" in ident.not_identified["mass"] and ident.mass is None
     assert identified(ident.smc.static_friction) and ident.smc.static_friction.value > 0
     for name in ("v1 (measured on the record)", "presliding distance d", "GMS", "LuGre"):
         assert name in ident.not_identified and ident.not_identified[name]

@@ -262,7 +262,7 @@ def test_records_it_cannot_support_are_refused(gms_case):
     drive = MotionRecord(time=record.time, position=record.position, drive_force=record.friction)
     # a drive force without inertia: the mass is not identified, the sliding part still is (inertia neglected)
     partial = identify_record(drive, SETTINGS)
-    assert "does not identify the mass" in partial.not_identified["mass"] and partial.mass is None
+    assert "give settings.mass" in partial.not_identified["mass"] and partial.mass is None
     assert partial.gms is None and "needs the mass" in partial.not_identified["GMS"]
     assert _covers(partial.smc.static_friction, GMS_TRUE.Fc) and "inertia neglected" in partial.friction_basis
     still = MotionRecord(time=record.time, position=np.zeros_like(record.time), friction=record.friction)

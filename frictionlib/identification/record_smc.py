@@ -368,7 +368,7 @@ def identify_record(record: MotionRecord, settings: RecordSettings | None = None
         except MassNotIdentified as exc:
             mass, basis = None, ("u with inertia neglected (the mass is not identified): valid in steady sliding "
                                  "only")
-            not_found["mass"] = _reason(exc)
+            not_found["mass"] = _reason(exc).removeprefix("does not identify the mass: ")
         else:
             mass = mass_estimate.estimate.value
             basis = f"u - m a with the estimated mass m = {mass:.4g} {record.mass_unit}"
