@@ -147,7 +147,9 @@ def test_start_stop_runs_are_refused_with_a_reason_or_left_unresolved():
     refused = attempts[attempts["outcome"] == "refused"]
     assert (refused["reason"].str.len() > 20).all()
     taken = attempts[attempts["outcome"] == "identified"]
-    assert (taken["transition_samples"] < 1).all()                       # 25 Hz: no transition is resolved
+    # 25 Hz: no transition is resolved; where the mass is not identified the transition is not known at all
+    # (NaN: identify_record returns the sliding part with the reasons, issue 22)
+    assert (taken["transition_samples"].dropna() < 1).all()
 
 
 # --------------------------------------------------------------------------------------------- stored models
