@@ -287,3 +287,19 @@ def test_the_module_runs_as_a_command(tmp_path):
                            "nut_position_m", "--force", "nut_force_equivalent_N", "--bootstrap", "20"],
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 0 and "SMC variables:" in done.stdout
+
+
+def test_gms_and_lugre_on_a_plateau_log_find_the_coulomb_level_and_the_offset():
+    from frictionlib.identification import identification_report
+    record = _axis(PROFILES["plateaus in a stroke"])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IdentificationWarning)
+        report = identification_report(record, RecordSettings(n_bootstrap=50))
+    for kind in ("GMS", "LuGre"):
+        model = report["models"][kind]
+        assert model["parameters"]["Fc"] == pytest.approx(FC, rel=0.01)
+        assert model["parameters"]["offset"] == pytest.approx(OFFSET, abs=0.05)
+        assert model["nrmse held-out part"] < 0.05
+    assert report["mass"]["identified"] and report["maps"]["direction model"] == "offset"
+    assert "presliding distance d" in report["not identified"] and report["warnings"]
+    json.dumps(report, allow_nan=False)
