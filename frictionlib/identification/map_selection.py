@@ -123,7 +123,10 @@ def _design(model: str, sign: np.ndarray, s: np.ndarray, levels_ok: dict) -> tup
 def fit_direction_model(model: str, sign, s, y, levels_ok: dict) -> tuple[dict, float, int]:
     """``(coefficients, rss, n_parameters)`` of one direction model by least squares."""
     X, names = _design(model, sign, s, levels_ok)
-    coef = np.linalg.lstsq(X, y, rcond=None)[0]
+    if all(name.startswith("Fc") for name in names):       # no slope: each level is its points' mean
+        coef = np.array([y[X[:, j] > 0].mean() for j in range(X.shape[1])])
+    else:
+        coef = np.linalg.lstsq(X, y, rcond=None)[0]
     r = y - X @ coef
     return dict(zip(names, map(float, coef))), float(r @ r), X.shape[1]
 
