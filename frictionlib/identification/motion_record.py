@@ -21,8 +21,6 @@ UNITS = {("m", "N"): "kg", ("rad", "N m"): "kg m^2"}
 MAGNITUDE_LIMITS = (1e-12, 1e12)
 #: the record's time steps may differ from their median by this fraction
 TIME_STEP_TOLERANCE = 1e-3
-#: a record must span at least this many smoothing windows
-MIN_WINDOWS = 20
 
 
 @dataclass(frozen=True, eq=False)

@@ -85,8 +85,7 @@ import numpy as np
 import pandas as pd
 
 from ..params import ParameterSet
-from ..validation import (as_finite_array, fraction, instance, nonnegative, nonnegative_int, positive,
-                          positive_int)
+from ..validation import fraction, instance, nonnegative_int, positive, positive_int
 from .smc_variables import MeasuredRuns, check_shared_settings, estimate_friction
 
 #: the smoothing window [s] when none is given (on a record that is not sampled too coarsely for it)
@@ -99,7 +98,10 @@ NOISE_ROUGHNESS = 0.5
 #: the stiffness fraction of the knee test on a finely sampled record (``stiffness_fraction=None``)
 KNEE_STIFFNESS = 0.05
 
-from .motion_record import MIN_WINDOWS, TIME_STEP_TOLERANCE, MotionRecord  # noqa: F401,E402
+from .motion_record import TIME_STEP_TOLERANCE, MotionRecord  # noqa: F401,E402
+
+#: a record must span at least this many smoothing windows
+MIN_WINDOWS = 20
 
 
 @dataclass(frozen=True)
