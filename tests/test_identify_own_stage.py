@@ -51,7 +51,8 @@ def identified_profiles():
         for name, motion in PROFILES.items():
             stribeck = name == "Stribeck levels"
             record = _axis(motion, stribeck=stribeck)
-            # the mass fit's friction basis is Coulomb + viscous: a strong Stribeck curve in the ramps biases it
+            # the mass's friction basis is the static map: the lag of a LuGre with a steep Stribeck curve at the
+            # slow plateaus biases it (inverse_dynamics docstring), so the sweep is given its mass
             settings = RecordSettings(fit_models=False, mass=MASS if stribeck else None)
             out[name] = (record, identify_record(record, settings))
     return out
@@ -89,6 +90,13 @@ def test_a_stribeck_sweep_is_identified_with_its_constraints(identified_profiles
         assert _covers(p["Vs"], VS, 0.02) and _covers(p["sigma2"], SIGMA2, 0.03)
         assert p["Fs"].value >= p["Fc"].value >= 0 and p["sigma2"].value >= 0
         assert "Stribeck accepted" in maps.stribeck_reasons[group]
+    # with the mass estimated, its second fit holds the maps' Stribeck term (and finds its size)
+    record = identified_profiles["Stribeck levels"][0]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IdentificationWarning)
+        estimated = identify_record(record, RecordSettings(fit_models=False))
+    assert "Stribeck term" in estimated.friction_basis
+    assert estimated.mass_estimate.coefficients["Fs-Fc+"] == pytest.approx(FS - FC, rel=0.02)
 
 
 def test_speed_levels_that_cannot_resolve_a_stribeck_curve_give_coulomb_viscous_and_say_so():

@@ -6,7 +6,8 @@ inverse-dynamics least squares, as for robot manipulators,
     K[u] = m S2[x] + sum_d [d] (Fc_d + sigma2_d |v|)
 
 over the moving samples at least one smoothing window past the transitions
-(``[d]``: 1 on the samples moving in direction ``d``), with the regimes of a
+(``[d]``: 1 on the samples moving in direction ``d``; with a Stribeck map of
+the record, its term per direction too), with the regimes of a
 first pass of :func:`~frictionlib.identification.records.segment_record` that
 neglects inertia; the friction basis is Coulomb + viscous per direction.
 ``K[u]`` is ``S2`` of ``u`` integrated twice (exactly, for ``u`` held over each
@@ -15,7 +16,10 @@ to the acceleration, so both sides are filtered alike (with ``S0[u]`` instead
 the two kernels differ at every speed change, and the mass of a simulated
 record came out several per cent off). The interval is a cluster bootstrap
 over the strokes (the noise and the strokes' spread, not the choice of the
-smoothing or of the friction basis). A record whose accelerations outside
+smoothing or of the friction basis). The basis is the static map: a friction
+whose dynamics matter in the speed changes (a lag of a LuGre at slow
+plateaus with a steep Stribeck curve: 10 % and more on a simulated sweep)
+biases the mass; give it then. A record whose accelerations outside
 the transitions do not identify ``m`` (the interval reaches 0, or the estimate is negative while
 the friction coefficients oppose the motion: distorted accelerations, such
 as an averaged velocity) is refused with :class:`MassNotIdentified` saying
@@ -98,11 +102,16 @@ def _mass_rows(seg: Segmentation):
     return np.flatnonzero(use), cluster
 
 
-def _mass_design(seg: Segmentation, rows: np.ndarray) -> np.ndarray:
+def _mass_design(seg: Segmentation, rows: np.ndarray, stribeck: dict | None = None,
+                 delta: float = 2.0) -> np.ndarray:
     v = seg.velocity[rows]
     up, down = (v > 0).astype(float), (v < 0).astype(float)
     # friction resists motion: -(Fc- + sigma2-|v|) when moving backwards, so the coefficients are magnitudes
-    return np.column_stack([seg.acceleration[rows], up, -down, up * np.abs(v), -down * np.abs(v)])
+    cols = [seg.acceleration[rows], up, -down, up * np.abs(v), -down * np.abs(v)]
+    for sign, ind, d in ((1.0, up, "+"), (-1.0, down, "-")):
+        vs = (stribeck or {}).get(d)
+        cols.append(sign * ind * np.exp(-(np.abs(v) / vs) ** delta) if vs else np.zeros_like(v))
+    return np.column_stack(cols)
 
 
 def _matched_force(record: MotionRecord, settings: RecordSettings) -> np.ndarray:
@@ -117,20 +126,27 @@ def _matched_force(record: MotionRecord, settings: RecordSettings) -> np.ndarray
     return scipy.signal.savgol_filter(u2, w, settings.smoothing_order, deriv=2, delta=T, mode="interp")
 
 
-def estimate_mass(record: MotionRecord, settings: RecordSettings | None = None) -> MassEstimate:
-    """The moving mass of a record with a drive force (module docstring); refuses one that does not identify it."""
+def estimate_mass(record: MotionRecord, settings: RecordSettings | None = None,
+                  stribeck_speeds: dict | None = None) -> MassEstimate:
+    """The moving mass of a record with a drive force (module docstring); refuses one that does not identify it.
+
+    ``stribeck_speeds``: ``{"+": Vs, "-": Vs}`` of a Stribeck map found on the record (``stribeck_delta`` of
+    the settings); the friction basis then holds its term ``(Fs_d - Fc_d) exp(-(|v|/Vs_d)^delta)`` too, as
+    :func:`~frictionlib.identification.record_smc.identify_record` does in a second pass.
+    """
     settings = check_settings(settings)
     if record.drive_force is None:
         raise ValueError(f"record {record.name!r} has no drive force: the mass is estimated from u = m*a + F")
     seg = segment_record(record, settings, mass=None)        # first pass: inertia neglected
     rows, cluster = _mass_rows(seg)
-    X = _mass_design(seg, rows)
+    X = _mass_design(seg, rows, stribeck_speeds, settings.stribeck_delta)
     keep = np.any(X[:, 1:3] != 0, axis=0)
     if rows.size and not keep.all():
         missing = "+" if not keep[0] else "-"
         warn(f"record {record.name!r}: direction {missing} has no moving samples outside the transitions; the mass "
              f"is estimated from direction {'-' if missing == '+' else '+'} only")
-    X = np.column_stack([X[:, 0], X[:, 1:3][:, keep], X[:, 3:][:, keep]])
+    extra = keep & np.any(X[:, 5:7] != 0, axis=0)
+    X = np.column_stack([X[:, 0], X[:, 1:3][:, keep], X[:, 3:5][:, keep], X[:, 5:7][:, extra]])
     y = _matched_force(record, settings)[rows]
     if rows.size < 10 * X.shape[1] or np.linalg.matrix_rank(X) < X.shape[1]:
         raise MassNotIdentified(f"record {record.name!r} does not identify the mass: {rows.size} moving samples "
@@ -167,7 +183,7 @@ def estimate_mass(record: MotionRecord, settings: RecordSettings | None = None) 
     check_inertia(record, seg, estimate.value, "the estimated mass")
     names = ["Fc+", "Fc-"]
     names = [nm for nm, k in zip(names, keep) if k]
-    names += [f"sigma2{nm[2:]}" for nm in names]
+    names += [f"sigma2{nm[2:]}" for nm in names] + [f"Fs-Fc{d}" for d, k in zip("+-", extra) if k]
     return MassEstimate(estimate=estimate, coefficients=dict(zip(names, map(float, coef[1:]))), n_rows=int(rows.size),
                         relative_excitation=excitation)
 

@@ -344,6 +344,9 @@ class RecordIdentification:
 def identify_record(record: MotionRecord, settings: RecordSettings | None = None) -> RecordIdentification:
     """Identify everything the book needs from one record (this package's module docstrings).
 
+    The mass, when estimated, is fitted with a Coulomb + viscous basis, and again with the Stribeck term when
+    the maps hold one (then the segmentation and the maps are redone with that mass).
+
     Returns every quantity the record identifies; each one it does not is left out (``None``, or a
     :class:`~frictionlib.identification.outcomes.NotIdentified`) with its reason in ``not_identified``: the
     mass when the accelerations do not identify it (then the friction is ``u`` with inertia neglected, which
@@ -377,6 +380,22 @@ def identify_record(record: MotionRecord, settings: RecordSettings | None = None
         check_inertia(record, seg, settings.mass, "settings.mass =")
     require_sliding(record, seg)
     maps = fit_static_maps(SlidingPoints.from_segmentation(seg, record.speed_unit, record.force_unit), settings)
+    if mass_estimate is not None and maps.stribeck:
+        # second pass: the mass with the Stribeck term the maps found in its friction basis
+        vs = {g: p["Vs"].value for g, p in maps.stribeck.items()}
+        speeds = {d: vs.get(d, vs.get("pooled")) for d in ("+", "-")}
+        try:
+            mass_estimate = estimate_mass(record, settings, stribeck_speeds=speeds)
+        except MassNotIdentified as exc:
+            notes.append(f"the mass is kept from the Coulomb + viscous basis: with the Stribeck term, {_reason(exc)}")
+        else:
+            mass = mass_estimate.estimate.value
+            basis = (f"u - m a with the estimated mass m = {mass:.4g} {record.mass_unit} (its fit with the "
+                     "Stribeck term of the maps)")
+            seg = segment_record(record, settings, mass=mass)
+            require_sliding(record, seg)
+            maps = fit_static_maps(SlidingPoints.from_segmentation(seg, record.speed_unit, record.force_unit),
+                                   settings)
     no_mass = None if "mass" not in not_found else "needs the mass in the transitions (not identified)"
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", IdentificationWarning)
