@@ -27,15 +27,16 @@ Layout (SI units everywhere inside; mm and um only in tables and axis labels):
   friction-velocity loop, the fitted laws ``v1(A, f)`` and the design rule for a reference.
 - ``frictionlib.metrics``: tracking-error, chattering and effort measures.
 - ``frictionlib.identification``: fitting a GMS to friction experiments
-  (``gms_fit``) and the SMC variables ``F_s, f_p, f_s, v1(A, f)`` to measured
-  time series (``smc_variables``).
-- ``frictionlib.experiments``: one function per table or figure of the book.
-- ``frictionlib.book.plotting`` and ``frictionlib.book.display``: figure helpers that
-  print text fingerprints (so nbval checks figures) and the print settings.
-- ``frictionlib.params`` and ``frictionlib.validation``: parameter sets loaded
-  from ``data/`` and their checks.
+  (``gms_fit``), the SMC variables ``F_s, f_p, f_s, v1(A, f)`` to measured
+  time series (``smc_variables``), and identification from an arbitrary
+  record (``identify_record``; the command ``python -m frictionlib.identify``).
+- ``frictionlib.datasets``: loaders of the real measured data sets.
+- ``frictionlib.params`` and ``frictionlib.validation``: parameter sets (frozen,
+  validated dataclasses read from and written to JSON) and their checks.
 
-Modules appear here as the issues that build them land; nothing is a stub.
+The library knows nothing of the book: the book's machinery (its configuration,
+pipeline, chapters' experiments and figures, scorecard, study) is the package
+``frictionlib.book`` beside it, which uses the library and is never used by it.
 """
 
 __version__ = "0.1.0"

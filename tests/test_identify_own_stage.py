@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings as hyp_settings, strategies as st
 
-from frictionlib.config import BookConfig
+from frictionlib.book.config import BookConfig
 from frictionlib.datasets import load_start_stop_run
 from frictionlib.friction import LuGre, LuGreParams
 from frictionlib.identification import MotionRecord, RecordSettings, identify_record

@@ -5,8 +5,8 @@ areas, scatter points and images) so nbval, which ignores PNG data, still
 fails when a curve changes; the chapter tags the figure cell ``remove-stdout``
 so the reader sees the figure only. A figure made with
 :func:`frictionlib.book.style.figure` is checked against the book's style
-first. Chapter figure builders live in :mod:`frictionlib.figures` (one module
-per chapter), end with :func:`show` and return None: nbval executes cells
+first. Chapter figure builders live in each chapter's package (e.g.
+:mod:`frictionlib.book.ch03_smc_tuning.figures`), end with :func:`show` and return None: nbval executes cells
 without IPython history, so a trailing ``;`` does not suppress a returned
 figure there, and the figure would appear twice.
 """

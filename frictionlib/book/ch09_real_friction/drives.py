@@ -124,15 +124,10 @@ def drive_smc_rows(drives) -> list[dict]:
     return rows
 
 
-#: what an identified start-stop run leaves open (its transition lasts less than a sample at 25 Hz)
-UNRESOLVED = ("the transition after the reversal is not resolved: its presliding force, distance and band are not "
-              "identified")
-
-
 def start_stop_attempts(config, data: RealDataSettings, settings: RecordSettings) -> pd.DataFrame:
     """Each start-stop run of each drive through :func:`~frictionlib.identification.identify_record` (mass
     estimated): identified (with ``F_s``, ``f_p`` and how many samples the transition after the reversal
-    spans) or refused (with the identification's reason)."""
+    spans; ``reason``: what it could not identify, and why) or refused (with the identification's reason)."""
     rows = []
     for drive in data.drives:
         folder = config.external_path("screwdrives", "experiments", drive, "start_stop")
@@ -149,7 +144,8 @@ def start_stop_attempts(config, data: RealDataSettings, settings: RecordSettings
             else:
                 seg, smc = ident.segmentation, ident.smc
                 speed = float(np.median(np.abs(seg.sliding["speed"])))
-                row.update(outcome="identified", reason=UNRESOLVED, F_s=smc.static_friction.value,
+                reason = "; ".join(f"{k}: {v}" for k, v in ident.not_identified.items())
+                row.update(outcome="identified", reason=reason, F_s=smc.static_friction.value,
                            f_p=smc.sliding_uncertainty.value, reversals=seg.n_reversals,
                            transition_samples=smc.presliding_distance.value / (speed * record.period))
             rows.append(row)
