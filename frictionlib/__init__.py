@@ -39,3 +39,6 @@ Modules appear here as the issues that build them land; nothing is a stub.
 """
 
 __version__ = "0.1.0"
+
+#: the package itself re-exports nothing: import the subpackages and modules named above
+__all__: list[str] = []

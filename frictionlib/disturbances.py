@@ -28,6 +28,10 @@ from .params import ParameterSet
 from .validation import as_finite_array, nonnegative, per_run, positive, positive_int
 from .validation import seeds as validate_seeds
 
+__all__ = ["seed_list", "butterworth_lowpass", "noise_power_gain", "gaussian_input_disturbance",
+           "disturbance_std_from_nominal_force", "Measurement", "NoiseParams", "quantize", "position_noise",
+           "DEFAULT_FILTER_ORDER"]
+
 #: order of the Butterworth low-pass used for band-limited disturbances
 DEFAULT_FILTER_ORDER = 4
 

@@ -35,6 +35,10 @@ from filterpy.common import Q_discrete_white_noise
 
 from .validation import as_finite_array, nonnegative, positive, positive_int
 
+__all__ = ["StateEstimator", "EstimatorTable", "BackwardDifference", "KalmanVelocity", "StackedEstimator",
+           "estimate_record", "mass_transition", "covariance_step", "gain_sequence", "predict_state", "TRUE_STATE",
+           "BACKWARD_DIFFERENCE", "KALMAN"]
+
 
 TRUE_STATE = 0
 BACKWARD_DIFFERENCE = 1

@@ -39,6 +39,8 @@ from .estimators import BACKWARD_DIFFERENCE, KALMAN
 from .friction.base import specialise
 from .plant import plant_step
 
+__all__ = ["compiled_loop", "closed_loop", "LOOP_RECORDS"]
+
 #: recordable arrays of the compiled loop, in the order of ``record_index``
 LOOP_RECORDS = ("position", "velocity", "feedback_position", "feedback_velocity", "control", "applied_force",
                 "friction", "sliding_variable")

@@ -26,6 +26,9 @@ import scipy.signal
 
 from .validation import as_finite_array, nonnegative, positive, positive_int
 
+__all__ = ["rms_error", "max_error", "control_effort", "total_variation_rate", "high_frequency_power", "summary",
+           "CHATTER_FREQUENCY", "SEGMENT_LENGTH"]
+
 #: default frequency above which control power counts as chattering [Hz]
 #: (25 times the 2 Hz reference bandwidth, a tenth of the 500 Hz Nyquist frequency at 1 kHz)
 CHATTER_FREQUENCY = 50.0

@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+__all__ = ["ParameterSet", "read_json", "write_json", "jsonable", "data_path", "PACKAGE_DATA"]
+
 #: the input parameter sets shipped with the package (the repository's ``data/``)
 PACKAGE_DATA = Path(str(importlib.resources.files("frictionlib") / "data"))
 

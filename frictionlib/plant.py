@@ -28,6 +28,9 @@ import numpy as np
 from .friction.base import FrictionModel, specialise
 from .validation import as_finite_array, nonnegative, positive, positive_int
 
+__all__ = ["Plant", "plant_step", "check_step", "step_map", "period_map", "compiled", "advance",
+           "simulate_open_loop", "simulate_spring_drive", "STABILITY_LIMIT"]
+
 
 @dataclass(frozen=True, eq=False)
 class Plant:

@@ -53,6 +53,9 @@ from .params import ParameterSet
 from .validation import (as_finite_array, nonnegative, nonnegative_array, positive, positive_array,
                          positive_int)
 
+__all__ = ["Reference", "FilteredRandomParams", "filtered_random", "sinusoid", "point_to_point",
+           "butterworth_derivative_sos", "CONTROL_PERIOD"]
+
 #: control period of the shared physical setup [s] (1 kHz)
 CONTROL_PERIOD = 1e-3
 

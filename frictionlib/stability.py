@@ -34,6 +34,9 @@ from .plant import period_map
 from .references import CONTROL_PERIOD
 from .validation import as_finite_array, nonnegative, positive, positive_int
 
+__all__ = ["zoh_model", "sampled_plant", "loop_gain", "closed_loop_poles", "spectral_radius", "sensitivity_peak",
+           "margins", "linear_margin_ok", "LOOP_ARGUMENTS"]
+
 LOOP_ARGUMENTS = ("mass", "viscous", "period", "substeps")
 
 

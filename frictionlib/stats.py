@@ -12,6 +12,8 @@ import scipy.stats
 
 from .validation import as_array
 
+__all__ = ["mean_interval", "interval", "paired_ratio", "CONFIDENCE"]
+
 #: confidence level of every interval the book prints
 CONFIDENCE = 0.95
 

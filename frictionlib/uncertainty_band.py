@@ -71,6 +71,11 @@ from .params import ParameterSet
 from .stats import CONFIDENCE
 from .validation import as_finite_array, fraction, nonnegative, one_of, positive, positive_int
 
+__all__ = ["measure_v1", "V1LineFit", "fit_v1_frequency", "fit_v1_amplitude", "V1Law", "fit_v1_law",
+           "presliding_distance_from_law", "law_coefficient_from_presliding_distance",
+           "speed_at_distance_from_reversal", "PreslidingRange", "presliding_range", "equivalent_sinusoid",
+           "design_v1", "v1_tolerance", "V1Calibration", "DESIGN_METHODS"]
+
 #: the methods of :func:`equivalent_sinusoid` / :func:`design_v1`
 DESIGN_METHODS = ("rms", "reversal")
 

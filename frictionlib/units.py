@@ -3,6 +3,8 @@
 ``value_in_mm = value_in_m * MM``; the same factors turn m/s into mm/s or µm/s.
 """
 
+__all__ = ["MM", "UM", "MM_LABEL", "UM_LABEL"]
+
 #: metres -> millimetres (or m/s -> mm/s)
 MM = 1e3
 #: metres -> micrometres (or m/s -> µm/s)

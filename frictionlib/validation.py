@@ -11,6 +11,10 @@ import numbers
 
 import numpy as np
 
+__all__ = ["as_array", "as_finite_array", "finite", "positive", "nonnegative", "fraction", "positive_array",
+           "nonnegative_array", "integer", "positive_int", "nonnegative_int", "seed", "seeds", "one_of", "instance",
+           "same_length", "per_run", "SEED_LIMIT"]
+
 
 def _describe(value) -> str:
     text = repr(value)

@@ -55,6 +55,9 @@ from ..validation import as_finite_array, nonnegative, positive
 from .base import Controller, _gain, _param_rows, register
 from .sliding_mode import SlidingMode, SlidingModeParams
 
+__all__ = ["ESTIMATOR_METHODS", "AdaptiveSlidingModeParams", "AdaptiveSlidingMode", "AdaptationRecord",
+           "adaptive_presliding_velocity", "sliding_window_equivalent_sinusoid"]
+
 ESTIMATOR_METHODS = ("rms", "reversal")
 
 

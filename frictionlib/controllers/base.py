@@ -47,6 +47,10 @@ from .. import params as _params
 from ..references import Reference
 from ..validation import as_finite_array, positive_int
 
+__all__ = ["Controller", "LawTable", "register", "registered_types", "parameter_class", "build_controller",
+           "load_parameters", "load_parameter_sets", "CONTROLLERS_FILE", "PD_LAW", "SMC_LAW", "REAL_COLUMNS",
+           "FLAG_COLUMNS", "RC", "FC"]
+
 CONTROLLERS_FILE = "controllers.json"
 
 # --------------------------------------------------------------------------------------------

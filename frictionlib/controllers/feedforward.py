@@ -12,6 +12,8 @@ from ..validation import positive, positive_int
 from .base import FC, Controller, _gain, _param_rows, register
 from .pd import pd_feedback, pd_table
 
+__all__ = ["PFeedforwardParams", "PFeedforward", "hermite_upsample"]
+
 
 @dataclass(frozen=True, eq=False)
 class PFeedforwardParams(ParameterSet):

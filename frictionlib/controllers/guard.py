@@ -12,6 +12,8 @@ import numpy as np
 from ..validation import positive
 from .base import RC, Controller
 
+__all__ = ["DivergenceGuard"]
+
 
 class DivergenceGuard(Controller):
     """Wraps a controller; a run whose error ``|x - x_d|`` exceeds ``limit`` is marked diverged.

@@ -11,6 +11,8 @@ from dataclasses import dataclass
 from ..params import ParameterSet
 from .base import PD_LAW, Controller, LawTable, _gain, _param_rows, register
 
+__all__ = ["PDParams", "P", "PD", "pd_feedback", "pd_table"]
+
 
 @dataclass(frozen=True, eq=False)
 class PDParams(ParameterSet):

@@ -18,6 +18,8 @@ import numpy as np
 from ..params import ParameterSet
 from .base import FC, SMC_LAW, Controller, LawTable, _gain, _param_rows, register
 
+__all__ = ["SlidingModeParams", "SlidingMode", "smc_table", "REGIME_VELOCITIES"]
+
 REGIME_VELOCITIES = ("measured", "reference")
 
 

@@ -6,6 +6,8 @@ import numpy as np
 from ..validation import positive_int
 from .base import Controller, LawTable
 
+__all__ = ["StackedController", "run_bounds", "group_sizes"]
+
 
 def run_bounds(sizes) -> list[tuple[int, int]]:
     """``[(a_0, b_0), ...]``: the runs of consecutive groups of ``sizes`` runs."""

@@ -58,6 +58,8 @@ from .. import validation
 from ..validation import as_finite_array, nonnegative, positive, positive_int
 from .base import FrictionModel, parameter_rows
 
+__all__ = ["AsperityParams", "AsperityModel", "PLANT_FILE"]
+
 #: parameter file of the book's plant
 PLANT_FILE = "plant_asperity.json"
 

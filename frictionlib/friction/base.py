@@ -32,6 +32,8 @@ import numpy as np
 
 from ..validation import as_finite_array, positive
 
+__all__ = ["FrictionModel", "batch_rows", "parameter_rows", "specialise"]
+
 
 def batch_rows(arr, batch: int, name: str) -> np.ndarray:
     """Return a parameter as a 2-D array with leading axis 1 or ``batch``."""

@@ -65,6 +65,8 @@ from ..validation import nonnegative, nonnegative_array, one_of, positive, posit
 from .base import FrictionModel, parameter_rows
 from .stribeck import stribeck, stribeck_magnitude
 
+__all__ = ["GMSParams", "GMS", "WEIGHT_SUM_TOL", "AGAINST_MOTION"]
+
 #: tolerance on ``sum(alpha) == 1``
 WEIGHT_SUM_TOL = 1e-9
 

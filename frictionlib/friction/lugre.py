@@ -32,6 +32,8 @@ from ..validation import nonnegative, positive
 from .base import FrictionModel
 from .stribeck import stribeck_level, stribeck_magnitude
 
+__all__ = ["LuGreParams", "LuGre"]
+
 
 @dataclass(frozen=True)
 class LuGreParams(ParameterSet):

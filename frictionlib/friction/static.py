@@ -17,6 +17,8 @@ from ..validation import nonnegative, positive
 from .base import FrictionModel
 from .stribeck import stribeck, stribeck_magnitude
 
+__all__ = ["CoulombViscousParams", "CoulombViscous", "StribeckParams", "StaticStribeck", "stribeck_curve"]
+
 
 @dataclass(frozen=True)
 class CoulombViscousParams(ParameterSet):

@@ -14,6 +14,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+__all__ = ["stribeck", "stribeck_magnitude", "stribeck_level"]
+
 
 @numba.njit(cache=True)
 def stribeck_magnitude(speed, Fc, Fs, Vs, delta):
