@@ -21,7 +21,25 @@ parse:
     - deflist
 
 sphinx:
+  # the API reference (api.md): autodoc reads the library's docstrings, napoleon their numpydoc sections
+  extra_extensions:
+    - sphinx.ext.autodoc
+    - sphinx.ext.napoleon
   config:
+    # --- the API reference (api.md) ---
+    # members in the order of each module's __all__; signatures without type hints (the docstrings
+    # say the types and units); only documented members
+    autodoc_member_order: bysource
+    autodoc_typehints: none
+    autodoc_inherit_docstrings: false
+    # numpydoc sections (Parameters, Returns, Raises); parameter types as plain text, never as links
+    napoleon_google_docstring: false
+    napoleon_numpy_docstring: true
+    napoleon_use_param: false
+    napoleon_use_rtype: false
+    napoleon_use_ivar: true
+    napoleon_attr_annotations: false
+    python_maximum_signature_line_length: 88
     bibtex_reference_style: author_year
     numfig: true
     math_numfig: true

@@ -3,7 +3,7 @@
 Layout (SI units everywhere inside; mm and um only in tables and axis labels):
 
 - ``frictionlib.friction``: friction models behind one stepping interface
-  (:class:`frictionlib.friction.FrictionModel`): static maps (Coulomb + viscous,
+  (:class:`frictionlib.friction.base.FrictionModel`): static maps (Coulomb + viscous,
   Stribeck), the generalized Maxwell-slip model (GMS), LuGre, and the
   asperity-level plant model. All vectorised over a batch of runs.
 - ``frictionlib.plant``: the mass on the frictional surface, the one plant step

@@ -96,7 +96,7 @@ def gaussian_input_disturbance(std, n: int, period: float, seeds, bandwidth: flo
 
 
 def disturbance_std_from_nominal_force(fraction, nominal_force) -> np.ndarray:
-    """Disturbance std [N] = ``fraction`` x mean |nominal control force| per run.
+    """Disturbance std [N] = ``fraction`` x mean ``|nominal control force|`` per run.
 
     This is the library's reading of the paper's "about 5% of the average
     reference signal": the reference is a position, so "5%" is taken of the
@@ -116,16 +116,21 @@ def disturbance_std_from_nominal_force(fraction, nominal_force) -> np.ndarray:
 class Measurement(ParameterSet):
     """The position sensor, the one measurement model of the library: ``y = q(x + noise)``.
 
-    noise_std : standard deviation of white Gaussian noise [m] (0 = none), one sample per control period
-    resolution : quantisation step [m], ``q(y) = resolution*round(y/resolution)`` (0 = none); the
-        rounding error is at most ``resolution/2`` and, for a signal that moves over many counts,
-        close to uniform with variance ``resolution^2/12``
-    seed : an int (one generator for the whole (B, n) noise array) or a list
-        of B ints (run ``b`` draws its own n samples from ``default_rng(seed[b])``,
-        so a run gives the same noise alone or inside a batch)
-
     :func:`frictionlib.simulate.simulate` applies it in the loop (both engines);
     :func:`quantize` and :func:`position_noise` are its two halves for offline records.
+
+    Parameters
+    ----------
+    noise_std
+        standard deviation of white Gaussian noise [m] (0 = none), one sample per control period
+    resolution
+        quantisation step [m], ``q(y) = resolution*round(y/resolution)`` (0 = none); the
+        rounding error is at most ``resolution/2`` and, for a signal that moves over many counts,
+        close to uniform with variance ``resolution^2/12``
+    seed
+        an int (one generator for the whole (B, n) noise array) or a list
+        of B ints (run ``b`` draws its own n samples from ``default_rng(seed[b])``,
+        so a run gives the same noise alone or inside a batch)
     """
 
     noise_std: float = 0.0
@@ -156,6 +161,7 @@ class Measurement(ParameterSet):
         return self.noise_std * np.stack([np.random.default_rng(s).standard_normal(n) for s in self.seed])
 
     def quantise(self, y: np.ndarray) -> np.ndarray:
+        """``y`` rounded to the nearest multiple of ``resolution`` (unchanged if the resolution is 0)."""
         if self.resolution == 0:
             return y
         return self.resolution * np.round(y / self.resolution)
@@ -242,5 +248,5 @@ class NoiseParams(ParameterSet):
 
     @property
     def measurement_variance(self) -> float:
-        """Variance of one position measurement: noise plus uniform quantisation error, ``std^2 + res^2/12`` [m^2]."""
+        """Variance of one position measurement (noise plus uniform quantisation error), ``std^2 + res^2/12`` [m^2]."""
         return self.position_noise_std ** 2 + self.encoder_resolution ** 2 / 12.0

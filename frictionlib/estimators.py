@@ -49,14 +49,26 @@ KALMAN = 2
 class EstimatorTable:
     """The estimators of a batch, one row per run, as the compiled loop reads them (after ``reset``).
 
-    kind : (B,) ``TRUE_STATE`` (no estimator), ``BACKWARD_DIFFERENCE`` or ``KALMAN``
-    smoothing : (B,) the backward difference's low-pass factor ``a`` (0 = raw difference)
-    kalman_row : (B,) the row of the Kalman matrices a run uses (-1 = none)
-    kalman_F : (G, 3, 3) transition matrices (zero-padded for 2 states)
-    kalman_gain : (G, n, 3) gain sequences (zero-padded)
-    kalman_dim : (B,) state dimension (2 or 3)
-    kalman_B : (B, 3) input vectors; kalman_state : (B, 3) initial states
-    owners : (estimator, first run, end run) to receive the final state after a compiled run
+    Attributes
+    ----------
+    kind
+        (B,) ``TRUE_STATE`` (no estimator), ``BACKWARD_DIFFERENCE`` or ``KALMAN``
+    smoothing
+        (B,) the backward difference's low-pass factor ``a`` (0 = raw difference)
+    kalman_row
+        (B,) the row of the Kalman matrices a run uses (-1 = none)
+    kalman_F
+        (G, 3, 3) transition matrices (zero-padded for 2 states)
+    kalman_gain
+        (G, n, 3) gain sequences (zero-padded)
+    kalman_dim
+        (B,) state dimension (2 or 3)
+    kalman_B
+        (B, 3) input vectors
+    kalman_state
+        (B, 3) initial states
+    owners
+        (estimator, first run, end run) to receive the final state after a compiled run
     """
 
     kind: np.ndarray

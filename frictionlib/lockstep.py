@@ -30,13 +30,17 @@ class LockstepAborted(RuntimeError):
 def run_lockstep(tasks: Mapping[str, Callable], evaluate: Callable[[dict], Mapping]) -> dict:
     """Run ``tasks`` side by side; returns ``{name: what the task returned}``.
 
-    tasks : ``{name: task}``; a task is a function ``task(ask)`` that calls
-        ``ask(request)`` for every evaluation it needs and gets the result back
-    evaluate : ``evaluate({name: request, ...}) -> {name: result, ...}``, called
-        with the requests of every search that is waiting (one batched evaluation)
-
     An error in a task or in ``evaluate`` stops the run: the other searches are
     released with :class:`LockstepAborted` and the first error is raised here.
+
+    Parameters
+    ----------
+    tasks
+        ``{name: task}``; a task is a function ``task(ask)`` that calls
+        ``ask(request)`` for every evaluation it needs and gets the result back
+    evaluate
+        ``evaluate({name: request, ...}) -> {name: result, ...}``, called
+        with the requests of every search that is waiting (one batched evaluation)
     """
     if not isinstance(tasks, Mapping) or not tasks:
         raise ValueError("tasks must be a non-empty mapping of name -> task(ask)")

@@ -4,8 +4,8 @@ A parameter set is a frozen dataclass whose ``__post_init__`` validates every
 field (see :mod:`frictionlib.validation`). :class:`ParameterSet` maps it to
 and from JSON. Files are always named explicitly: the book's input sets live
 in the package data folder ``frictionlib/data`` (the repository's ``data/``,
-shipped in the wheel and found with :mod:`importlib.resources`), and the
-book's configuration (:mod:`frictionlib.book.config`) is the one place that says
+shipped in the wheel and found with ``importlib.resources``), and the
+book's configuration (``frictionlib.book.config``) is the one place that says
 which folder is read.
 
 :func:`read_json` is the one JSON reader: a missing file, a truncated or

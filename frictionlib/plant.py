@@ -36,8 +36,12 @@ __all__ = ["Plant", "plant_step", "check_step", "step_map", "period_map", "compi
 class Plant:
     """The mass on a frictional surface, ``m*xddot + f = u``.
 
-    mass : kg, scalar or (B,) (stored as a 1-D array of length 1 or B)
-    friction : the plant's :class:`~frictionlib.friction.FrictionModel`
+    Parameters
+    ----------
+    mass
+        kg, scalar or (B,) (stored as a 1-D array of length 1 or B)
+    friction
+        the plant's :class:`~frictionlib.friction.base.FrictionModel`
     """
 
     mass: object

@@ -66,8 +66,14 @@ class Reference:
 
     Attributes
     ----------
-    t : (n,) sample times [s], ``t[k] = k*T``
-    position, velocity, acceleration : (B, n) arrays [m, m/s, m/s^2]
+    t
+        (n,) sample times [s], ``t[k] = k*T``
+    position
+        (B, n) reference positions [m]
+    velocity
+        (B, n) reference velocities [m/s]
+    acceleration
+        (B, n) reference accelerations [m/s^2]
     """
 
     t: np.ndarray
@@ -130,13 +136,22 @@ class Reference:
 class FilteredRandomParams(ParameterSet):
     """Parameters of the filtered random reference (stored in ``data/reference_random.json``).
 
-    cutoff_frequency : low-pass cutoff [Hz] (paper: 2 Hz)
-    order : Butterworth order (paper: 4)
-    rms_amplitude : RMS of each run's position over the record [m]
-    duration : record length [s]
-    transient : start window [s] left out of the error metrics
-    ramp_duration : raised-cosine ramp of the white-noise input [s]
-    seeds : one seed per run (``numpy.random.default_rng(seed)``)
+    Parameters
+    ----------
+    cutoff_frequency
+        low-pass cutoff [Hz] (paper: 2 Hz)
+    order
+        Butterworth order (paper: 4)
+    rms_amplitude
+        RMS of each run's position over the record [m]
+    duration
+        record length [s]
+    transient
+        start window [s] left out of the error metrics
+    ramp_duration
+        raised-cosine ramp of the white-noise input [s]
+    seeds
+        one seed per run (``numpy.random.default_rng(seed)``)
     """
 
     cutoff_frequency: float = 2.0

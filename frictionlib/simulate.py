@@ -52,20 +52,35 @@ ENGINES = ("auto", "compiled", "python")
 class SimulationResult:
     """Closed-loop record; every array is (B, n), sampled at the control instants ``t_k = k*T``.
 
-    t : (n,) sample times [s]
-    reference : reference position x_d [m]
-    reference_velocity : xdot_d [m/s]
-    position, velocity : true plant state at t_k (before the step k is applied) [m, m/s]
-    feedback_position, feedback_velocity : what the controller received at t_k
-        (measured / estimated) [m, m/s]
-    control : commanded force u[k], held over [t_k, t_k+1) [N]
-    applied_force : u[k] + input disturbance d[k] [N]
-    friction : plant friction force at t_k (the value the integrator applies
-        on the first sub-step of the interval) [N]
-    sliding_variable : the controller's s at t_k [m/s]; NaN if it has none
-    tracking_error : ``x - x_d`` (always kept, see :attr:`error`)
-
     An array not asked for with ``simulate(..., record=...)`` is None.
+
+    Attributes
+    ----------
+    t
+        (n,) sample times [s]
+    reference
+        reference position x_d [m]
+    reference_velocity
+        xdot_d [m/s]
+    position
+        true plant position at t_k (before the step k is applied) [m]
+    velocity
+        true plant velocity at t_k [m/s]
+    feedback_position
+        the position the controller received at t_k (measured or estimated) [m]
+    feedback_velocity
+        the velocity the controller received at t_k (estimated; the true one without an estimator) [m/s]
+    control
+        commanded force u[k], held over [t_k, t_k+1) [N]
+    applied_force
+        u[k] + input disturbance d[k] [N]
+    friction
+        plant friction force at t_k (the value the integrator applies
+        on the first sub-step of the interval) [N]
+    sliding_variable
+        the controller's s at t_k [m/s]; NaN if it has none
+    tracking_error
+        ``x - x_d`` (always kept, see :attr:`error`)
     """
 
     t: np.ndarray
@@ -144,18 +159,29 @@ def simulate(plant: Plant, controller: Controller, reference: Reference, substep
              record=None, threads: int = 1) -> SimulationResult:
     """Run the sampled closed loop for every run of the batch (see the module docstring).
 
-    plant, controller, reference : the loop's parts (the controller is reset here)
-    substeps : plant steps per control period (h = T/substeps); h must satisfy the
+    Parameters
+    ----------
+    plant, controller, reference
+        the loop's parts (the controller is reset here)
+    substeps
+        plant steps per control period (h = T/substeps); h must satisfy the
         integrator's stability limit ``h*sqrt(k/m) < 2`` (:func:`frictionlib.plant.check_step`)
-    estimator : a ``frictionlib.estimators.StateEstimator`` or None (true state)
-    input_disturbance : (B, n) or (1, n) force added to u [N], or None
-    measurement : a :class:`Measurement` applied to the position, or None
-    initial_position, initial_velocity : plant start (scalar or (B,));
+    estimator
+        a ``frictionlib.estimators.StateEstimator`` or None (true state)
+    input_disturbance
+        (B, n) or (1, n) force added to u [N], or None
+    measurement
+        a :class:`~frictionlib.disturbances.Measurement` applied to the position, or None
+    initial_position, initial_velocity
+        plant start (scalar or (B,));
         default the reference's first sample. The friction starts virgin, at rest.
-    engine : ``"auto"`` (compiled when every part supports it), ``"compiled"`` or ``"python"``
-    record : None (every array of :data:`RECORDS`) or the names to keep; the
+    engine
+        ``"auto"`` (compiled when every part supports it), ``"compiled"`` or ``"python"``
+    record
+        None (every array of :data:`RECORDS`) or the names to keep; the
         tracking error is always kept, so a large batch need not store 10 arrays
-    threads : compiled engine only: split the batch into this many chunks run in
+    threads
+        compiled engine only: split the batch into this many chunks run in
         parallel threads (the compiled loop releases the GIL); results are identical
     """
     if not isinstance(plant, Plant):

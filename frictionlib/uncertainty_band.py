@@ -42,7 +42,7 @@ Presliding range (:func:`presliding_range`): the displacement a friction
 model needs after a reversal at constant speed until its force is back within
 the tolerance of its sliding level; the book states the plant's value once
 (chapter 2, the pipeline product ``presliding_range.json``, read with
-:meth:`frictionlib.book.results.ResultStore.presliding_range`).
+``frictionlib.book.results.ResultStore.presliding_range``).
 
 Design (:func:`design_v1`): an arbitrary reference is reduced to an
 equivalent sinusoid (amplitude ``A`` and frequency ``f``, see
@@ -477,7 +477,7 @@ class PreslidingRange:
         return np.median(self.branches, axis=1)
 
     def at(self, speed: float) -> float:
-        """The presliding range [m] at ``speed``, one of :attr:`speeds`."""
+        """The presliding range [m] at ``speed``, one of ``speeds``."""
         speed = positive("speed", speed)
         match = np.flatnonzero(np.isclose(self.speeds, speed, rtol=1e-12, atol=0.0))
         if match.size == 0:

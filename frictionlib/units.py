@@ -9,6 +9,6 @@ __all__ = ["MM", "UM", "MM_LABEL", "UM_LABEL"]
 MM = 1e3
 #: metres -> micrometres (or m/s -> µm/s)
 UM = 1e6
-#: the unit labels that go with them (typeset: the micro sign, not "u")
+#: the unit labels that go with them (typeset with the micro sign, not "u")
 MM_LABEL = "mm"
 UM_LABEL = "µm"

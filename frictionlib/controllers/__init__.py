@@ -1,6 +1,6 @@
 """Digital controllers behind one interface: measured state and reference in, force out.
 
-Modules: :mod:`.base` (the :class:`Controller` interface, the registry, the
+Modules: :mod:`.base` (the :class:`~frictionlib.controllers.base.Controller` interface, the registry, the
 compiled form of a law), :mod:`.pd` (P/PD), :mod:`.feedforward` (P(D) plus the
 inverse model), :mod:`.sliding_mode` (switching and boundary-layer SMC),
 :mod:`.adaptive` (the SMC whose band follows the reference), :mod:`.guard`

@@ -1,6 +1,6 @@
 """Adaptive sliding-mode control: the band ``v1`` re-designed online from the recent reference (issue 8).
 
-The fixed sliding-mode controller (:class:`frictionlib.controllers.SlidingMode`)
+The fixed sliding-mode controller (:class:`frictionlib.controllers.sliding_mode.SlidingMode`)
 takes its presliding band ``v1`` from the design rule of the v1 chapter once,
 for a whole reference: the reference is reduced to an equivalent sinusoid
 ``(A, f)`` (:func:`frictionlib.uncertainty_band.equivalent_sinusoid`) and the
@@ -27,7 +27,7 @@ Hold rules (stated, not tuned):
   the window) or, for ``"reversal"``, that holds no reversal, says nothing
   about the band: ``v1`` keeps its last value.
 
-The control law itself is :class:`~frictionlib.controllers.SlidingMode`'s,
+The control law itself is :class:`~frictionlib.controllers.sliding_mode.SlidingMode`'s,
 evaluated each period with ``v1_k`` (there is no second copy of the law).
 
 The gain is not adapted. ``K = Delta_f + m*eta`` bounds the friction estimate
@@ -201,15 +201,23 @@ def sliding_window_equivalent_sinusoid(reference_position, period: float, window
 class AdaptiveSlidingModeParams(ParameterSet):
     """Variables of the adaptive sliding-mode controller.
 
-    sliding_mode : the SMC variables (:class:`~frictionlib.controllers.SlidingModeParams`,
+    Parameters
+    ----------
+    sliding_mode
+        the SMC variables (:class:`~frictionlib.controllers.sliding_mode.SlidingModeParams`,
         or a dict of them); its ``presliding_velocity`` is the band used until
         the first window is full (normally the fixed design)
-    law : the design law ``v1(A, f)`` (:class:`~frictionlib.uncertainty_band.V1Law`, or a dict)
-    window : sliding-window length [s], scalar or one value per run
-    method : equivalent-sinusoid estimator, ``"rms"`` or ``"reversal"`` (as in ``design_v1``)
-    minimum_presliding_velocity, maximum_presliding_velocity : clip of the
+    law
+        the design law ``v1(A, f)`` (:class:`~frictionlib.uncertainty_band.V1Law`, or a dict)
+    window
+        sliding-window length [s], scalar or one value per run
+    method
+        equivalent-sinusoid estimator, ``"rms"`` or ``"reversal"`` (as in ``design_v1``)
+    minimum_presliding_velocity, maximum_presliding_velocity
+        clip of the
         adapted band [m/s] (``None`` = no upper clip)
-    rest_amplitude : a window whose equivalent amplitude is below this [m]
+    rest_amplitude
+        a window whose equivalent amplitude is below this [m]
         counts as at rest, and ``v1`` keeps its last value
     """
 
@@ -258,9 +266,18 @@ class AdaptiveSlidingModeParams(ParameterSet):
 class AdaptationRecord:
     """The causal schedule of the band for a reference, every array ``(B, n)``.
 
-    amplitude, frequency : sliding-window equivalent sinusoid [m, Hz] (NaN: no estimate)
-    presliding_velocity : the band ``v1_k`` the controller uses [m/s]
-    adapted : True where ``v1_k`` comes from the window at ``k`` (False: initial value or held)
+    Attributes
+    ----------
+    t
+        (n,) sample times [s]
+    amplitude
+        amplitude of the sliding-window equivalent sinusoid [m] (NaN: no estimate)
+    frequency
+        its frequency [Hz] (NaN: no estimate)
+    presliding_velocity
+        the band ``v1_k`` the controller uses [m/s]
+    adapted
+        True where ``v1_k`` comes from the window at ``k`` (False: initial value or held)
     """
 
     t: np.ndarray
@@ -305,11 +322,12 @@ class AdaptiveSlidingMode(Controller):
     """Sliding-mode control whose band ``v1`` follows the recent reference (module docstring).
 
     It composes a :class:`~frictionlib.controllers.sliding_mode.SlidingMode`
-    (:attr:`sliding_mode`) and calls its public :meth:`~SlidingMode.law`
-    with the band of each period. After :meth:`reset`: :attr:`adaptation`
-    (an :class:`AdaptationRecord` for the whole record) and, after each call,
-    :attr:`presliding_velocity` (the ``v1`` of that period, (B,)) and
-    :attr:`sliding_variable`.
+    (``sliding_mode``) and calls its public
+    :meth:`~frictionlib.controllers.sliding_mode.SlidingMode.law` with the band
+    of each period. After :meth:`~frictionlib.controllers.base.Controller.reset`:
+    ``adaptation`` (an :class:`AdaptationRecord` for the whole record) and, after
+    each call, ``presliding_velocity`` (the ``v1`` of that period, (B,)) and
+    :attr:`~frictionlib.controllers.base.Controller.sliding_variable`.
     """
 
     def __init__(self, params: AdaptiveSlidingModeParams):

@@ -92,11 +92,11 @@ def _param_rows(params) -> int:
 
 PD_LAW = 0
 SMC_LAW = 1
-#: float columns of :attr:`LawTable.real`
+#: the float columns of a :class:`LawTable` (its array ``real``)
 REAL_COLUMNS = ("proportional_gain", "derivative_gain", "mass", "bandwidth", "reaching_rate", "static_friction",
                 "presliding_uncertainty", "sliding_uncertainty", "presliding_velocity", "boundary_layer",
                 "divergence_limit")
-#: integer columns of :attr:`LawTable.flags`
+#: the integer columns of a :class:`LawTable` (its array ``flags``)
 FLAG_COLUMNS = ("law", "feedforward_row", "band_row", "reference_regime")
 RC = {name: i for i, name in enumerate(REAL_COLUMNS)}
 FC = {name: i for i, name in enumerate(FLAG_COLUMNS)}
@@ -106,14 +106,21 @@ FC = {name: i for i, name in enumerate(FLAG_COLUMNS)}
 class LawTable:
     """The laws of a batch, one row per run, as the compiled loop reads them.
 
-    real : (B, len(REAL_COLUMNS)) floats (``boundary_layer`` 0 = ``sign(s)``;
+    Attributes
+    ----------
+    real
+        (B, len(REAL_COLUMNS)) floats (``boundary_layer`` 0 = ``sign(s)``;
         ``divergence_limit`` inf = no guard)
-    flags : (B, len(FLAG_COLUMNS)) ints: the law (``PD_LAW``/``SMC_LAW``), the
-        row of :attr:`feedforward` and of :attr:`band` the run reads (-1 = none),
+    flags
+        (B, len(FLAG_COLUMNS)) ints: the law (``PD_LAW``/``SMC_LAW``), the
+        row of ``feedforward`` and of ``band`` the run reads (-1 = none),
         1 if the SMC regime follows the reference velocity
-    feedforward : (R, n) precomputed feedforward forces [N]
-    band : (R, n) per-sample presliding band v1 [m/s] (the adaptive SMC)
-    owners : (controller, first run, end run): each receives its runs' final divergence flags and
+    feedforward
+        (R, n) precomputed feedforward forces [N]
+    band
+        (R, n) per-sample presliding band v1 [m/s] (the adaptive SMC)
+    owners
+        (controller, first run, end run): each receives its runs' final divergence flags and
         sliding variable after a compiled run (:meth:`Controller.finish_compiled`)
     """
 

@@ -19,10 +19,16 @@ __all__ = ["PFeedforwardParams", "PFeedforward", "hermite_upsample"]
 class PFeedforwardParams(ParameterSet):
     """P/PD part plus inverse-model feedforward.
 
-    proportional_gain : Kp [N/m]
-    derivative_gain : Kd [N s/m] (0 = the paper's P + feedforward)
-    mass : model mass used in the inertia term ``m*xddot_d`` [kg]
-    friction_substeps : sub-steps per control period over which the friction
+    Parameters
+    ----------
+    proportional_gain
+        Kp [N/m]
+    derivative_gain
+        Kd [N s/m] (0 = the paper's P + feedforward)
+    mass
+        model mass used in the inertia term ``m*xddot_d`` [kg]
+    friction_substeps
+        sub-steps per control period over which the friction
         estimate is advanced along the reference
     """
 
@@ -74,13 +80,13 @@ class PFeedforward(Controller):
     - friction: the estimate model is driven along the reference with
       ``friction_substeps`` steps per control period (positions interpolated
       by cubic Hermite interpolation of ``x_d`` and ``xdot_d``, :func:`hermite_upsample`;
-      the model's own compiled :meth:`~frictionlib.friction.FrictionModel.drive`), and
+      the model's own compiled :meth:`~frictionlib.friction.base.FrictionModel.drive`), and
       ``fbar[k]`` is the mean of the model force at the start of each
       sub-step of the interval -- the force a plant integrated with the same
       sub-step would feel if it followed the reference exactly.
 
     Because the estimate depends only on the reference, it is computed once
-    in :meth:`reset` for the whole record (compiled, batched). With
+    in :meth:`~frictionlib.controllers.base.Controller.reset` for the whole record (compiled, batched). With
     ``friction_estimate=None`` only the inertia term is fed forward.
     """
 

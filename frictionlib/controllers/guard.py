@@ -21,7 +21,7 @@ class DivergenceGuard(Controller):
     ``x`` is the position the controller receives. From then on that run's
     control is 0 (the mass coasts to rest on the friction), so an unstable
     gain in a batched sweep cannot overflow and stop the other runs.
-    :attr:`diverged` (B,) holds the flags after a run.
+    ``diverged`` (B,) holds the flags after a run.
     """
 
     def __init__(self, inner: Controller, limit: float):

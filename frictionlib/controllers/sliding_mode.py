@@ -27,15 +27,26 @@ REGIME_VELOCITIES = ("measured", "reference")
 class SlidingModeParams(ParameterSet):
     """Sliding-mode controller variables (symbols of the seed paper in brackets).
 
-    mass : model mass [kg] (m)
-    bandwidth : slope of the sliding surface ``s = edot + lambda*e`` [1/s] (lambda)
-    reaching_rate : ``s*sdot <= -eta*|s|`` outside the layer [m/s^2] (eta)
-    static_friction : friction estimate level in sliding [N] (F_s)
-    presliding_uncertainty : uncertainty band for ``|v| < v1`` [N] (f_s)
-    sliding_uncertainty : uncertainty band for ``|v| >= v1`` [N] (f_p)
-    presliding_velocity : presliding regime limit [m/s] (v1)
-    boundary_layer : ``Phi`` [m/s] of ``sat(s/Phi)``; ``None`` = ``sign(s)``
-    regime_velocity : which velocity decides the regime and the sign of
+    Parameters
+    ----------
+    mass
+        model mass [kg] (m)
+    bandwidth
+        slope of the sliding surface ``s = edot + lambda*e`` [1/s] (lambda)
+    reaching_rate
+        ``s*sdot <= -eta*|s|`` outside the layer [m/s^2] (eta)
+    static_friction
+        friction estimate level in sliding [N] (F_s)
+    presliding_uncertainty
+        uncertainty band for ``|v| < v1`` [N] (f_s)
+    sliding_uncertainty
+        uncertainty band for ``|v| >= v1`` [N] (f_p)
+    presliding_velocity
+        presliding regime limit [m/s] (v1)
+    boundary_layer
+        ``Phi`` [m/s] of ``sat(s/Phi)``; ``None`` = ``sign(s)``
+    regime_velocity
+        which velocity decides the regime and the sign of
         ``f_hat``: ``"measured"`` (the velocity the controller receives, as in
         the paper's eq. 19) or ``"reference"`` (``xdot_d``)
     """
@@ -91,7 +102,7 @@ class SlidingMode(Controller):
 
     With ``|f - f_hat| <= Delta_f`` this gives ``s*sdot <= -eta*|s|`` in
     continuous time (Slotine & Li): ``s`` reaches 0 (or the layer) within
-    ``|s(0)|/eta``. After every call, :attr:`sliding_variable` holds ``s`` (B,).
+    ``|s(0)|/eta``. After every call, :attr:`~frictionlib.controllers.base.Controller.sliding_variable` holds ``s`` (B,).
     """
 
     def __init__(self, params: SlidingModeParams):
@@ -107,7 +118,7 @@ class SlidingMode(Controller):
     def law(self, k, x, v, reference, presliding_velocity=None) -> np.ndarray:
         """The control at step ``k`` with the band ``presliding_velocity`` (default ``params.presliding_velocity``).
 
-        Sets :attr:`sliding_variable`. The public form of the law, for
+        Sets :attr:`~frictionlib.controllers.base.Controller.sliding_variable`. The public form of the law, for
         controllers that schedule the band (:class:`~frictionlib.controllers.adaptive.AdaptiveSlidingMode`).
         """
         p = self.params

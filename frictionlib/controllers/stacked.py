@@ -26,8 +26,8 @@ class StackedController(Controller):
     """Several controllers side by side in one batch: runs ``[a_i, a_i + sizes[i])`` go to controller ``i``.
 
     Each part gets its own slice of the state and of the reference (taken once
-    in :meth:`reset`), so a batch that mixes schemes is the same as the parts
-    run separately. :attr:`sliding_variable` is NaN for parts without one.
+    in :meth:`~frictionlib.controllers.base.Controller.reset`), so a batch that mixes schemes is the same as the parts
+    run separately. :attr:`~frictionlib.controllers.base.Controller.sliding_variable` is NaN for parts without one.
     In the compiled loop the parts' law tables are concatenated (every run
     carries its own law), so a stacked batch runs at compiled speed.
     """

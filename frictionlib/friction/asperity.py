@@ -1,7 +1,7 @@
 """Asperity-level friction: the plant of the book.
 
 Our own reconstruction of the generic model at asperity level of Al-Bender,
-Lampaert and Swevers {cite}`albender2004generic`, built from its published
+Lampaert and Swevers :cite:p:`albender2004generic`, built from its published
 description (its full equations are not available to us). It is a different
 model from GMS: the junctions are born, age, break and are replaced, and the
 velocity dependence of sliding friction is *not* prescribed by a Stribeck
@@ -72,20 +72,34 @@ _PARAM_ORDER = ("seed", "stiffness_mean", "stiffness_cv", "yield_deflection_min"
 class AsperityParams(ParameterSet):
     """Parameters of the asperity-level model (SI units).
 
-    n_junctions: number of junction slots ``N``.
-    stiffness_total: expected sum of the junction stiffnesses (N/m); junction
+    Parameters
+    ----------
+    n_junctions
+        number of junction slots ``N``.
+    stiffness_total
+        expected sum of the junction stiffnesses (N/m); junction
         stiffnesses are lognormal with mean ``stiffness_total / N``.
-    stiffness_cv: coefficient of variation of the junction stiffness (>= 0).
-    yield_deflection_min, yield_deflection_max: range of the fresh-contact
+    stiffness_cv
+        coefficient of variation of the junction stiffness (>= 0).
+    yield_deflection_min, yield_deflection_max
+        range of the fresh-contact
         elastic limit ``D_i`` (m), drawn uniformly.
-    strength_gain: ``beta``, relative strength gained by a fully aged contact (>= 0).
-    aging_time: ``tau`` (s), contact age at half the gain.
-    contact_size: mean net plastic slip ``L_i`` before a junction breaks (m).
-    contact_size_spread: ``L_i`` is uniform in ``contact_size * (1 +- spread)``, spread in [0, 1).
-    gap_mean: mean travel (m) before a broken junction is replaced (exponential; 0 = at once).
-    sigma2: viscous coefficient (N s/m).
-    initial_age: age of every contact in the virgin state (s), i.e. the dwell before the first motion.
-    seed: seed of the junction population (non-negative integer).
+    strength_gain
+        ``beta``, relative strength gained by a fully aged contact (>= 0).
+    aging_time
+        ``tau`` (s), contact age at half the gain.
+    contact_size
+        mean net plastic slip ``L_i`` before a junction breaks (m).
+    contact_size_spread
+        ``L_i`` is uniform in ``contact_size * (1 +- spread)``, spread in [0, 1).
+    gap_mean
+        mean travel (m) before a broken junction is replaced (exponential; 0 = at once).
+    sigma2
+        viscous coefficient (N s/m).
+    initial_age
+        age of every contact in the virgin state (s), i.e. the dwell before the first motion.
+    seed
+        seed of the junction population (non-negative integer).
     """
 
     seed: int
@@ -408,7 +422,7 @@ class AsperityModel(FrictionModel):
         return (k * lim).sum(axis=1)
 
     def drive(self, x, h, state: tuple | None = None) -> np.ndarray:
-        """Friction along a prescribed motion (see :meth:`FrictionModel.drive`).
+        """Friction along a prescribed motion (see :meth:`~frictionlib.friction.base.FrictionModel.drive`).
 
         ``h`` may also be an array of shape ``(B,)``, one step length per run,
         so a batch can cover speeds decades apart with the same displacement

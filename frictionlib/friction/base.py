@@ -1,7 +1,7 @@
 """The one stepping interface shared by every friction model.
 
 A friction model is a batch of independent runs. Its state is a tuple of numpy
-arrays whose first axis is the batch (length ``B``). One step advances all runs:
+arrays whose first axis is the batch (length ``B``). One step advances all runs::
 
     force = model.step(state, dx, v, h)
 
@@ -16,7 +16,7 @@ arrays. Every parameter array has a leading axis of length 1 (shared by all
 runs) or ``B`` (one value per run); kernels pick row ``b`` or row 0
 accordingly, so a batch can sweep parameters. Because the kernel is a plain
 compiled function, the plant integrator (:func:`frictionlib.plant.advance`)
-and the prescribed-motion driver (:func:`drive`) call it inside their own
+and the prescribed-motion driver (:meth:`FrictionModel.drive`) call it inside their own
 compiled loops, and all models run at compiled speed through one code path.
 """
 from __future__ import annotations

@@ -1,8 +1,8 @@
-"""Generalized Maxwell-slip (GMS) friction model {cite}`albender2005gms`.
+"""Generalized Maxwell-slip (GMS) friction model :cite:p:`albender2005gms`.
 
 ``N`` massless elasto-slide elements act in parallel. Element ``i`` has a
 stiffness ``k_i`` and a weight ``alpha_i`` (the weights sum to 1) and carries
-a force ``F_i``. The signed Stribeck curve
+a force ``F_i``. The signed Stribeck curve ::
 
     s(v) = sign(v) * (Fc + (Fs - Fc) * exp(-|v / Vs|**delta))
 
@@ -81,13 +81,24 @@ def _readonly(a: np.ndarray) -> np.ndarray:
 class GMSParams(ParameterSet):
     """GMS parameters (SI units).
 
-    k: element stiffnesses (N/m), shape ``(N,)``, > 0.
-    alpha: element weights, shape ``(N,)``, >= 0, summing to 1.
-    Fc, Fs: Coulomb and static levels of the Stribeck curve (N), > 0.
-    Vs: Stribeck velocity (m/s), > 0. delta: Stribeck exponent, > 0.
-    C: attraction parameter of the slip law (N/s), > 0.
-    sigma2: viscous coefficient (N s/m), >= 0.
-    sigma1: per-element micro-damping (N s/m), shape ``(N,)``, >= 0; ``None`` = 0.
+    Parameters
+    ----------
+    k
+        element stiffnesses (N/m), shape ``(N,)``, > 0.
+    alpha
+        element weights, shape ``(N,)``, >= 0, summing to 1.
+    Fc, Fs
+        Coulomb and static levels of the Stribeck curve (N), > 0.
+    Vs
+        Stribeck velocity (m/s), > 0.
+    delta
+        Stribeck exponent, > 0.
+    C
+        attraction parameter of the slip law (N/s), > 0.
+    sigma2
+        viscous coefficient (N s/m), >= 0.
+    sigma1
+        per-element micro-damping (N s/m), shape ``(N,)``, >= 0; ``None`` = 0.
     """
 
     k: np.ndarray

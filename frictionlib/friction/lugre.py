@@ -1,6 +1,6 @@
-"""LuGre friction model {cite}`canudas1995lugre`, the independent cross-check.
+"""LuGre friction model :cite:p:`canudas1995lugre`, the independent cross-check.
 
-One internal state ``z`` (the mean bristle deflection):
+One internal state ``z`` (the mean bristle deflection)::
 
     dz/dt = v - sigma0 * |v| * z / g(v),   g(v) = Fc + (Fs - Fc) * exp(-|v / vs|**delta)
     F     = sigma0 * z + sigma1 * dz/dt + sigma2 * v
@@ -10,7 +10,7 @@ with ``delta = 2`` in the original paper. The bristle equation is stiff
 at plant steps of 0.1 ms during fast sliding. For the velocity ``w = dx/h``
 held over the step the equation is linear in ``z``, with rate
 ``a = sigma0*|w|/g(w)`` and fixed point ``z_ss = sign(w)*g(w)/sigma0``, and we
-integrate it exactly:
+integrate it exactly::
 
     z <- z_ss + (z - z_ss) * exp(-sigma0 * |dx| / g(w))
 

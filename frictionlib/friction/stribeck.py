@@ -1,4 +1,4 @@
-"""The Stribeck curve, written once for every model and fit.
+"""The Stribeck curve, written once for every model and fit::
 
     s(v) = sign(v) * (Fc + (Fs - Fc) * exp(-(|v| / Vs)**delta))
 
