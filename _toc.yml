@@ -1,8 +1,8 @@
 format: jb-book
 root: intro
-# Two parts: the scorecard at a glance (unnumbered), then the numbered chapters. Per-chapter numbers
-# (Figure 3.2, Table 3.1, eq. (3.4)) come from `numbered: true` on the chapters part; the paper's
-# numbers are written "the paper's Figure 7".
+# Three parts: the scorecard at a glance (unnumbered), the numbered chapters, and the library's API
+# reference (unnumbered, last). Per-chapter numbers (Figure 3.2, Table 3.1, eq. (3.4)) come from
+# `numbered: true` on the chapters part; the paper's numbers are written "the paper's Figure 7".
 parts:
   - caption: At a glance
     chapters:
@@ -20,3 +20,6 @@ parts:
       - file: chapters/08_adaptive_smc
       - file: chapters/09_real_friction
       - file: chapters/10_study
+  - caption: Reference
+    chapters:
+      - file: api

@@ -24,9 +24,11 @@ from book import ROOT
 
 #: the book's machinery, not the library (no API page, no ``__all__`` rule)
 BOOK = "frictionlib.book"
-#: packages whose ``__all__`` is not checked yet: other helpers of issue 18 are rewriting them; the lead
-#: empties this tuple once their branches are merged (then every library module is checked)
-ALL_PENDING = ("frictionlib.identification", "frictionlib.datasets")
+#: packages not checked yet, neither their ``__all__`` nor their place on the API page: other helpers of
+#: issue 18 own them (their docstrings still make the page's build warn, so api.md keeps their sections
+#: commented out). The lead empties this tuple once their branches are merged; every library module is
+#: then checked, and api.md must document them.
+PENDING = ("frictionlib.identification", "frictionlib.datasets")
 API_PAGE = ROOT / "api.md"
 
 
@@ -73,7 +75,7 @@ def test_the_library_is_the_package_without_the_book():
     assert "frictionlib.datasets._files" not in modules
 
 
-CHECKED = [m for m in library_modules() if not any(_under(m, p) for p in ALL_PENDING)]
+CHECKED = [m for m in library_modules() if not any(_under(m, p) for p in PENDING)]
 
 
 @pytest.mark.parametrize("name", CHECKED)
@@ -109,7 +111,8 @@ def test_the_api_page_documents_every_library_module_once():
     documented = AUTOMODULE.findall(page)
     twice = sorted({m for m in documented if documented.count(m) > 1})
     assert not twice, f"api.md documents these modules more than once: {twice}"
-    missing = [m for m in library_modules() if m not in documented and m != "frictionlib"]
+    missing = [m for m in library_modules() if m not in documented and m != "frictionlib"
+               and not any(_under(m, p) for p in PENDING)]
     assert not missing, f"api.md has no automodule directive for {missing}"
     unknown = [m for m in documented if m not in library_modules()]
     assert not unknown, f"api.md documents modules that are not library modules: {unknown}"

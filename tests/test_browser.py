@@ -7,12 +7,13 @@ and checks what a reader sees:
 - on every page: math rendered by the book's own MathJax (no raw ``\\(``,
   ``\\[`` or ``$$`` left), every image loaded, every internal link and anchor
   resolves, no script, style or image fetched from the network;
-- on the pages of converted chapters (tests/book.py CONVERTED) and the landing
-  page: nothing wider than the text column (tables, code, figures, outputs,
-  equations), no figure fingerprint or glue check line visible, no ``NaN``, no
-  ``...`` cut in a table, figures shown at their drawn size and stored at twice
-  it. ``FRICTIONLIB_BROWSER_ALL=1`` applies these to every page (to survey the
-  chapters not yet converted).
+- on the pages of converted chapters (tests/book.py CONVERTED), the landing
+  page and the API reference (``api.html``): nothing wider than the text
+  column (tables, code, figures, outputs, equations), no figure fingerprint or
+  glue check line visible, no ``NaN``, no ``...`` cut in a table, figures shown
+  at their drawn size and stored at twice it (on the API page the word ``NaN``
+  is documentation, not a value). ``FRICTIONLIB_BROWSER_ALL=1`` applies these
+  to every page (to survey the chapters not yet converted).
 
 Chromium is Debian's ``chromium`` and ``chromium-driver`` (``.ci/run`` installs
 them). Where they are missing the test skips and says so; in CI (``CI=true``)
@@ -41,6 +42,8 @@ CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic
                   "--host-resolver-rules=MAP * ~NOTFOUND", "--proxy-server=127.0.0.1:9"]
 #: index.html only redirects to intro.html (checked by test_the_book_has_its_pages)
 SKIPPED_PAGES = {"genindex.html", "search.html", "index.html"}
+#: the library's API reference (api.md), the book's last page, outside the numbered chapters
+API_PAGE = "api.html"
 FINGERPRINT = re.compile(r"(\b[xy]\(n=\d+ mean=|\bn=\d+ mean=\S+ rms=|\bimage: n=\d+)")
 GLUE_CHECK = re.compile(r"^glue [A-Za-z]\w* = ", re.M)
 RAW_TEX = re.compile(r"\\\(|\\\[|\$\$")
@@ -145,7 +148,7 @@ def _pages(html_dir: Path) -> list[str]:
 def _content_checked(page: str) -> bool:
     if os.environ.get("FRICTIONLIB_BROWSER_ALL") == "1":
         return True
-    return page == "intro.html" or Path(page).stem == "scorecard" or \
+    return page in ("intro.html", API_PAGE) or Path(page).stem == "scorecard" or \
         any(page == f"chapters/{name}.html" for name in CONVERTED)
 
 
@@ -187,6 +190,7 @@ def _assert_every_page(seen, check, content: bool = False) -> None:
 def test_the_book_has_its_pages(html_dir, seen):
     assert 'url=intro.html' in (html_dir / "index.html").read_text()
     assert "intro.html" in seen
+    assert API_PAGE in seen, "the API reference page is missing (api.md in _toc.yml)"
     for name in CONVERTED:
         assert f"chapters/{name}.html" in seen
 
@@ -215,12 +219,12 @@ def test_nothing_is_wider_than_the_text_column(seen):
     _assert_every_page(seen, lambda s: s["wide"], content=True)
 
 
-def _machinery(s) -> list[str]:
+def _machinery(s, page: str) -> list[str]:
     found = [f"fingerprint text visible: {len(FINGERPRINT.findall(s['text']))} times"] \
         if FINGERPRINT.search(s["text"]) else []
     if GLUE_CHECK.search(s["text"]):
         found.append("glue check lines visible (tag the cell remove-stdout)")
-    if re.search(r"\bNaN\b", s["text"]):
+    if re.search(r"\bNaN\b", s["text"]) and page != API_PAGE:  # the API page documents NaN results
         found.append("NaN visible")
     cut = [c for c in s["cells"] if "..." in c or "…" in c]
     if cut:
@@ -229,7 +233,8 @@ def _machinery(s) -> list[str]:
 
 
 def test_no_machinery_in_sight(seen):
-    _assert_every_page(seen, _machinery, content=True)
+    problems = {page: _machinery(s, page) for page, s in seen.items() if _content_checked(page)}
+    assert not any(problems.values()), _report(problems)
 
 
 def _numbers(s) -> list[str]:
@@ -246,8 +251,9 @@ def _unnumbered(s) -> list[str]:
 
 
 def _outside_the_chapters(page: str) -> bool:
-    """The landing page and the scorecard: Sphinx numbers their tables 1, 2, ... through the book's start."""
-    return page == "intro.html" or Path(page).stem == "scorecard"
+    """The landing page, the scorecard and the API page, outside the numbered chapters: Sphinx would number a
+    table there 1, 2, ..., which reads as the paper's."""
+    return page in ("intro.html", API_PAGE) or Path(page).stem == "scorecard"
 
 
 def test_every_table_and_figure_is_numbered_per_chapter(seen):

@@ -2,7 +2,8 @@
 
 One internal state ``z`` (the mean bristle deflection)::
 
-    dz/dt = v - sigma0 * |v| * z / g(v),   g(v) = Fc + (Fs - Fc) * exp(-|v / vs|**delta)
+    dz/dt = v - sigma0 * |v| * z / g(v)
+    g(v)  = Fc + (Fs - Fc) * exp(-|v / vs|**delta)
     F     = sigma0 * z + sigma1 * dz/dt + sigma2 * v
 
 with ``delta = 2`` in the original paper. The bristle equation is stiff
