@@ -40,8 +40,11 @@ __all__ = ["StateEstimator", "EstimatorTable", "BackwardDifference", "KalmanVelo
            "BACKWARD_DIFFERENCE", "KALMAN"]
 
 
+#: ``kind`` (:class:`EstimatorTable`) of a run without an estimator (the controller sees the true state)
 TRUE_STATE = 0
+#: ``kind`` (:class:`EstimatorTable`) of a run estimated by :class:`BackwardDifference`
 BACKWARD_DIFFERENCE = 1
+#: ``kind`` (:class:`EstimatorTable`) of a run estimated by :class:`KalmanVelocity`
 KALMAN = 2
 
 

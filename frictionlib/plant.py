@@ -3,7 +3,7 @@
 Integration scheme (stated once, written once in :func:`plant_step`, used by
 the simulator, the compiled loop, the open-loop and spring-driven runs and the
 stability analysis): semi-implicit (symplectic) Euler with the friction force
-lagged by one plant step,
+lagged by one plant step, ::
 
     v[n+1] = v[n] + h * (u - F[n]) / m
     x[n+1] = x[n] + h * v[n+1]
@@ -75,6 +75,7 @@ def plant_step(x, v, force, u, mass, h):
     return x + dx, v_new, dx
 
 
+#: the integrator is stable while ``h*sqrt(k/m)`` stays below this (:func:`check_step`)
 STABILITY_LIMIT = 2.0
 
 

@@ -45,6 +45,7 @@ __all__ = ["Plant", "Measurement", "SimulationResult", "simulate", "RECORDS", "E
 
 #: arrays a :class:`SimulationResult` can hold (``record=`` picks a subset; the error is always kept)
 RECORDS = ("reference", "reference_velocity") + LOOP_RECORDS
+#: the engines :func:`simulate` can run the loop with (``engine=``)
 ENGINES = ("auto", "compiled", "python")
 
 
@@ -167,7 +168,7 @@ def simulate(plant: Plant, controller: Controller, reference: Reference, substep
         plant steps per control period (h = T/substeps); h must satisfy the
         integrator's stability limit ``h*sqrt(k/m) < 2`` (:func:`frictionlib.plant.check_step`)
     estimator
-        a ``frictionlib.estimators.StateEstimator`` or None (true state)
+        a :class:`~frictionlib.estimators.StateEstimator` or None (true state)
     input_disturbance
         (B, n) or (1, n) force added to u [N], or None
     measurement

@@ -37,6 +37,7 @@ from .validation import as_finite_array, nonnegative, positive, positive_int
 __all__ = ["zoh_model", "sampled_plant", "loop_gain", "closed_loop_poles", "spectral_radius", "sensitivity_peak",
            "margins", "linear_margin_ok", "LOOP_ARGUMENTS"]
 
+#: the keyword arguments (``**loop``) that describe the sampled linear loop to the functions below
 LOOP_ARGUMENTS = ("mass", "viscous", "period", "substeps")
 
 

@@ -58,6 +58,7 @@ from .sliding_mode import SlidingMode, SlidingModeParams
 __all__ = ["ESTIMATOR_METHODS", "AdaptiveSlidingModeParams", "AdaptiveSlidingMode", "AdaptationRecord",
            "adaptive_presliding_velocity", "sliding_window_equivalent_sinusoid"]
 
+#: the equivalent-sinusoid estimators of the sliding window (``method=``)
 ESTIMATOR_METHODS = ("rms", "reversal")
 
 

@@ -51,6 +51,7 @@ __all__ = ["Controller", "LawTable", "register", "registered_types", "parameter_
            "load_parameters", "load_parameter_sets", "CONTROLLERS_FILE", "PD_LAW", "SMC_LAW", "REAL_COLUMNS",
            "FLAG_COLUMNS", "RC", "FC"]
 
+#: the default file of :func:`load_parameters` in the package data folder
 CONTROLLERS_FILE = "controllers.json"
 
 # --------------------------------------------------------------------------------------------
@@ -90,7 +91,9 @@ def _param_rows(params) -> int:
 # --------------------------------------------------------------------------------------------
 # the compiled form of a law
 
+#: the law flag of a P/PD run (plus an optional precomputed feedforward) in a :class:`LawTable`
 PD_LAW = 0
+#: the law flag of a sliding-mode run in a :class:`LawTable`
 SMC_LAW = 1
 #: the float columns of a :class:`LawTable` (its array ``real``)
 REAL_COLUMNS = ("proportional_gain", "derivative_gain", "mass", "bandwidth", "reaching_rate", "static_friction",
@@ -98,7 +101,9 @@ REAL_COLUMNS = ("proportional_gain", "derivative_gain", "mass", "bandwidth", "re
                 "divergence_limit")
 #: the integer columns of a :class:`LawTable` (its array ``flags``)
 FLAG_COLUMNS = ("law", "feedforward_row", "band_row", "reference_regime")
+#: column index of each name of :data:`REAL_COLUMNS`
 RC = {name: i for i, name in enumerate(REAL_COLUMNS)}
+#: column index of each name of :data:`FLAG_COLUMNS`
 FC = {name: i for i, name in enumerate(FLAG_COLUMNS)}
 
 

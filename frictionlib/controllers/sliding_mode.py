@@ -20,6 +20,7 @@ from .base import FC, SMC_LAW, Controller, LawTable, _gain, _param_rows, registe
 
 __all__ = ["SlidingModeParams", "SlidingMode", "smc_table", "REGIME_VELOCITIES"]
 
+#: the velocities that can decide the SMC regime (``regime_velocity`` of :class:`SlidingModeParams`)
 REGIME_VELOCITIES = ("measured", "reference")
 
 

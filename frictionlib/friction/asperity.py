@@ -147,12 +147,12 @@ class AsperityParams(ParameterSet):
         Renewal-reward argument: every slot repeats the cycle "load elastically
         over ``l`` (mean force ``k*l/2``), slide ``L`` at ``k*l``, stay detached
         over ``G``"; the long-run mean force of a slot is the expected force-travel
-        per cycle over the expected cycle length,
+        per cycle over the expected cycle length, ::
 
             F_ss(v) = N * E[k] * E[l (l/2 + L)] / E[l + L + G] + sigma2*v,
 
         with the aged limit ``l = D*(1 + beta*phi)`` and ``phi`` the mean of
-        ``a/(a + tau)`` over the ages ``a`` in ``[l/v, (l + L)/v]`` of the slip phase,
+        ``a/(a + tau)`` over the ages ``a`` in ``[l/v, (l + L)/v]`` of the slip phase, ::
 
             phi = 1 - (tau*v/L) * ln((l + L + tau*v) / (l + tau*v))
 
