@@ -39,7 +39,6 @@ sphinx:
     napoleon_use_rtype: false
     napoleon_use_ivar: true
     napoleon_attr_annotations: false
-    python_maximum_signature_line_length: 88
     # no Python module index page (py-modindex.html): the API page's sections are the index
     html_domain_indices: false
     bibtex_reference_style: author_year

@@ -148,6 +148,7 @@ class Measurement(ParameterSet):
 
     @property
     def n_param_rows(self) -> int:
+        """1 for a single seed, else the number of seeds (one per run)."""
         return 1 if isinstance(self.seed, int) else len(self.seed)
 
     def noise(self, batch: int, n: int) -> np.ndarray:

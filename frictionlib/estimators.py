@@ -86,16 +86,19 @@ class EstimatorTable:
 
     @classmethod
     def uniform(cls, batch: int, kind: int, n: int = 1) -> "EstimatorTable":
+        """A table of ``batch`` runs of one ``kind`` without Kalman rows (``TRUE_STATE`` or ``BACKWARD_DIFFERENCE``)."""
         return cls(np.full(batch, kind, dtype=np.int64), np.zeros(batch), np.full(batch, -1, dtype=np.int64),
                    np.zeros((1, 3, 3)), np.zeros((1, n, 3)), np.full(batch, 2, dtype=np.int64),
                    np.zeros((batch, 3)), np.zeros((batch, 3)), [])
 
     @property
     def batch(self) -> int:
+        """The number of runs (rows)."""
         return self.kind.shape[0]
 
     @staticmethod
     def concatenate(tables) -> "EstimatorTable":
+        """The tables of consecutive groups of runs as one table (Kalman rows renumbered, gains zero-padded)."""
         tables = list(tables)
         n = max(t.kalman_gain.shape[1] for t in tables)
         rows, offset, start, owners = [], 0, 0, []

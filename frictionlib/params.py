@@ -111,6 +111,7 @@ class ParameterSet:
             raise type(exc)(f"{where}{exc}") from exc
 
     def to_dict(self) -> dict:
+        """The parameter set as JSON-ready values (:func:`jsonable`)."""
         return jsonable(self)
 
     @classmethod

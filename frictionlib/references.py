@@ -114,6 +114,7 @@ class Reference:
 
     @property
     def n_samples(self) -> int:
+        """The number of samples ``n``."""
         return self.t.shape[0]
 
     def take(self, runs) -> "Reference":

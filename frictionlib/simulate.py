@@ -106,10 +106,12 @@ class SimulationResult:
 
     @property
     def batch(self) -> int:
+        """The number of runs ``B``."""
         return self.error.shape[0]
 
     @property
     def period(self) -> float:
+        """The control period ``T`` [s]."""
         return float(self.t[1] - self.t[0])
 
     def take(self, runs) -> "SimulationResult":

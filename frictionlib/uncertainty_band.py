@@ -248,6 +248,7 @@ class V1LineFit(ParameterSet):
         return self.slope - t * self.slope_se, self.slope + t * self.slope_se
 
     def regressor(self, x) -> np.ndarray:
+        """The regressor of the line: ``sqrt(x)`` for an amplitude fit, ``x`` for a frequency fit."""
         x = np.asarray(x, dtype=float)
         return np.sqrt(x) if self.variable == "amplitude" else x
 

@@ -77,6 +77,7 @@ def fraction(name: str, value, inclusive: bool = False) -> float:
 
 
 def positive_array(name: str, value, ndim: int | None = None) -> np.ndarray:
+    """``value`` as a finite float array (of ``ndim`` dimensions if given) with every element > 0."""
     arr = as_array(name, value, ndim)
     if np.any(arr <= 0):
         raise ValueError(f"{name} must be > 0 everywhere, got {_describe(value)}")
@@ -84,6 +85,7 @@ def positive_array(name: str, value, ndim: int | None = None) -> np.ndarray:
 
 
 def nonnegative_array(name: str, value, ndim: int | None = None) -> np.ndarray:
+    """``value`` as a finite float array (of ``ndim`` dimensions if given) with every element >= 0."""
     arr = as_array(name, value, ndim)
     if np.any(arr < 0):
         raise ValueError(f"{name} must be >= 0 everywhere, got {_describe(value)}")

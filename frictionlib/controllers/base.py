@@ -137,6 +137,7 @@ class LawTable:
 
     @classmethod
     def empty(cls, batch: int, law: int) -> "LawTable":
+        """A table of ``batch`` runs of the law ``law`` with every number 0, no guard and no per-sample rows."""
         real = np.zeros((batch, len(REAL_COLUMNS)))
         real[:, RC["divergence_limit"]] = np.inf
         flags = np.full((batch, len(FLAG_COLUMNS)), -1, dtype=np.int64)
@@ -145,10 +146,12 @@ class LawTable:
         return cls(real, flags)
 
     def set(self, name: str, value) -> None:
+        """Set the float column ``name`` (one of :data:`REAL_COLUMNS`) for every run."""
         self.real[:, RC[name]] = value
 
     @property
     def batch(self) -> int:
+        """The number of runs (rows)."""
         return self.real.shape[0]
 
     @staticmethod
@@ -256,10 +259,12 @@ def register(type_name: str, params_class: type):
 
 
 def registered_types() -> tuple[str, ...]:
+    """The registered controller types (the JSON ``"type"`` names), sorted."""
     return tuple(sorted(_REGISTRY))
 
 
 def parameter_class(type_name: str) -> type:
+    """The parameter class registered for the controller type ``type_name`` (ValueError if unknown)."""
     if type_name not in _REGISTRY:
         raise ValueError(f"controller type must be one of {registered_types()}, got {type_name!r}")
     return _REGISTRY[type_name][0]

@@ -103,7 +103,8 @@ class SlidingMode(Controller):
 
     With ``|f - f_hat| <= Delta_f`` this gives ``s*sdot <= -eta*|s|`` in
     continuous time (Slotine & Li): ``s`` reaches 0 (or the layer) within
-    ``|s(0)|/eta``. After every call, :attr:`~frictionlib.controllers.base.Controller.sliding_variable` holds ``s`` (B,).
+    ``|s(0)|/eta``. After every call,
+    :attr:`~frictionlib.controllers.base.Controller.sliding_variable` holds ``s`` (B,).
     """
 
     def __init__(self, params: SlidingModeParams):
@@ -152,6 +153,10 @@ class SlidingMode(Controller):
 
 
 def smc_table(params: SlidingModeParams, batch: int, band: np.ndarray | None = None) -> LawTable:
+    """The compiled form of the SMC law for ``batch`` runs.
+
+    ``band``, if given, is a per-sample ``v1`` schedule [m/s], (n,) or (batch, n).
+    """
     table = LawTable.empty(batch, SMC_LAW)
     for name in ("mass", "bandwidth", "reaching_rate", "static_friction", "presliding_uncertainty",
                  "sliding_uncertainty", "presliding_velocity"):

@@ -16,6 +16,7 @@ def run_bounds(sizes) -> list[tuple[int, int]]:
 
 
 def group_sizes(name: str, sizes, count: int) -> tuple:
+    """``sizes`` checked as one positive int per part (``count`` parts); errors name ``name``."""
     sizes = tuple(positive_int(f"{name}[{i}]", s) for i, s in enumerate(sizes))
     if len(sizes) != count or count == 0:
         raise ValueError(f"{name} must give one positive size per part ({count}), got {sizes}")

@@ -86,6 +86,7 @@ class FrictionModel(abc.ABC):
         return None
 
     def check_batch(self, batch: int) -> None:
+        """Raise ValueError unless the parameter rows fit a batch of ``batch`` runs (1 or ``batch`` rows)."""
         if self.n_param_rows not in (1, batch):
             raise ValueError(
                 f"{type(self).__name__} holds {self.n_param_rows} parameter rows; batch must be "

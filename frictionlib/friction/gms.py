@@ -135,6 +135,7 @@ class GMSParams(ParameterSet):
 
     @property
     def n_elements(self) -> int:
+        """The number of elements ``N``."""
         return int(self.k.size)
 
     @property
