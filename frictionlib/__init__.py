@@ -29,13 +29,14 @@ Layout (SI units everywhere inside; mm and um only in tables and axis labels):
 - ``frictionlib.identification``: fitting a GMS to friction experiments
   (``gms_fit``) and the SMC variables ``F_s, f_p, f_s, v1(A, f)`` to measured
   time series (``smc_variables``).
-- ``frictionlib.experiments``: one function per table or figure of the book.
-- ``frictionlib.book.plotting`` and ``frictionlib.book.display``: figure helpers that
-  print text fingerprints (so nbval checks figures) and the print settings.
 - ``frictionlib.params`` and ``frictionlib.validation``: parameter sets loaded
   from ``data/`` and their checks.
+- ``frictionlib.datasets``: loaders of the real measured data sets.
+- ``frictionlib.lockstep``: independent searches whose evaluations are batched together.
+- ``frictionlib.units`` and ``frictionlib.stats``: the display units and the interval estimates.
 
-Modules appear here as the issues that build them land; nothing is a stub.
+``frictionlib.book`` is the book's machinery beside the library (configuration, results,
+pipeline, each chapter's experiments and figures); the library never imports it.
 """
 
 __version__ = "0.1.0"
