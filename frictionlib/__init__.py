@@ -3,7 +3,7 @@
 Layout (SI units everywhere inside; mm and um only in tables and axis labels):
 
 - ``frictionlib.friction``: friction models behind one stepping interface
-  (:class:`frictionlib.friction.FrictionModel`): static maps (Coulomb + viscous,
+  (:class:`frictionlib.friction.base.FrictionModel`): static maps (Coulomb + viscous,
   Stribeck), the generalized Maxwell-slip model (GMS), LuGre, and the
   asperity-level plant model. All vectorised over a batch of runs.
 - ``frictionlib.plant``: the mass on the frictional surface, the one plant step
@@ -31,6 +31,8 @@ Layout (SI units everywhere inside; mm and um only in tables and axis labels):
   time series (``smc_variables``), and identification from an arbitrary
   record (``identify_record``; the command ``python -m frictionlib.identify``).
 - ``frictionlib.datasets``: loaders of the real measured data sets.
+- ``frictionlib.lockstep``: independent searches whose evaluations are batched together.
+- ``frictionlib.units`` and ``frictionlib.stats``: the display units and the interval estimates.
 - ``frictionlib.params`` and ``frictionlib.validation``: parameter sets (frozen,
   validated dataclasses read from and written to JSON) and their checks.
 
@@ -40,3 +42,6 @@ pipeline, chapters' experiments and figures, scorecard, study) is the package
 """
 
 __version__ = "0.1.0"
+
+#: the package itself re-exports nothing: import the subpackages and modules named above
+__all__: list[str] = []

@@ -35,9 +35,16 @@ from filterpy.common import Q_discrete_white_noise
 
 from .validation import as_finite_array, nonnegative, positive, positive_int
 
+__all__ = ["StateEstimator", "EstimatorTable", "BackwardDifference", "KalmanVelocity", "StackedEstimator",
+           "estimate_record", "mass_transition", "covariance_step", "gain_sequence", "predict_state", "TRUE_STATE",
+           "BACKWARD_DIFFERENCE", "KALMAN"]
 
+
+#: ``kind`` (:class:`EstimatorTable`) of a run without an estimator (the controller sees the true state)
 TRUE_STATE = 0
+#: ``kind`` (:class:`EstimatorTable`) of a run estimated by :class:`BackwardDifference`
 BACKWARD_DIFFERENCE = 1
+#: ``kind`` (:class:`EstimatorTable`) of a run estimated by :class:`KalmanVelocity`
 KALMAN = 2
 
 
@@ -45,14 +52,26 @@ KALMAN = 2
 class EstimatorTable:
     """The estimators of a batch, one row per run, as the compiled loop reads them (after ``reset``).
 
-    kind : (B,) ``TRUE_STATE`` (no estimator), ``BACKWARD_DIFFERENCE`` or ``KALMAN``
-    smoothing : (B,) the backward difference's low-pass factor ``a`` (0 = raw difference)
-    kalman_row : (B,) the row of the Kalman matrices a run uses (-1 = none)
-    kalman_F : (G, 3, 3) transition matrices (zero-padded for 2 states)
-    kalman_gain : (G, n, 3) gain sequences (zero-padded)
-    kalman_dim : (B,) state dimension (2 or 3)
-    kalman_B : (B, 3) input vectors; kalman_state : (B, 3) initial states
-    owners : (estimator, first run, end run) to receive the final state after a compiled run
+    Attributes
+    ----------
+    kind
+        (B,) ``TRUE_STATE`` (no estimator), ``BACKWARD_DIFFERENCE`` or ``KALMAN``
+    smoothing
+        (B,) the backward difference's low-pass factor ``a`` (0 = raw difference)
+    kalman_row
+        (B,) the row of the Kalman matrices a run uses (-1 = none)
+    kalman_F
+        (G, 3, 3) transition matrices (zero-padded for 2 states)
+    kalman_gain
+        (G, n, 3) gain sequences (zero-padded)
+    kalman_dim
+        (B,) state dimension (2 or 3)
+    kalman_B
+        (B, 3) input vectors
+    kalman_state
+        (B, 3) initial states
+    owners
+        (estimator, first run, end run) to receive the final state after a compiled run
     """
 
     kind: np.ndarray
@@ -67,16 +86,19 @@ class EstimatorTable:
 
     @classmethod
     def uniform(cls, batch: int, kind: int, n: int = 1) -> "EstimatorTable":
+        """A table of ``batch`` runs of one ``kind`` without Kalman rows (``TRUE_STATE`` or ``BACKWARD_DIFFERENCE``)."""
         return cls(np.full(batch, kind, dtype=np.int64), np.zeros(batch), np.full(batch, -1, dtype=np.int64),
                    np.zeros((1, 3, 3)), np.zeros((1, n, 3)), np.full(batch, 2, dtype=np.int64),
                    np.zeros((batch, 3)), np.zeros((batch, 3)), [])
 
     @property
     def batch(self) -> int:
+        """The number of runs (rows)."""
         return self.kind.shape[0]
 
     @staticmethod
     def concatenate(tables) -> "EstimatorTable":
+        """The tables of consecutive groups of runs as one table (Kalman rows renumbered, gains zero-padded)."""
         tables = list(tables)
         n = max(t.kalman_gain.shape[1] for t in tables)
         rows, offset, start, owners = [], 0, 0, []

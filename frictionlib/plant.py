@@ -3,7 +3,7 @@
 Integration scheme (stated once, written once in :func:`plant_step`, used by
 the simulator, the compiled loop, the open-loop and spring-driven runs and the
 stability analysis): semi-implicit (symplectic) Euler with the friction force
-lagged by one plant step,
+lagged by one plant step, ::
 
     v[n+1] = v[n] + h * (u - F[n]) / m
     x[n+1] = x[n] + h * v[n+1]
@@ -28,13 +28,20 @@ import numpy as np
 from .friction.base import FrictionModel, specialise
 from .validation import as_finite_array, nonnegative, positive, positive_int
 
+__all__ = ["Plant", "plant_step", "check_step", "step_map", "period_map", "compiled", "advance",
+           "simulate_open_loop", "simulate_spring_drive", "STABILITY_LIMIT"]
+
 
 @dataclass(frozen=True, eq=False)
 class Plant:
     """The mass on a frictional surface, ``m*xddot + f = u``.
 
-    mass : kg, scalar or (B,) (stored as a 1-D array of length 1 or B)
-    friction : the plant's :class:`~frictionlib.friction.FrictionModel`
+    Parameters
+    ----------
+    mass
+        kg, scalar or (B,) (stored as a 1-D array of length 1 or B)
+    friction
+        the plant's :class:`~frictionlib.friction.base.FrictionModel`
     """
 
     mass: object
@@ -68,6 +75,7 @@ def plant_step(x, v, force, u, mass, h):
     return x + dx, v_new, dx
 
 
+#: the integrator is stable while ``h*sqrt(k/m)`` stays below this (:func:`check_step`)
 STABILITY_LIMIT = 2.0
 
 

@@ -53,14 +53,23 @@ from .params import ParameterSet
 from .validation import (as_finite_array, nonnegative, nonnegative_array, positive, positive_array,
                          positive_int)
 
+__all__ = ["Reference", "FilteredRandomParams", "filtered_random", "sinusoid", "point_to_point",
+           "butterworth_derivative_sos"]
+
 @dataclass(frozen=True, eq=False)
 class Reference:
     """A batch of reference trajectories sampled at the control period.
 
     Attributes
     ----------
-    t : (n,) sample times [s], ``t[k] = k*T``
-    position, velocity, acceleration : (B, n) arrays [m, m/s, m/s^2]
+    t
+        (n,) sample times [s], ``t[k] = k*T``
+    position
+        (B, n) reference positions [m]
+    velocity
+        (B, n) reference velocities [m/s]
+    acceleration
+        (B, n) reference accelerations [m/s^2]
     """
 
     t: np.ndarray
@@ -101,6 +110,7 @@ class Reference:
 
     @property
     def n_samples(self) -> int:
+        """The number of samples ``n``."""
         return self.t.shape[0]
 
     def take(self, runs) -> "Reference":
@@ -123,13 +133,22 @@ class Reference:
 class FilteredRandomParams(ParameterSet):
     """Parameters of the filtered random reference (stored in ``data/reference_random.json``).
 
-    cutoff_frequency : low-pass cutoff [Hz] (paper: 2 Hz)
-    order : Butterworth order (paper: 4)
-    rms_amplitude : RMS of each run's position over the record [m]
-    duration : record length [s]
-    transient : start window [s] left out of the error metrics
-    ramp_duration : raised-cosine ramp of the white-noise input [s]
-    seeds : one seed per run (``numpy.random.default_rng(seed)``)
+    Parameters
+    ----------
+    cutoff_frequency
+        low-pass cutoff [Hz] (paper: 2 Hz)
+    order
+        Butterworth order (paper: 4)
+    rms_amplitude
+        RMS of each run's position over the record [m]
+    duration
+        record length [s]
+    transient
+        start window [s] left out of the error metrics
+    ramp_duration
+        raised-cosine ramp of the white-noise input [s]
+    seeds
+        one seed per run (``numpy.random.default_rng(seed)``)
     """
 
     cutoff_frequency: float = 2.0

@@ -11,6 +11,10 @@ import numbers
 
 import numpy as np
 
+__all__ = ["as_array", "as_finite_array", "finite", "positive", "nonnegative", "fraction", "positive_array",
+           "nonnegative_array", "integer", "positive_int", "nonnegative_int", "seed", "seeds", "one_of", "instance",
+           "same_length", "per_run", "SEED_LIMIT"]
+
 
 def _describe(value) -> str:
     text = repr(value)
@@ -73,6 +77,7 @@ def fraction(name: str, value, inclusive: bool = False) -> float:
 
 
 def positive_array(name: str, value, ndim: int | None = None) -> np.ndarray:
+    """``value`` as a finite float array (of ``ndim`` dimensions if given) with every element > 0."""
     arr = as_array(name, value, ndim)
     if np.any(arr <= 0):
         raise ValueError(f"{name} must be > 0 everywhere, got {_describe(value)}")
@@ -80,6 +85,7 @@ def positive_array(name: str, value, ndim: int | None = None) -> np.ndarray:
 
 
 def nonnegative_array(name: str, value, ndim: int | None = None) -> np.ndarray:
+    """``value`` as a finite float array (of ``ndim`` dimensions if given) with every element >= 0."""
     arr = as_array(name, value, ndim)
     if np.any(arr < 0):
         raise ValueError(f"{name} must be >= 0 everywhere, got {_describe(value)}")

@@ -12,6 +12,8 @@ import numpy as np
 from ..validation import positive
 from .base import RC, Controller
 
+__all__ = ["DivergenceGuard"]
+
 
 class DivergenceGuard(Controller):
     """Wraps a controller; a run whose error ``|x - x_d|`` exceeds ``limit`` is marked diverged.
@@ -19,7 +21,7 @@ class DivergenceGuard(Controller):
     ``x`` is the position the controller receives. From then on that run's
     control is 0 (the mass coasts to rest on the friction), so an unstable
     gain in a batched sweep cannot overflow and stop the other runs.
-    :attr:`diverged` (B,) holds the flags after a run.
+    ``diverged`` (B,) holds the flags after a run.
     """
 
     def __init__(self, inner: Controller, limit: float):

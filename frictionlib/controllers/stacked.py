@@ -6,6 +6,8 @@ import numpy as np
 from ..validation import positive_int
 from .base import Controller, LawTable
 
+__all__ = ["StackedController", "run_bounds", "group_sizes"]
+
 
 def run_bounds(sizes) -> list[tuple[int, int]]:
     """``[(a_0, b_0), ...]``: the runs of consecutive groups of ``sizes`` runs."""
@@ -14,6 +16,7 @@ def run_bounds(sizes) -> list[tuple[int, int]]:
 
 
 def group_sizes(name: str, sizes, count: int) -> tuple:
+    """``sizes`` checked as one positive int per part (``count`` parts); errors name ``name``."""
     sizes = tuple(positive_int(f"{name}[{i}]", s) for i, s in enumerate(sizes))
     if len(sizes) != count or count == 0:
         raise ValueError(f"{name} must give one positive size per part ({count}), got {sizes}")
@@ -24,8 +27,8 @@ class StackedController(Controller):
     """Several controllers side by side in one batch: runs ``[a_i, a_i + sizes[i])`` go to controller ``i``.
 
     Each part gets its own slice of the state and of the reference (taken once
-    in :meth:`reset`), so a batch that mixes schemes is the same as the parts
-    run separately. :attr:`sliding_variable` is NaN for parts without one.
+    in :meth:`~frictionlib.controllers.base.Controller.reset`), so a batch that mixes schemes is the same as the parts
+    run separately. :attr:`~frictionlib.controllers.base.Controller.sliding_variable` is NaN for parts without one.
     In the compiled loop the parts' law tables are concatenated (every run
     carries its own law), so a stacked batch runs at compiled speed.
     """
