@@ -21,6 +21,7 @@ import re
 import sys
 
 import numpy as np
+from frictionlib.book import style
 
 #: significant figures used in fingerprints and tables
 SIG_FIGS = 4
@@ -29,8 +30,6 @@ SIG_FIGS = 4
 def setup() -> None:
     """Fix print options for numpy, pandas and matplotlib (call once at the top of a chapter)."""
     import pandas as pd
-
-    from frictionlib.book import style
 
     np.set_printoptions(precision=4, suppress=True, linewidth=100, legacy=False)
     pd.set_option("display.precision", 4)

@@ -20,6 +20,7 @@ from matplotlib.collections import Collection, PolyCollection
 from matplotlib.image import AxesImage
 
 from frictionlib.book.display import _fmt, fingerprint
+from frictionlib.book import style
 
 
 def figure_fingerprint(fig) -> list[str]:
@@ -61,7 +62,6 @@ def show(fig=None) -> None:
     The fingerprint is printed to stdout (compared by nbval); the image itself
     follows as the cell's display output.
     """
-    from frictionlib.book import style
 
     fig = fig or plt.gcf()
     if style.is_styled(fig):

@@ -48,6 +48,7 @@ import pandas as pd
 
 from frictionlib.book.display import EMPTY_CELL
 from frictionlib.validation import fraction
+from frictionlib.book.display import round_sig
 
 VERDICTS = ("reproduces", "partly", "does not")
 RULES = ("check", "value", "ordering", "below_one")
@@ -258,7 +259,6 @@ def summary(table: pd.DataFrame) -> dict[str, int]:
 # what the scorecard page shows
 
 def _number(x: float, sig: int = 3) -> str:
-    from frictionlib.book.display import round_sig
 
     if not math.isfinite(x):
         return ""

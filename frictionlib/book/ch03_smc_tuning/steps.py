@@ -33,6 +33,7 @@ from frictionlib.book.loop import TrackingLoop
 from frictionlib.book.ch03_smc_tuning.smc_design import SMCVariables, plant_smc_variables
 from frictionlib.book.ch03_smc_tuning.table2 import Table2Settings, run_schemes, scorecard_rows, summary
 from frictionlib.book.ch03_smc_tuning.tuning import GAIN_SCHEMES, CandidateRuns, TuningProtocol, gain_lines, smc_sweep_table, trace_table, tune_all, tuned_entries
+from frictionlib.book.ch03_smc_tuning import figures as draw
 
 TUNED = "controllers_tuned.json"
 SMC_VARIABLES = "smc_variables.json"
@@ -80,7 +81,6 @@ def produce_tuning(config) -> None:
                          "scorecard_tracking.csv", Product("figure7.png", atol=0.0)])
 def produce_table2(config) -> None:
     """The paper's Table 2 over the seeds, the step-size check, the offset check and the Figure 7 run."""
-    from frictionlib.book.ch03_smc_tuning import figures as draw
 
     settings = Table2Settings.from_config(config)
     loop = tracking_loop(config)

@@ -45,6 +45,7 @@ from frictionlib.validation import positive, positive_int
 from frictionlib.book.loop import SETTINGS, TrackingLoop
 from frictionlib.book.schemes import label
 from frictionlib.book.ch03_smc_tuning.smc_design import SMCVariables, choose_bandwidth
+from frictionlib.lockstep import run_lockstep
 
 #: the scheme keys of the gain searches and the kind of loop each tunes
 GAIN_SCHEMES = {"P": "feedback", "P_feedforward": "feedforward", "PD": "feedback", "PD_feedforward": "feedforward"}
@@ -365,7 +366,6 @@ def tune_smc(variables: SMCVariables, runs: CandidateRuns, protocol: TuningProto
 
 def tune_all(runs: CandidateRuns, variables: SMCVariables, protocol: TuningProtocol) -> dict:
     """Every search of the module docstring, side by side: ``{key: TuningResult}`` and ``"SMC": SMCTuning``."""
-    from frictionlib.lockstep import run_lockstep
 
     tasks = {}
     for key in GAIN_SCHEMES:

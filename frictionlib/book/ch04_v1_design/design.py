@@ -43,6 +43,7 @@ from frictionlib.params import ParameterSet
 from frictionlib.references import FilteredRandomParams, filtered_random
 from frictionlib.validation import as_finite_array, instance, one_of, positive, positive_int, seeds as valid_seeds
 from frictionlib.book.ch02_friction_models import phenomena as fp
+from frictionlib.book.scorecard import quantity_table
 
 #: the chapter's settings file (an input section of the configuration)
 SECTION = "v1_design"
@@ -421,7 +422,6 @@ def scorecard_rows(sinusoids: pd.DataFrame, fits: LawFits, design: V1DesignParam
 @pipeline.step("v1_law", produces=[LAW, SINUSOIDS, FITS, TOLERANCE_SCAN, PRESLIDING, REFERENCE_DESIGN, SCORECARD])
 def produce_v1_law(config) -> None:
     """The band v1 of prescribed sinusoids of the plant (and without ageing), its laws, and the design rule."""
-    from frictionlib.book.scorecard import quantity_table
 
     design = settings(config)
     tables, fits, presliding = [], {}, {}

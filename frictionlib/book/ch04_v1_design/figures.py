@@ -7,6 +7,7 @@ import numpy as np
 from frictionlib.book.plotting import show
 from frictionlib.units import MM, UM
 from frictionlib.book import style
+from frictionlib.stats import mean_interval
 
 BAND_COLOR, CURVE_COLOR, LOOP_COLOR = "0.82", "C1", "C0"
 
@@ -115,7 +116,6 @@ def law_deviations(results) -> None:
 def closed_loop_sweep(sweep) -> None:
     """The SMC's RMS error against the switching speed relative to the design (each seed grey, the mean
     with its 95 % interval), and the control's total variation."""
-    from frictionlib.stats import mean_interval
 
     fig, (ax1, ax2) = style.figure(1, 2, aspect=0.45)
     for i in range(sweep.seeds.size):

@@ -61,6 +61,9 @@ from frictionlib.params import ParameterSet
 from frictionlib.plant import Plant
 from frictionlib.references import Reference
 from frictionlib.validation import as_finite_array, fraction, instance, nonnegative_int, positive, positive_int, seeds
+from frictionlib.book.display import format_float
+from frictionlib.simulate import simulate
+from frictionlib.units import MM, UM
 
 #: the chapter's settings file (``data/noise_robustness.json``), read with ``config.section``
 SECTION = "noise_robustness"
@@ -295,11 +298,9 @@ def _seed_range(values) -> str:
 
 def setup_table(loop: NoiseLoop) -> pd.DataFrame:
     """What the chapter's runs use: the tuned gains, the chosen level, the pairs and their seeds, the sensor."""
-    from frictionlib.units import MM, UM
 
     pff, smc, noise = loop.params["P+FF"], loop.params["SMC"], loop.noise
     k_sliding, k_presliding = (float(np.max(k)) for k in switching_gains(smc))
-    from frictionlib.book.display import format_float
 
     g = lambda x: format_float(float(np.max(x)))  # noqa: E731  (24950, not 2.495e+04)
     record = (loop.n_samples - 1) * loop.period
@@ -382,7 +383,6 @@ def run_blocks(loop: NoiseLoop, blocks, measurement: tuple[float, float] | None 
     velocities recorded also ``velocity_error_m_per_s`` (RMS of fed-back minus
     true velocity) and ``regime_misjudged`` (SMC runs; NaN otherwise).
     """
-    from frictionlib.simulate import simulate
 
     blocks = list(blocks)
     if not blocks:

@@ -53,6 +53,7 @@ from frictionlib.references import FilteredRandomParams, Reference, filtered_ran
 from frictionlib.simulate import SimulationResult, simulate
 from frictionlib.stats import interval, paired_ratio
 from frictionlib.validation import instance, nonnegative, positive, positive_int, seed, seeds
+from frictionlib.book.scorecard import quantity_table
 
 #: the chapter's settings file (an input section of the configuration)
 SECTION = "boundary_layer"
@@ -379,7 +380,6 @@ _WHY = "switching law: a last-bit sign flip can move a run's error and chatterin
     pipeline.Product(SCORECARD, rtol=1e-6, why=_WHY)], needs=["tuning"])
 def produce_boundary_layer(config) -> None:
     """The width sweep (true state, noisy + Kalman), the comparison at the paper's width, the error bound."""
-    from frictionlib.book.scorecard import quantity_table
 
     s = settings(config)
     params, plant = switching_smc(config), config.book_plant()

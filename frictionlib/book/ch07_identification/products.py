@@ -36,6 +36,7 @@ from frictionlib import stats
 from frictionlib.book.scorecard import quantity_table
 from frictionlib.book.ch07_identification import study as st
 from frictionlib.book.ch07_identification.protocol import load_settings
+from frictionlib.controllers import SlidingModeParams
 
 SWITCHING = ("the closed loop is a switching law: a last-bit difference can flip one sign decision and move a "
              "run's maximum error")
@@ -174,7 +175,6 @@ class IdentificationResults:
     @property
     def identified(self):
         """The identified SMC (:class:`~frictionlib.controllers.SlidingModeParams`)."""
-        from frictionlib.controllers import SlidingModeParams
         entry = {k: v for k, v in self.stored["SMC"].items() if k != "type"}
         return SlidingModeParams.from_dict(entry, source="smc_identified.json['SMC']")
 

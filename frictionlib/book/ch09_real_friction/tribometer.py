@@ -16,6 +16,9 @@ from frictionlib.identification.record_smc import RecordIdentification
 from frictionlib.uncertainty_band import equivalent_sinusoid
 from frictionlib.validation import instance, one_of, positive_int
 from frictionlib.book.ch09_real_friction.settings import RealDataSettings, estimate_row
+from frictionlib.friction.gms import GMS
+from frictionlib.friction.lugre import LuGre
+from frictionlib.references import filtered_random
 
 #: a GMS element with a smaller weight carries no force of the record (empty)
 EMPTY_WEIGHT = 1e-3
@@ -177,8 +180,6 @@ class StoredModel:
 
     @property
     def model(self):
-        from frictionlib.friction.gms import GMS
-        from frictionlib.friction.lugre import LuGre
         return GMS(self.params) if self.kind == "GMS" else LuGre(self.params)
 
     def predict(self, position, period: float) -> np.ndarray:
@@ -221,7 +222,6 @@ def overlay_windows(config, data: RealDataSettings, settings: RecordSettings, mo
 def v1_design_table(config, tribo: TribometerIdentification, part: str = "second half") -> pd.DataFrame:
     """Chapter 4's rule ``v1 = kappa f sqrt(A)`` with the presliding distance of ``part``, at each seed of the
     book's reference (equivalent sinusoid, method ``"rms"``), with the interval from the bootstrap of ``d``."""
-    from frictionlib.references import filtered_random
 
     ref = filtered_random(config.reference, period=config.setup.control_period)
     smc = tribo.fits[part].smc

@@ -25,6 +25,7 @@ import scipy.stats
 from frictionlib.stats import CONFIDENCE
 from frictionlib.book.ch10_study.claims import Claims, holds, verdicts
 from frictionlib.book.ch10_study.evaluate import quantities
+from frictionlib.book.scorecard import paper_value
 
 BINS = 8
 #: the paper's numbers the inverse search matches: (our quantity, path in paper_results.json), in mm there
@@ -37,7 +38,6 @@ TARGETS = (("table2.P.rms", "table2.P.rms_error_mm"), ("table2.P.max", "table2.P
 
 def paper_targets(paper: dict) -> dict:
     """The paper's ten numbers of :data:`TARGETS` in metres, by our quantity's name."""
-    from frictionlib.book.scorecard import paper_value
     return {q: paper_value(paper, path) * 1e-3 for q, path in TARGETS}
 
 

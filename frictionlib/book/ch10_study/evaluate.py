@@ -45,6 +45,9 @@ from frictionlib.metrics import total_variation_rate
 from frictionlib.plant import Plant
 from frictionlib.references import FilteredRandomParams, Reference, filtered_random
 from frictionlib.uncertainty_band import V1Law, design_v1
+from frictionlib.book.ch03_smc_tuning.steps import read_smc_variables
+from frictionlib.book.ch03_smc_tuning.tuning import TuningProtocol
+from frictionlib.book.loop import SETTINGS, LoopSettings
 
 
 @dataclass(frozen=True)
@@ -87,9 +90,6 @@ VALIDATION_ONLY = ("validation",)
 
 def base_from_config(config, space) -> StudyBase:
     """The study's shared inputs from the book's configuration and the space's settings."""
-    from frictionlib.book.loop import SETTINGS, LoopSettings
-    from frictionlib.book.ch03_smc_tuning.steps import read_smc_variables
-    from frictionlib.book.ch03_smc_tuning.tuning import TuningProtocol
 
     protocol = TuningProtocol.from_config(config)
     return StudyBase(gms=config.results.identified_gms(),
