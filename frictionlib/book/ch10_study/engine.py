@@ -76,6 +76,32 @@ def client_for(scheduler: str | None = None, workers: int = 2):
             yield client
 
 
+class LazyClient:
+    """A dask client made on first use (:func:`client_for`): a rerun on a full store starts no cluster.
+
+    Use it as a context manager; ``get()`` returns the client, starting it the first time.
+    """
+
+    def __init__(self, scheduler: str | None = None, workers: int = 2):
+        self.scheduler, self.workers = scheduler, workers
+        self._context = self._client = None
+
+    def get(self):
+        if self._client is None:
+            self._context = client_for(self.scheduler, self.workers)
+            self._client = self._context.__enter__()
+        return self._client
+
+    def __enter__(self) -> "LazyClient":
+        return self
+
+    def __exit__(self, *exc):
+        if self._context is not None:
+            self._context.__exit__(*exc)
+            self._context = self._client = None
+        return False
+
+
 def pending(setups, base: StudyBase, store: StudyStore) -> list[dict]:
     """The distinct setups the store does not hold yet, in their order."""
     seen, out = set(), []
@@ -91,7 +117,8 @@ def run_setups(setups, base: StudyBase, store: StudyStore, scheduler: str | None
                progress: bool = False, client=None) -> list[dict]:
     """Evaluate what the store lacks (see the module docstring); returns the records of ``setups``, in order.
 
-    ``client``: an existing dask client to use (else one is made by :func:`client_for`, unless serial).
+    ``client``: an existing dask client, or a :class:`LazyClient` (started only if something is to be
+    computed), to use (else one is made by :func:`client_for`, unless serial).
     """
     todo = chunks(pending(setups, base, store), base)
     bar = None
@@ -112,6 +139,8 @@ def run_setups(setups, base: StudyBase, store: StudyStore, scheduler: str | None
         elif todo:
             from dask.distributed import as_completed
 
+            if isinstance(client, LazyClient):
+                client = client.get()
             context = contextlib.nullcontext(client) if client is not None else client_for(scheduler, workers)
             with context as c:
                 shared = c.scatter(base, broadcast=True)

@@ -26,7 +26,7 @@ from frictionlib.stats import CONFIDENCE
 from frictionlib.book.ch10_study import CODE_VERSION
 from frictionlib.book.ch10_study.analysis import TARGETS, VARIABLE_WORDS, claim_label, decisive, inverse_objective, inverse_search, paper_targets, sensitivity, setup_table, shares
 from frictionlib.book.ch10_study.claims import stored_claims, study_claims
-from frictionlib.book.ch10_study.engine import SERIAL, client_for, run_setups
+from frictionlib.book.ch10_study.engine import SERIAL, LazyClient, run_setups
 from frictionlib.book.ch10_study.evaluate import base_from_config, evaluate_chunk, quantities
 from frictionlib.book.ch10_study.space import sample, space_from_config
 from frictionlib.book.ch10_study.store import MANIFEST, StudyStore, read_manifest, setup_key
@@ -47,7 +47,7 @@ def run_study(config, folder, scheduler=None, workers: int = 2, progress: bool =
     store = StudyStore(folder)
     setups = sample(space, n_setups)
     book = space.book_setup()
-    with (client_for(scheduler, workers) if scheduler != SERIAL else _no_client()) as client:
+    with (LazyClient(scheduler, workers) if scheduler != SERIAL else _no_client()) as client:
         def evaluate_many(batch):
             return run_setups(batch, base, store, scheduler=scheduler, workers=workers, progress=progress,
                               client=client)
@@ -80,7 +80,7 @@ def run_study(config, folder, scheduler=None, workers: int = 2, progress: bool =
                 "keys": [setup_key(s, base) for s in setups], "book_key": setup_key(book, base)}
     _write_json(folder / MANIFEST, manifest)
     if validation:          # after the study's products, so a failed validation loses none of them
-        with (client_for(scheduler, workers) if scheduler != SERIAL else _no_client()) as client:
+        with (LazyClient(scheduler, workers) if scheduler != SERIAL else _no_client()) as client:
             run_validation(space, base, setups, claims, folder, config.plant, scheduler=scheduler,
                            workers=workers, client=client, progress=progress)
     return manifest
