@@ -8,6 +8,7 @@ from frictionlib.book.config import REQUIRED_INPUTS, BookConfig, Setup
 from frictionlib.controllers import SlidingModeParams
 from frictionlib.friction.asperity import AsperityParams
 from frictionlib.params import PACKAGE_DATA
+from frictionlib.book import manifest
 from frictionlib.book.results import MissingResultError, ResultStore
 
 
@@ -80,9 +81,14 @@ def test_missing_section_and_key(tmp_path):
 
 def test_missing_result_names_file_step_and_command(tmp_path):
     config = BookConfig.load().with_results(tmp_path / "results")
-    with pytest.raises(MissingResultError, match=r"gms_identified\.json is missing.*'gms_identified'.*make results"):
+    # no manifest in the folder: the file and the command
+    with pytest.raises(MissingResultError, match=r"gms_identified\.json is missing: run `make results`"):
         config.results.identified_gms()
-    with pytest.raises(MissingResultError, match="unknown result name"):
+    # the folder's manifest names the step that produced it
+    manifest.write(config.results.folder, {"gms_identified": {"products": {"gms_identified.json": "0" * 64}}})
+    with pytest.raises(MissingResultError, match=r"gms_identified\.json is missing.*step 'gms_identified'.*make results"):
+        config.results.identified_gms()
+    with pytest.raises(MissingResultError, match=r"no_such_table\.csv is missing: run `make results`"):
         config.results.read_csv("no_such_table.csv")
 
 

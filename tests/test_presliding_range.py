@@ -84,7 +84,7 @@ def _inputs_with_few_surfaces(tmp_path, surfaces=2):
 def test_the_book_states_one_range_and_the_store_gives_it(tmp_path):
     config = BookConfig.load(_inputs_with_few_surfaces(tmp_path), tmp_path / "results")
     store = config
-    with pytest.raises(MissingResultError, match="friction_phenomena"):
+    with pytest.raises(MissingResultError, match=r"presliding_range\.json is missing"):
         store.results.presliding_range()
     fp.steps.produce_friction_phenomena(store)
     scan, settings = fp.book_presliding_range(config)

@@ -19,9 +19,15 @@ sets) and holds the shared setup parsed and validated at load time:
 Nothing in an experiment reads ``data/`` on its own: a file that is missing is
 an error at load time (inputs) or at first use (derived results, with the
 command that produces them).
+
+While an :func:`access_log` is open, every configuration notes what is asked of
+it: the input files behind each attribute taken (``sources``), each section, each
+real data set (``external_path``). The pipeline records that for each step, so
+that editing one input file reruns only the steps that read it.
 """
 from __future__ import annotations
 
+import contextlib
 import types
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -66,8 +72,39 @@ class Setup(ParameterSet):
         return self.control_period / self.substeps
 
 
+#: the attributes whose taking an access log notes (the parsed inputs and the raw sections)
+_LOGGED = frozenset({"setup", "plant", "reference", "controllers", "noise", "paper", "sections"})
+
+
 def _frozen(d: dict) -> Mapping:
     return types.MappingProxyType(dict(d))
+
+
+class AccessLog:
+    """What the configurations were asked for while the log was open: input file names, real data paths."""
+
+    def __init__(self):
+        self.inputs: set[str] = set()
+        self.external: set[str] = set()
+
+
+_OPEN_LOGS: list[AccessLog] = []
+
+
+@contextlib.contextmanager
+def access_log():
+    """Log what every :class:`BookConfig` is asked for inside the ``with`` block (yields the :class:`AccessLog`)."""
+    log = AccessLog()
+    _OPEN_LOGS.append(log)
+    try:
+        yield log
+    finally:
+        _OPEN_LOGS.remove(log)
+
+
+def _note(kind: str, names) -> None:
+    for log in _OPEN_LOGS:
+        getattr(log, kind).update(names)
 
 
 @dataclass(frozen=True, eq=False)
@@ -84,6 +121,17 @@ class BookConfig:
     noise: object            # NoiseParams
     paper: Mapping           # the paper's numbers (read-only)
     sections: Mapping = field(repr=False)  # file stem -> raw JSON of every other input file
+    #: attribute -> the input files it was read from (what an access log notes when it is taken)
+    sources: Mapping = field(repr=False, default_factory=lambda: _frozen({}))
+
+    def __getattribute__(self, name):
+        if _OPEN_LOGS and name in _LOGGED:
+            sources = object.__getattribute__(self, "sources")
+            if name == "sections":   # the raw sections taken whole: every section file counts as read
+                _note("inputs", (f"{stem}.json" for stem in object.__getattribute__(self, "sections")))
+            else:
+                _note("inputs", sources.get(name, ()))
+        return object.__getattribute__(self, name)
 
     @classmethod
     def load(cls, inputs: str | Path | None = None, results: str | Path | None = None,
@@ -122,6 +170,9 @@ class BookConfig:
             noise=NoiseParams.from_dict(raw["noise"], source="noise.json"),
             paper=_frozen(raw["paper_results"]),
             sections=_frozen(sections),
+            sources=_frozen({"setup": ("setup.json",), "plant": ("plant_asperity.json",),
+                             "reference": ("reference_random.json",), "controllers": ("controllers.json",),
+                             "noise": ("noise.json",), "paper": ("paper_results.json",)}),
         )
 
     def with_results(self, results: str | Path) -> "BookConfig":
@@ -135,9 +186,11 @@ class BookConfig:
         With ``cls`` (a :class:`~frictionlib.params.ParameterSet`) the entry is
         parsed and validated into it; without, the raw JSON is returned.
         """
-        if name not in self.sections:
+        _note("inputs", (f"{name}.json",))
+        sections = object.__getattribute__(self, "sections")   # this one section, not all of them
+        if name not in sections:
             raise KeyError(f"the inputs folder {self.inputs} has no {name}.json")
-        d = self.sections[name]
+        d = sections[name]
         source = f"{name}.json"
         if key is not None:
             if not isinstance(d, dict) or key not in d:
@@ -148,6 +201,7 @@ class BookConfig:
     def external_path(self, *parts: str) -> Path:
         """A file or folder of the real data sets; an error naming it if it is missing."""
         path = self.external.joinpath(*parts)
+        _note("external", (Path(*parts).as_posix(),))
         if not path.exists():
             raise FileNotFoundError(f"{path} does not exist (the real data sets live in {self.external})")
         return path

@@ -1,4 +1,4 @@
-"""The one pipeline that produces the book's derived results, in dependency order.
+"""The one pipeline that produces the book's derived results, in dependency order, rerunning only what changed.
 
 What one chapter derives and another uses (the identified GMS, the v1 law, the
 tuned gains, every table of ``data/results/``) is produced here, and the
@@ -13,23 +13,37 @@ through ``config.results`` and reads only the products of the steps it
         ...
         config.results.write_params("gms_identified.json", params)
 
-Running it (``make results`` calls the first line)::
+Running it (``make results`` calls the first line, ``make results FORCE=1`` the second)::
 
-    python -m frictionlib.book.pipeline                     # every step, from scratch, into data/results
+    python -m frictionlib.book.pipeline                     # the stale steps, with the reason for each
+    python -m frictionlib.book.pipeline --force             # every step, from scratch
+    python -m frictionlib.book.pipeline --plan              # what is stale and why; runs nothing
     python -m frictionlib.book.pipeline --results /tmp/r    # into another folder
-    python -m frictionlib.book.pipeline --only table2       # one step, its needs read from the store
+    python -m frictionlib.book.pipeline --only table2       # one step, in place, its needs read from the store
     python -m frictionlib.book.pipeline --list              # the steps in order
 
-"From scratch" means: all steps run in dependency order into an empty
-temporary folder, so no step can read a stale product, and each step runs in
-a folder of its own holding only the products of the steps it needs (directly
-or through them), so a step that reads a product it does not declare fails at
-once; only when every step has succeeded are the products moved into the
-results folder (files of the folder that no step produces, e.g. the study
-store, are left alone).
-Independent steps run in parallel worker processes (``--workers``, default 2,
-the cores of the project's machine); every step is deterministic, so the
-order of completion changes nothing.
+Every run records, in ``manifest.json`` of the results folder (committed with the
+products; :mod:`frictionlib.book.manifest`), what each step was computed from: the input
+files it read (logged by the configuration while the step runs), the real data it
+opened, the upstream products it was given, the version of its code (the ``frictionlib``
+modules it imports, docstrings left out) and its products. A step is *stale* when one
+of those changed, or a step it needs is stale (:mod:`frictionlib.book.staleness`). The
+staleness check is the step registry's own, not a workflow tool's: doit keeps its state in
+a database per machine, with times, and snakemake tracks files, while this state must travel
+with a clone and name what a step read through its configuration; a committed manifest
+checked by the registry does both in a few lines.
+
+The stale steps (or, with ``--force``, all of them) run in dependency order in a
+temporary folder, each in a folder of its own holding only the products of the steps
+it needs (directly or through them; those of steps that are not rerun are copied from
+the store), so a step that reads a product it does not declare fails at once, and no
+step reads a product that is about to be recomputed; only when every step has
+succeeded are the products moved into the results folder and the manifest updated
+(files of the folder that no step produces are left alone). Independent steps run in
+parallel worker processes (``--workers``, default 2, the cores of the project's
+machine); every step is deterministic, so the order of completion changes nothing.
+What is not tracked: the versions of third-party packages and of Python (pinned by
+``constraints.txt``); after changing them, run with ``--force``.
 
 :func:`compare` holds a regenerated folder against the stored one, product by
 product, with the tolerance each product declares (:class:`Product`); the
@@ -39,7 +53,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import json
 import math
 import shutil
 import sys
@@ -49,6 +62,14 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Sequence
+
+from frictionlib.book import manifest, staleness
+from frictionlib.book.compare import compare_products
+from frictionlib.book.config import BookConfig, access_log
+from frictionlib.book.manifest import CodeIndex
+
+__all__ = ["STEPS", "STEP_MODULES", "Product", "Step", "collect", "compare", "describe", "main", "order", "plan",
+           "record_current", "run", "step", "update", "upstream"]
 
 #: modules that declare pipeline steps (imported to collect them), one line each
 STEP_MODULES = (
@@ -138,14 +159,6 @@ def collect() -> dict[str, Step]:
     return STEPS
 
 
-def producer_of(product: str) -> str | None:
-    """The step that produces ``product`` (None if no step does)."""
-    for s in collect().values():
-        if any(p.name == product for p in s.products):
-            return s.name
-    return None
-
-
 def order(names: Sequence[str] | None = None) -> list[str]:
     """``names`` (default: all steps) and everything they need, in dependency order (ties by name)."""
     steps = STEPS
@@ -174,32 +187,41 @@ def upstream(name: str) -> list[str]:
     return [n for n in order([name]) if n != name]
 
 
-def _run_one(name: str, inputs: str, results: str, external: str, isolated: bool = False) -> tuple[str, float]:
+def _given(name: str) -> list[str]:
+    return staleness.upstream_products(STEPS, name)
+
+
+def _run_one(name: str, inputs: str, results: str, external: str, isolated: bool = False) -> tuple[str, float, dict]:
     """Run one step in this process (also the worker entry point): the configuration is rebuilt from its folders.
 
     isolated : run the step in a folder of its own that holds only the products of the steps it
         needs (directly or not), then move its products into ``results``; a step that reads a
         product it does not declare a need for fails at once, whatever the order of the run.
-    """
-    from frictionlib.book.config import BookConfig
 
+    Returns the step's name, its run time and what it was computed from (a manifest entry
+    without ``code``: the input files and real data it read, the products it was given, its products).
+    """
     collect()
     folder = Path(results)
     if isolated:
         folder = Path(tempfile.mkdtemp(prefix=f".step-{name}-", dir=results))
-        for need in upstream(name):
-            for p in STEPS[need].products:
-                source, dest = Path(results) / p.name, folder / p.name
-                dest.parent.mkdir(parents=True, exist_ok=True)
-                shutil.copy2(source, dest)
+        for product in _given(name):
+            dest = folder / product
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(Path(results) / product, dest)
     try:
         config = BookConfig.load(inputs, folder, external)
-        started = time.perf_counter()
-        STEPS[name].run(config)
-        seconds = time.perf_counter() - started
+        record = {"upstream": {p: manifest.digest(folder / p) for p in _given(name) if (folder / p).is_file()}}
+        with access_log() as log:
+            started = time.perf_counter()
+            STEPS[name].run(config)
+            seconds = time.perf_counter() - started
         missing = [p.name for p in STEPS[name].products if not config.results.exists(p.name)]
         if missing:
             raise RuntimeError(f"pipeline step {name!r} did not write its product(s) {missing}")
+        for kind, base, names in (("inputs", Path(inputs), log.inputs), ("external", Path(external), log.external)):
+            record[kind] = {n: manifest.digest(base / n) if (base / n).exists() else None for n in sorted(names)}
+        record["products"] = {p.name: manifest.digest(folder / p.name) for p in STEPS[name].products}
         if isolated:
             for p in STEPS[name].products:
                 dest = Path(results) / p.name
@@ -208,7 +230,16 @@ def _run_one(name: str, inputs: str, results: str, external: str, isolated: bool
     finally:
         if isolated:
             shutil.rmtree(folder, ignore_errors=True)
-    return name, seconds
+    return name, seconds, record
+
+
+def _check(steps: Sequence[str] | None, workers: int) -> None:
+    collect()
+    for n in steps or ():
+        if n not in STEPS:
+            raise KeyError(f"no pipeline step {n!r}; the steps are {sorted(STEPS)}")
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers must be a positive integer, got {workers!r}")
 
 
 def run(config, steps: Sequence[str] | None = None, workers: int = 2, fresh: bool = True,
@@ -219,44 +250,79 @@ def run(config, steps: Sequence[str] | None = None, workers: int = 2, fresh: boo
         into ``config.results`` at the end (from scratch). With ``fresh=False`` only the
         named ``steps`` run, in place, reading their needs from the store.
     workers : parallel worker processes for independent steps (1 = in this process)
+
+    The manifest of the results folder gets the entries of the steps run (with ``fresh`` and
+    every step, it is written anew).
     """
-    collect()
-    if steps is not None:
-        for n in steps:
-            if n not in STEPS:
-                raise KeyError(f"no pipeline step {n!r}; the steps are {sorted(STEPS)}")
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise ValueError(f"workers must be a positive integer, got {workers!r}")
+    _check(steps, workers)
     names = order(steps) if fresh else list(steps if steps is not None else order())
-    target = config.results.folder
-    target.mkdir(parents=True, exist_ok=True)
     if fresh:
-        scratch = Path(tempfile.mkdtemp(prefix=".pipeline-", dir=target.parent))
+        _run_isolated(config, names, workers, log, anew=steps is None)
     else:
-        scratch = target
-    folders = (str(config.inputs), str(scratch), str(config.external))
-    try:
-        _execute(names, folders, workers, log, isolated=fresh)
-        if fresh:
-            for n in names:
-                for p in STEPS[n].products:
-                    dest = target / p.name
-                    dest.parent.mkdir(parents=True, exist_ok=True)
-                    shutil.move(str(scratch / p.name), dest)
-    finally:
-        if fresh:
-            shutil.rmtree(scratch, ignore_errors=True)
+        config.results.folder.mkdir(parents=True, exist_ok=True)
+        code = CodeIndex()
+        versions = {n: code.version(STEPS[n].run.__module__) for n in names}
+        records = _execute(names, (str(config.inputs), str(config.results.folder), str(config.external)),
+                           workers, log, isolated=False)
+        _write_manifest(config, versions, records, anew=False)
     return names
 
 
-def _execute(names: list[str], folders: tuple[str, str, str], workers: int, log, isolated: bool = False) -> None:
+def plan(config, code: CodeIndex | None = None) -> dict[str, list[str]]:
+    """``{step: [reason, ...]}`` of every stale step of ``config.results``, in dependency order (empty: all current)."""
+    collect()
+    folders = staleness.Folders(config.inputs, config.results.folder, config.external)
+    return staleness.plan(STEPS, order(), manifest.read(config.results.folder)["steps"], folders,
+                          CodeIndex() if code is None else code)
+
+
+def update(config, workers: int = 2, log=sys.stderr, stale: dict[str, list[str]] | None = None) -> list[str]:
+    """Rerun the stale steps (:func:`plan`, or ``stale`` if given) as a from-scratch run does; returns them."""
+    _check(None, workers)
+    names = list(plan(config) if stale is None else stale)
+    if names:
+        _run_isolated(config, names, workers, log, anew=False)
+    return names
+
+
+def _run_isolated(config, names: list[str], workers: int, log, anew: bool) -> None:
+    target = config.results.folder
+    target.mkdir(parents=True, exist_ok=True)
+    code = CodeIndex()
+    versions = {n: code.version(STEPS[n].run.__module__) for n in names}
+    scratch = Path(tempfile.mkdtemp(prefix=".pipeline-", dir=target.parent))
+    try:
+        # the products of the steps that are not rerun, for the rerun steps that need them
+        for product in sorted({p for n in names for p in _given(n)} - {p.name for n in names for p in STEPS[n].products}):
+            dest = scratch / product
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(target / product, dest)
+        records = _execute(names, (str(config.inputs), str(scratch), str(config.external)), workers, log, isolated=True)
+        for n in names:
+            for p in STEPS[n].products:
+                dest = target / p.name
+                dest.parent.mkdir(parents=True, exist_ok=True)
+                shutil.move(str(scratch / p.name), dest)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+    _write_manifest(config, versions, records, anew)
+
+
+def _write_manifest(config, versions: dict, records: dict, anew: bool) -> None:
+    entries = {} if anew else dict(manifest.read(config.results.folder)["steps"])
+    entries.update({n: {"code": versions[n], **records[n]} for n in records})
+    manifest.write(config.results.folder, entries, keep=STEPS)
+
+
+def _execute(names: list[str], folders: tuple[str, str, str], workers: int, log, isolated: bool = False) -> dict:
     pending = list(names)
     done: set[str] = set()
+    records = {}
     if workers == 1:
         for n in pending:
-            _, seconds = _run_one(n, *folders, isolated)
+            _, seconds, records[n] = _run_one(n, *folders, isolated)
             print(f"pipeline: {n} done ({seconds:.1f} s)", file=log)
-        return
+        return records
     with ProcessPoolExecutor(max_workers=workers) as pool:
         running = {}
         while pending or running:
@@ -269,128 +335,80 @@ def _execute(names: list[str], folders: tuple[str, str, str], workers: int, log,
             finished, _ = wait(running, return_when=FIRST_COMPLETED)
             for fut in finished:
                 n = running.pop(fut)
-                _, seconds = fut.result()  # re-raises a step's error
+                _, seconds, records[n] = fut.result()  # re-raises a step's error
                 done.add(n)
                 print(f"pipeline: {n} done ({seconds:.1f} s)", file=log)
+    return records
+
+
+def record_current(config) -> dict[str, dict]:
+    """Write the manifest of the store ``config.results`` from the files there, without running a step.
+
+    A one-off for adopting a store that the current code and inputs produced (as the
+    regeneration test proves): every product is hashed as it is. What a step reads is kept
+    from its earlier entry, if it has one; else it is guessed from its code
+    (:func:`frictionlib.book.staleness.static_reads`, more reads than a run logs), until its
+    first run records it. Returns the entries written.
+    """
+    collect()
+    folders = staleness.Folders(config.inputs, config.results.folder, config.external)
+    code = CodeIndex()
+    old = manifest.read(config.results.folder)["steps"]
+    input_files = sorted(p.name for p in config.inputs.glob("*.json"))
+    attributes = {**config.sources, "sections": [f"{stem}.json" for stem in config.sections]}
+    entries = {}
+    for n in order():
+        module = STEPS[n].run.__module__
+        scanned = [m for m in code.closure(module) if m != BookConfig.__module__]   # the reader itself reads all
+        guessed, external = staleness.static_reads(scanned, code, input_files, attributes)
+        entries[n] = staleness.snapshot(old.get(n), code.version(module), _given(n), [p.name for p in STEPS[n].products],
+                                        folders, guessed, external)
+    manifest.write(config.results.folder, entries, keep=STEPS)
+    return entries
 
 
 # ---------------------------------------------------------------------------------------------
 # holding a regenerated folder against the stored one
 
 def compare(stored: str | Path, fresh: str | Path, steps: Sequence[str] | None = None) -> list[str]:
-    """Differences between the products of ``steps`` (default: all) in two folders; empty if they agree."""
+    """Differences between the products of ``steps`` (default: all) in two folders; empty if they agree
+    (:func:`frictionlib.book.compare.compare_products`)."""
     collect()
-    stored, fresh = Path(stored), Path(fresh)
-    problems: list[str] = []
-    for n in order(steps):
-        for p in STEPS[n].products:
-            a, b = stored / p.name, fresh / p.name
-            if not a.is_file():
-                problems.append(f"{p.name}: not in the stored results {stored}")
-            elif not b.is_file():
-                problems.append(f"{p.name}: not regenerated")
-            else:
-                problems += [f"{p.name}: {d}" for d in _compare_file(a, b, p)]
-    return problems
-
-
-def _compare_file(a: Path, b: Path, p: Product) -> list[str]:
-    suffix = a.suffix.lower()
-    if suffix == ".csv":
-        return _compare_csv(a, b, p)
-    if suffix == ".json":
-        try:
-            return _compare_json(json.loads(a.read_text()), json.loads(b.read_text()), p, "")
-        except json.JSONDecodeError as exc:
-            return [f"not valid JSON ({exc})"]
-    if suffix == ".png":
-        return _compare_png(a, b, p)
-    return [] if a.read_bytes() == b.read_bytes() else ["bytes differ"]
-
-
-def _compare_csv(a: Path, b: Path, p: Product) -> list[str]:
-    import numpy as np
-    import pandas as pd
-
-    try:
-        x, y = pd.read_csv(a), pd.read_csv(b)
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        return [f"not a readable CSV ({exc})"]
-    if list(x.columns) != list(y.columns):
-        return [f"columns differ: {list(x.columns)} vs {list(y.columns)}"]
-    if len(x) != len(y):
-        return [f"{len(x)} rows stored, {len(y)} regenerated"]
-    out = []
-    for col in x.columns:
-        u, v = x[col], y[col]
-        if pd.api.types.is_numeric_dtype(u) and pd.api.types.is_numeric_dtype(v):
-            u, v = u.to_numpy(float), v.to_numpy(float)
-            same = np.isclose(u, v, rtol=p.rtol, atol=p.atol, equal_nan=True) | (u == v)
-            if not same.all():
-                i = int(np.flatnonzero(~same)[0])
-                out.append(f"column {col!r} differs in {int((~same).sum())} row(s), first row {i}: "
-                           f"stored {u[i]!r}, regenerated {v[i]!r} (rtol {p.rtol:g})")
-        else:
-            diff = u.fillna("").astype(str).to_numpy() != v.fillna("").astype(str).to_numpy()
-            if diff.any():
-                i = int(np.flatnonzero(diff)[0])
-                out.append(f"column {col!r} differs in {int(diff.sum())} row(s), first row {i}: "
-                           f"stored {u.iloc[i]!r}, regenerated {v.iloc[i]!r}")
-    return out
-
-
-def _compare_json(x, y, p: Product, where: str) -> list[str]:
-    here = where or "(top)"
-    if isinstance(x, bool) or isinstance(y, bool) or not (
-            isinstance(x, (int, float)) and isinstance(y, (int, float))):
-        if type(x) is not type(y) and not (isinstance(x, (int, float)) and isinstance(y, (int, float))):
-            return [f"{here}: stored {x!r}, regenerated {y!r}"]
-    if isinstance(x, dict):
-        if set(x) != set(y):
-            return [f"{here}: keys differ: {sorted(set(x) ^ set(y))}"]
-        return [d for k in x for d in _compare_json(x[k], y[k], p, f"{where}.{k}")]
-    if isinstance(x, list):
-        if len(x) != len(y):
-            return [f"{here}: {len(x)} items stored, {len(y)} regenerated"]
-        return [d for i, (u, v) in enumerate(zip(x, y)) for d in _compare_json(u, v, p, f"{where}[{i}]")]
-    if isinstance(x, (int, float)) and not isinstance(x, bool):
-        if x == y or (isinstance(x, float) and isinstance(y, float) and math.isnan(x) and math.isnan(y)):
-            return []
-        if math.isfinite(x) and math.isfinite(y) and abs(x - y) <= p.atol + p.rtol * abs(y):
-            return []
-        return [f"{here}: stored {x!r}, regenerated {y!r} (rtol {p.rtol:g})"]
-    return [] if x == y else [f"{here}: stored {x!r}, regenerated {y!r}"]
-
-
-def _compare_png(a: Path, b: Path, p: Product) -> list[str]:
-    import matplotlib.image
-    import numpy as np
-
-    x, y = matplotlib.image.imread(a), matplotlib.image.imread(b)
-    if x.shape != y.shape:
-        return [f"image sizes differ: {x.shape} vs {y.shape}"]
-    worst = float(np.max(np.abs(x.astype(float) - y.astype(float)))) if x.size else 0.0
-    return [] if worst <= p.atol else [f"pixels differ by up to {worst:.3g} (atol {p.atol:g})"]
+    return compare_products(stored, fresh, [p for n in order(steps) for p in STEPS[n].products])
 
 
 # ---------------------------------------------------------------------------------------------
 # command line
+
+def describe(stale: dict[str, list[str]], folder: Path) -> str:
+    """The plan in words: each stale step with its reasons, or that nothing is stale."""
+    if not stale:
+        return f"pipeline: nothing is stale, the {len(STEPS)} steps' products in {folder} are current"
+    lines = [f"pipeline: {len(stale)} of {len(STEPS)} steps are stale and rerun:"]
+    lines += [f"  {n}: {'; '.join(why)}" for n, why in stale.items()]
+    return "\n".join(lines)
+
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m frictionlib.book.pipeline", description=__doc__.split("\n")[0])
     parser.add_argument("--inputs", help="folder of the input parameter sets (default: the package data)")
     parser.add_argument("--results", help="folder of the derived results (default: <inputs>/results)")
     parser.add_argument("--external", help="folder of the real data sets (default: <inputs>/external)")
-    parser.add_argument("--only", nargs="+", metavar="STEP", help="run only these steps, in place")
+    what = parser.add_mutually_exclusive_group()
+    what.add_argument("--plan", "--dry-run", action="store_true", help="print the stale steps and why, run nothing")
+    what.add_argument("--force", action="store_true", help="rerun every step from scratch")
+    what.add_argument("--only", nargs="+", metavar="STEP", help="run only these steps, in place")
+    what.add_argument("--record-current", action="store_true",
+                      help="one-off: write the manifest from the products there (a store the current code produced)")
+    what.add_argument("--list", action="store_true", help="list the steps in dependency order and exit")
+    what.add_argument("--compare", metavar="FOLDER",
+                      help="compare the results folder with FOLDER (e.g. a fresh run) and exit")
     parser.add_argument("--workers", type=int, default=2, help="parallel worker processes (default 2)")
-    parser.add_argument("--list", action="store_true", help="list the steps in dependency order and exit")
-    parser.add_argument("--compare", metavar="FOLDER",
-                        help="compare the results folder with FOLDER (e.g. a fresh run) and exit")
     args = parser.parse_args(argv)
-    from frictionlib.book.config import BookConfig
 
     config = BookConfig.load(args.inputs, args.results, args.external)
     collect()
+    folder = config.results.folder
     if args.list:
         for n in order():
             s = STEPS[n]
@@ -398,13 +416,23 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"{n}{needs}: {', '.join(p.name for p in s.products)}")
         return 0
     if args.compare:
-        problems = compare(config.results.folder, args.compare)
+        problems = compare(folder, args.compare)
         print("\n".join(problems) if problems else "the two folders agree")
         return 1 if problems else 0
+    if args.record_current:
+        entries = record_current(config)
+        print(f"pipeline: recorded {len(entries)} steps from the files in {folder} into {manifest.MANIFEST_FILE}")
+        return 0
     started = time.perf_counter()
-    ran = run(config, args.only, workers=args.workers, fresh=args.only is None)
-    print(f"pipeline: {len(ran)} step(s) in {time.perf_counter() - started:.1f} s into {config.results.folder}",
-          file=sys.stderr)
+    if args.force or args.only:
+        ran = run(config, args.only, workers=args.workers, fresh=args.only is None)
+    else:
+        stale = plan(config)
+        print(describe(stale, folder), flush=True)
+        if args.plan or not stale:
+            return 0
+        ran = update(config, workers=args.workers, stale=stale)
+    print(f"pipeline: {len(ran)} step(s) in {time.perf_counter() - started:.1f} s into {folder}", file=sys.stderr)
     return 0
 
 

@@ -5,7 +5,8 @@ other, e.g. a temporary folder when the tests regenerate everything). Pipeline
 steps (:mod:`frictionlib.book.pipeline`) write their products through it; chapters
 and later steps read them through it. Reading a product that is not there
 raises :class:`MissingResultError`, which names the file, the pipeline step
-that produces it and the command to run; nothing falls back to a default.
+that produced it (from the folder's manifest, :mod:`frictionlib.book.manifest`)
+and the command to run; nothing falls back to a default.
 
 Formats, stated once: tables are CSV written with ``float_format="%.10g"``
 (ten significant figures: far below every interval the book prints, and a
@@ -18,6 +19,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from frictionlib.book import manifest
 from frictionlib.params import read_json, write_json
 
 #: text form of the floats in result tables
@@ -47,16 +49,15 @@ class ResultStore:
         return self.path(name).is_file()
 
     def require(self, name: str) -> Path:
-        """The path of ``name``, or :class:`MissingResultError` naming the step and the command that produce it."""
+        """The path of ``name``, or :class:`MissingResultError` naming the step (from the folder's manifest)
+        and the command that produce it."""
         path = self.path(name)
         if path.is_file():
             return path
-        from frictionlib.book.pipeline import producer_of
-
-        step = producer_of(name)
-        made_by = f"the pipeline step {step!r}" if step else "no pipeline step (unknown result name)"
+        step = manifest.producer(self.folder, name)
+        made_by = f"; it is produced by the pipeline step {step!r}" if step else ""
         raise MissingResultError(
-            f"{path} is missing; it is produced by {made_by}: run `make results` "
+            f"{path} is missing{made_by}: run `make results` "
             f"(or `python -m frictionlib.book.pipeline --results {self.folder}`)")
 
     # -- generic readers and writers ------------------------------------------------------
