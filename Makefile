@@ -23,7 +23,7 @@ ifneq ($(shell grep -qw avx2 /proc/cpuinfo 2>/dev/null && echo yes),)
 export OPENBLAS_CORETYPE := Haswell
 endif
 
-.PHONY: book results test unit nbval html browser mathjax execute bench clean study
+.PHONY: book results test unit nbval html browser mathjax execute bench clean study lab
 
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -31,17 +31,19 @@ $(STAMP): pyproject.toml constraints.txt
 	$(BIN)/python -m pip install --quiet -c constraints.txt -e ".[book,test,study]"
 	touch $(STAMP)
 
-## make results: produce every derived result of data/results/ from scratch, in dependency order
+## make results: rerun the pipeline steps whose inputs, code or upstream products changed since
+## data/results/manifest.json recorded them (it names each and why; nothing stale: done in seconds);
+## make results FORCE=1: every step from scratch; make results PLAN=1: only say what is stale
 results: $(STAMP)
-	$(BIN)/python -m frictionlib.book.pipeline
+	$(BIN)/python -m frictionlib.book.pipeline $(if $(FORCE),--force) $(if $(PLAN),--plan)
 
 ## make study: the study of plausible setups (chapter 10) into data/study/ (a LocalCluster of 2 workers,
 ## or the dask scheduler named by FRICTIONLIB_DASK_SCHEDULER); a rerun computes only what the store lacks
 study: $(STAMP)
 	$(BIN)/python -m frictionlib.book.ch10_study
 
-## make book: the derived results from scratch, the study (computes only what its store lacks), every
-## chapter re-executed in a fresh kernel, the HTML
+## make book: the stale derived results (make results), the study (computes only what its store lacks),
+## every chapter re-executed in a fresh kernel, the HTML
 book: $(STAMP)
 	$(MAKE) --no-print-directory results
 	$(MAKE) --no-print-directory study
@@ -54,6 +56,12 @@ execute: $(STAMP)
 	MPLBACKEND=module://matplotlib_inline.backend_inline PYTHONHASHSEED=0 \
 	$(BIN)/jupyter nbconvert --to notebook --execute --inplace \
 	    --ExecutePreprocessor.timeout=1200 --ExecutePreprocessor.record_timing=False --ExecutePreprocessor.kernel_name=python3 $(NB)
+
+## make lab: JupyterLab on the chapters; it runs from .venv, so the kernel python3 is the project's
+## environment, with the same settings as make execute (the pinned floating point above, hash seed, backend)
+lab: $(STAMP)
+	MPLBACKEND=module://matplotlib_inline.backend_inline PYTHONHASHSEED=0 \
+	$(BIN)/jupyter lab --ServerApp.root_dir=$(CURDIR) chapters
 
 ## make mathjax: the pinned MathJax (npm registry), needs npm on the PATH
 mathjax: $(MATHJAX)
