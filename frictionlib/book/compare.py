@@ -13,6 +13,10 @@ import math
 from pathlib import Path
 from typing import Sequence
 
+import matplotlib.image
+import numpy as np
+import pandas as pd
+
 __all__ = ["compare_products"]
 
 
@@ -46,9 +50,6 @@ def _compare_file(a: Path, b: Path, p) -> list[str]:
 
 
 def _compare_csv(a: Path, b: Path, p) -> list[str]:
-    import numpy as np
-    import pandas as pd
-
     try:
         x, y = pd.read_csv(a), pd.read_csv(b)
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
@@ -100,9 +101,6 @@ def _compare_json(x, y, p, where: str) -> list[str]:
 
 
 def _compare_png(a: Path, b: Path, p) -> list[str]:
-    import matplotlib.image
-    import numpy as np
-
     x, y = matplotlib.image.imread(a), matplotlib.image.imread(b)
     if x.shape != y.shape:
         return [f"image sizes differ: {x.shape} vs {y.shape}"]

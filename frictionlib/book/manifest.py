@@ -94,10 +94,7 @@ class CodeIndex:
     """
 
     def __init__(self, root: str | Path | None = None):
-        if root is None:
-            import frictionlib
-            root = Path(frictionlib.__file__).resolve().parent.parent
-        self.root = Path(root)
+        self.root = Path(__file__).resolve().parents[2] if root is None else Path(root)   # .../frictionlib/book/
         if not (self.root / "frictionlib" / "__init__.py").is_file():
             raise FileNotFoundError(f"root {self.root} holds no frictionlib package")
         self._trees: dict[str, ast.Module] = {}
