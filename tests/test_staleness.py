@@ -5,7 +5,7 @@ import shutil
 import pytest
 
 from frictionlib.book import manifest, pipeline, staleness
-from frictionlib.book.config import REQUIRED_INPUTS, BookConfig, access_log
+from frictionlib.book.config import BookConfig, access_log
 from frictionlib.book.manifest import MACHINERY, CodeIndex
 from frictionlib.params import PACKAGE_DATA
 
@@ -17,8 +17,8 @@ def toy(monkeypatch, tmp_path):
     monkeypatch.setattr(pipeline, "STEP_MODULES", ())
     inputs = tmp_path / "inputs"
     inputs.mkdir()
-    for name in REQUIRED_INPUTS:
-        shutil.copy(PACKAGE_DATA / name, inputs / name)
+    for path in PACKAGE_DATA.glob("*.json"):
+        shutil.copy(path, inputs / path.name)
     (inputs / "toy_a.json").write_text(json.dumps({"value": 1.0}))
     (inputs / "toy_b.json").write_text(json.dumps({"value": 5.0}))
 
