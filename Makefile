@@ -43,19 +43,23 @@ study: $(STAMP)
 	$(BIN)/python -m frictionlib.book.ch10_study
 
 ## make book: the stale derived results (make results), the study (computes only what its store lacks),
-## every chapter re-executed in a fresh kernel, the HTML
+## each chapter whose stamp changed (its code cells, the code it imports, data/) re-executed in a fresh
+## kernel, the HTML; make book FORCE=1: every result from scratch and every chapter re-executed
 book: $(STAMP)
 	$(MAKE) --no-print-directory results
 	$(MAKE) --no-print-directory study
-	for nb in $(CHAPTERS); do $(MAKE) --no-print-directory execute NB=$$nb; done
+	stale="$$($(BIN)/python -m frictionlib.book.stamps stale $(if $(FORCE),--all) $(CHAPTERS))"; \
+	for nb in $$stale; do $(MAKE) --no-print-directory execute NB=$$nb; done
 	$(MAKE) --no-print-directory html
 
-## make execute NB=chapters/xx.ipynb: re-execute one chapter in place (top to bottom, one kernel)
+## make execute NB=chapters/xx.ipynb: re-execute one chapter in place (top to bottom, one kernel) and
+## record its stamp in chapters/stamps.json
 execute: $(STAMP)
 	@echo "executing $(NB)"
 	MPLBACKEND=module://matplotlib_inline.backend_inline PYTHONHASHSEED=0 \
 	$(BIN)/jupyter nbconvert --to notebook --execute --inplace \
 	    --ExecutePreprocessor.timeout=1200 --ExecutePreprocessor.record_timing=False --ExecutePreprocessor.kernel_name=python3 $(NB)
+	$(BIN)/python -m frictionlib.book.stamps record $(NB)
 
 ## make lab: JupyterLab on the chapters; it runs from .venv, so the kernel python3 is the project's
 ## environment, with the same settings as make execute (the pinned floating point above, hash seed, backend)

@@ -135,19 +135,26 @@ class CodeIndex:
 
     def imports(self, module: str) -> set[str]:
         """The ``frictionlib`` modules ``module`` imports anywhere in its code (with their packages)."""
-        if module in self._imports:
-            return self._imports[module]
-        is_package = self.file(module).name == "__init__.py"
+        if module not in self._imports:
+            package = module.split(".")
+            if self.file(module).name != "__init__.py":
+                package = package[:-1]
+            self._imports[module] = self._imported(self._tree(module), package)
+        return self._imports[module]
+
+    def imports_of_source(self, text: str) -> set[str]:
+        """The ``frictionlib`` modules a piece of top-level code (a notebook's cells) imports."""
+        return self._imported(ast.parse(text), [])
+
+    def _imported(self, tree: ast.AST, package: list[str]) -> set[str]:
         found: set[str] = set()
-        for node in _statements(self._tree(module)):
+        for node in _statements(tree):
             if isinstance(node, ast.Import):
                 found.update(a.name for a in node.names)
             elif isinstance(node, ast.ImportFrom):
                 if node.level:
-                    package = module.split(".")
-                    package = package if is_package else package[:-1]
-                    package = package[:len(package) - (node.level - 1)]
-                    base = ".".join(package + ([node.module] if node.module else []))
+                    up = package[:len(package) - (node.level - 1)]
+                    base = ".".join(up + ([node.module] if node.module else []))
                 else:
                     base = node.module or ""
                 found.add(base)
@@ -158,7 +165,6 @@ class CodeIndex:
             if parts[0] != "frictionlib":
                 continue
             out.update(p for p in (".".join(parts[:i]) for i in range(1, len(parts) + 1)) if self.file(p))
-        self._imports[module] = out
         return out
 
     def closure(self, module: str) -> tuple[str, ...]:
