@@ -45,6 +45,9 @@ def test_a_recorded_chapter_is_current_until_its_code_cells_or_data_change(chapt
     _edit_cell(nb, "code", "\nprint(1)")
     assert stamps.stale([nb], data, code) == {str(nb): "code cells changed"}
     stamps.record([nb], data, code)
+    (data / "results").mkdir()
+    (data / "results" / "manifest.json").write_text("{}")      # no chapter reads the results' manifest
+    assert stamps.stale([nb], data, code) == {}
     (data / "setting.json").write_text('{"value": 2}')
     assert stamps.stale([nb], data, code) == {str(nb): "data/ changed"}
 

@@ -44,16 +44,22 @@ ABOUT = ("What each pipeline step of this folder was computed from (sha256 of th
          "(`make results`); do not edit by hand.")
 
 
-def digest(path: str | Path) -> str:
-    """The sha256 of a file's bytes; of a folder, of its files' relative names and bytes (sorted)."""
+def digest(path: str | Path, ignore: Iterable[str] = ()) -> str:
+    """The sha256 of a file's bytes; of a folder, of its files' relative names and bytes (sorted).
+
+    ignore : files of the folder left out (relative names, ``/``-separated)
+    """
     path = Path(path)
     if path.is_file():
         return hashlib.sha256(path.read_bytes()).hexdigest()
     if not path.is_dir():
         raise FileNotFoundError(f"{path} does not exist")
+    ignore = set(ignore)
     h = hashlib.sha256()
     for f in sorted(p for p in path.rglob("*") if p.is_file()):
-        h.update(f.relative_to(path).as_posix().encode() + b"\0" + digest(f).encode() + b"\n")
+        name = f.relative_to(path).as_posix()
+        if name not in ignore:
+            h.update(name.encode() + b"\0" + digest(f).encode() + b"\n")
     return h.hexdigest()
 
 

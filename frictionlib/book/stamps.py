@@ -3,8 +3,9 @@
 A chapter's *stamp* has three sha256 digests: of its code cells (markdown cells and outputs
 left out), of the code of every ``frictionlib`` module its cells import, directly or through
 others (the pipeline's :class:`~frictionlib.book.manifest.CodeIndex`, so docstrings and
-comments do not count), and of the folder ``data/`` (the inputs, the derived results with
-their manifest, the study, the real data sets: everything a chapter may read). ``make execute
+comments do not count), and of the folder ``data/`` (the inputs, the derived results, the
+study, the real data sets: everything a chapter may read; the results' manifest is left out,
+since no chapter reads it). ``make execute
 NB=...`` records the stamp of the chapter it has just executed in ``chapters/stamps.json``
 (committed with the notebooks); ``make book`` re-executes a chapter only when its stamp is
 missing or differs, and every chapter with ``FORCE=1``::
@@ -58,7 +59,8 @@ def stamp(notebook: str | Path, data: str | Path | None = None, code: CodeIndex 
     return {
         "cells": hashlib.sha256(json.dumps(cells).encode()).hexdigest(),
         "code": hashlib.sha256(json.dumps({m: code.digest(m) for m in modules}, sort_keys=True).encode()).hexdigest(),
-        "data": manifest.digest(PACKAGE_DATA if data is None else data),
+        # the results' manifest says what they were computed from; the chapters read the results themselves
+        "data": manifest.digest(PACKAGE_DATA if data is None else data, ignore=[f"results/{manifest.MANIFEST_FILE}"]),
     }
 
 
