@@ -65,7 +65,7 @@ execute: $(STAMP)
 ## environment, with the same settings as make execute (the pinned floating point above, hash seed, backend)
 lab: $(STAMP)
 	MPLBACKEND=module://matplotlib_inline.backend_inline PYTHONHASHSEED=0 \
-	$(BIN)/jupyter lab --ServerApp.root_dir=$(CURDIR) chapters
+	$(BIN)/jupyter lab --ServerApp.root_dir=$(CURDIR) $(if $(filter 0,$(shell id -u)),--allow-root) chapters
 
 ## make mathjax: the pinned MathJax (npm registry), needs npm on the PATH
 mathjax: $(MATHJAX)
