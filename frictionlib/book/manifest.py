@@ -124,7 +124,7 @@ class CodeIndex:
                 return Path(path)
         return None
 
-    def _tree(self, module: str) -> ast.Module:
+    def tree(self, module: str) -> ast.Module:
         """The syntax tree of ``module``, its docstrings removed."""
         if module not in self._trees:
             path = self.file(module)
@@ -136,7 +136,7 @@ class CodeIndex:
     def digest(self, module: str) -> str:
         """The sha256 of ``module``'s code without its docstrings."""
         if module not in self._digests:
-            self._digests[module] = hashlib.sha256(ast.unparse(self._tree(module)).encode()).hexdigest()
+            self._digests[module] = hashlib.sha256(ast.unparse(self.tree(module)).encode()).hexdigest()
         return self._digests[module]
 
     def imports(self, module: str) -> set[str]:
@@ -145,7 +145,7 @@ class CodeIndex:
             package = module.split(".")
             if self.file(module).name != "__init__.py":
                 package = package[:-1]
-            self._imports[module] = self._imported(self._tree(module), package)
+            self._imports[module] = self._imported(self.tree(module), package)
         return self._imports[module]
 
     def imports_of_source(self, text: str) -> set[str]:

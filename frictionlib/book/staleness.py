@@ -137,7 +137,7 @@ def static_reads(module_names: Sequence[str], code: CodeIndex, input_files: Sequ
     literals: set[str] = set()
     names: set[str] = set()
     for module in module_names:
-        for node in ast.walk(code._tree(module)):
+        for node in ast.walk(code.tree(module)):
             if isinstance(node, ast.Constant) and isinstance(node.value, str):
                 literals.add(node.value)
             elif isinstance(node, ast.Attribute):
