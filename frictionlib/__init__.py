@@ -3,7 +3,7 @@
 Layout (SI units everywhere inside; mm and um only in tables and axis labels):
 
 - ``frictionlib.friction``: friction models behind one stepping interface
-  (:class:`frictionlib.friction.FrictionModel`): static maps (Coulomb + viscous,
+  (:class:`frictionlib.friction.base.FrictionModel`): static maps (Coulomb + viscous,
   Stribeck), the generalized Maxwell-slip model (GMS), LuGre, and the
   asperity-level plant model. All vectorised over a batch of runs.
 - ``frictionlib.plant``: the mass on the frictional surface, the one plant step
@@ -27,15 +27,21 @@ Layout (SI units everywhere inside; mm and um only in tables and axis labels):
   friction-velocity loop, the fitted laws ``v1(A, f)`` and the design rule for a reference.
 - ``frictionlib.metrics``: tracking-error, chattering and effort measures.
 - ``frictionlib.identification``: fitting a GMS to friction experiments
-  (``gms_fit``) and the SMC variables ``F_s, f_p, f_s, v1(A, f)`` to measured
-  time series (``smc_variables``).
-- ``frictionlib.experiments``: one function per table or figure of the book.
-- ``frictionlib.book.plotting`` and ``frictionlib.book.display``: figure helpers that
-  print text fingerprints (so nbval checks figures) and the print settings.
-- ``frictionlib.params`` and ``frictionlib.validation``: parameter sets loaded
-  from ``data/`` and their checks.
+  (``gms_fit``), the SMC variables ``F_s, f_p, f_s, v1(A, f)`` to measured
+  time series (``smc_variables``), and identification from an arbitrary
+  record (``identify_record``; the command ``python -m frictionlib.identify``).
+- ``frictionlib.datasets``: loaders of the real measured data sets.
+- ``frictionlib.lockstep``: independent searches whose evaluations are batched together.
+- ``frictionlib.units`` and ``frictionlib.stats``: the display units and the interval estimates.
+- ``frictionlib.params`` and ``frictionlib.validation``: parameter sets (frozen,
+  validated dataclasses read from and written to JSON) and their checks.
 
-Modules appear here as the issues that build them land; nothing is a stub.
+The library knows nothing of the book: the book's machinery (its configuration,
+pipeline, chapters' experiments and figures, scorecard, study) is the package
+``frictionlib.book`` beside it, which uses the library and is never used by it.
 """
 
 __version__ = "0.1.0"
+
+#: the package itself re-exports nothing: import the subpackages and modules named above
+__all__: list[str] = []

@@ -53,9 +53,8 @@ from .params import ParameterSet
 from .validation import (as_finite_array, nonnegative, nonnegative_array, positive, positive_array,
                          positive_int)
 
-#: control period of the shared physical setup [s] (1 kHz)
-CONTROL_PERIOD = 1e-3
-
+__all__ = ["Reference", "FilteredRandomParams", "filtered_random", "sinusoid", "point_to_point",
+           "butterworth_derivative_sos"]
 
 @dataclass(frozen=True, eq=False)
 class Reference:
@@ -63,8 +62,14 @@ class Reference:
 
     Attributes
     ----------
-    t : (n,) sample times [s], ``t[k] = k*T``
-    position, velocity, acceleration : (B, n) arrays [m, m/s, m/s^2]
+    t
+        (n,) sample times [s], ``t[k] = k*T``
+    position
+        (B, n) reference positions [m]
+    velocity
+        (B, n) reference velocities [m/s]
+    acceleration
+        (B, n) reference accelerations [m/s^2]
     """
 
     t: np.ndarray
@@ -105,6 +110,7 @@ class Reference:
 
     @property
     def n_samples(self) -> int:
+        """The number of samples ``n``."""
         return self.t.shape[0]
 
     def take(self, runs) -> "Reference":
@@ -127,13 +133,22 @@ class Reference:
 class FilteredRandomParams(ParameterSet):
     """Parameters of the filtered random reference (stored in ``data/reference_random.json``).
 
-    cutoff_frequency : low-pass cutoff [Hz] (paper: 2 Hz)
-    order : Butterworth order (paper: 4)
-    rms_amplitude : RMS of each run's position over the record [m]
-    duration : record length [s]
-    transient : start window [s] left out of the error metrics
-    ramp_duration : raised-cosine ramp of the white-noise input [s]
-    seeds : one seed per run (``numpy.random.default_rng(seed)``)
+    Parameters
+    ----------
+    cutoff_frequency
+        low-pass cutoff [Hz] (paper: 2 Hz)
+    order
+        Butterworth order (paper: 4)
+    rms_amplitude
+        RMS of each run's position over the record [m]
+    duration
+        record length [s]
+    transient
+        start window [s] left out of the error metrics
+    ramp_duration
+        raised-cosine ramp of the white-noise input [s]
+    seeds
+        one seed per run (``numpy.random.default_rng(seed)``)
     """
 
     cutoff_frequency: float = 2.0
@@ -203,8 +218,8 @@ def _raised_cosine_ramp(t: np.ndarray, ramp_duration: float) -> np.ndarray:
     return 0.5 * (1.0 - np.cos(np.pi * tau))
 
 
-def filtered_random(params: FilteredRandomParams, seeds=None, duration: float | None = None,
-                    period: float = CONTROL_PERIOD) -> Reference:
+def filtered_random(params: FilteredRandomParams, seeds=None, duration: float | None = None, *,
+                    period: float) -> Reference:
     """The paper's filtered random reference, one run per seed, in one call.
 
     ``seeds`` and ``duration`` default to the values in ``params``. See the
@@ -245,7 +260,7 @@ def _quintic_smoothstep(t: np.ndarray, ramp_duration: float):
     return w, dw, ddw
 
 
-def sinusoid(amplitude, frequency, duration: float, period: float = CONTROL_PERIOD,
+def sinusoid(amplitude, frequency, duration: float, period: float,
              ramp_duration: float = 0.0) -> Reference:
     """``A*sin(2*pi*f*t)`` for each (amplitude, frequency) pair, tapered in by a quintic smooth step.
 
@@ -277,7 +292,7 @@ def sinusoid(amplitude, frequency, duration: float, period: float = CONTROL_PERI
 
 
 def point_to_point(distance, move_duration, dwell_duration, duration: float,
-                   period: float = CONTROL_PERIOD) -> Reference:
+                   period: float) -> Reference:
     """Back-and-forth point-to-point moves with dwells, one run per ``distance`` (broadcast).
 
     Each cycle: rest at 0 for ``dwell_duration``, move to ``distance`` in

@@ -31,13 +31,16 @@ import control
 import numpy as np
 
 from .plant import period_map
-from .references import CONTROL_PERIOD
 from .validation import as_finite_array, nonnegative, positive, positive_int
 
+__all__ = ["zoh_model", "sampled_plant", "loop_gain", "closed_loop_poles", "spectral_radius", "sensitivity_peak",
+           "margins", "linear_margin_ok", "LOOP_ARGUMENTS"]
+
+#: the keyword arguments (``**loop``) that describe the sampled linear loop to the functions below
 LOOP_ARGUMENTS = ("mass", "viscous", "period", "substeps")
 
 
-def zoh_model(mass: float = 1.0, viscous: float = 0.4, period: float = CONTROL_PERIOD) -> control.StateSpace:
+def zoh_model(mass: float, viscous: float, period: float) -> control.StateSpace:
     """python-control's ZOH discretisation of ``m*xddot = w - c*xdot``; state ``(x, v)``, outputs ``(x, v)``."""
     mass, period = positive("mass", mass), positive("period", period)
     viscous = nonnegative("viscous", viscous)

@@ -42,7 +42,7 @@ Presliding range (:func:`presliding_range`): the displacement a friction
 model needs after a reversal at constant speed until its force is back within
 the tolerance of its sliding level; the book states the plant's value once
 (chapter 2, the pipeline product ``presliding_range.json``, read with
-:meth:`frictionlib.book.results.ResultStore.presliding_range`).
+``frictionlib.book.results.ResultStore.presliding_range``).
 
 Design (:func:`design_v1`): an arbitrary reference is reduced to an
 equivalent sinusoid (amplitude ``A`` and frequency ``f``, see
@@ -70,6 +70,11 @@ import scipy.stats
 from .params import ParameterSet
 from .stats import CONFIDENCE
 from .validation import as_finite_array, fraction, nonnegative, one_of, positive, positive_int
+
+__all__ = ["measure_v1", "V1LineFit", "fit_v1_frequency", "fit_v1_amplitude", "V1Law", "fit_v1_law",
+           "presliding_distance_from_law", "law_coefficient_from_presliding_distance",
+           "speed_at_distance_from_reversal", "PreslidingRange", "presliding_range", "equivalent_sinusoid",
+           "design_v1", "v1_tolerance", "V1Calibration", "DESIGN_METHODS"]
 
 #: the methods of :func:`equivalent_sinusoid` / :func:`design_v1`
 DESIGN_METHODS = ("rms", "reversal")
@@ -243,6 +248,7 @@ class V1LineFit(ParameterSet):
         return self.slope - t * self.slope_se, self.slope + t * self.slope_se
 
     def regressor(self, x) -> np.ndarray:
+        """The regressor of the line: ``sqrt(x)`` for an amplitude fit, ``x`` for a frequency fit."""
         x = np.asarray(x, dtype=float)
         return np.sqrt(x) if self.variable == "amplitude" else x
 
@@ -472,7 +478,7 @@ class PreslidingRange:
         return np.median(self.branches, axis=1)
 
     def at(self, speed: float) -> float:
-        """The presliding range [m] at ``speed``, one of :attr:`speeds`."""
+        """The presliding range [m] at ``speed``, one of ``speeds``."""
         speed = positive("speed", speed)
         match = np.flatnonzero(np.isclose(self.speeds, speed, rtol=1e-12, atol=0.0))
         if match.size == 0:

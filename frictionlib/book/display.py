@@ -21,6 +21,7 @@ import re
 import sys
 
 import numpy as np
+from frictionlib.book import style
 
 #: significant figures used in fingerprints and tables
 SIG_FIGS = 4
@@ -29,8 +30,6 @@ SIG_FIGS = 4
 def setup() -> None:
     """Fix print options for numpy, pandas and matplotlib (call once at the top of a chapter)."""
     import pandas as pd
-
-    from frictionlib.book import style
 
     np.set_printoptions(precision=4, suppress=True, linewidth=100, legacy=False)
     pd.set_option("display.precision", 4)
@@ -230,6 +229,12 @@ def _plain_table(name: str, caption: str, header: list[str], rows: list[list[str
     widths = [max(len(r[j]) for r in [header, *rows]) for j in range(len(header))]
     fmt = lambda row: "  ".join(t.rjust(w) if j else t.ljust(w) for j, (t, w) in enumerate(zip(row, widths)))  # noqa: E731
     return "\n".join([f"{name}: {caption.strip()}", fmt(header), *(fmt(r) for r in rows)])
+
+
+def plus_minus(mean: float, low: float, high: float) -> str:
+    """A table cell ``mean ± half-width`` (three significant figures for the mean, two for the half-width;
+    non-breaking spaces, so a narrow column does not split it)."""
+    return f"{mean:#.3g}".rstrip(".") + f"\u00a0±\u00a0{(high - low) / 2:.2g}"
 
 
 def glue_value(value, sig: int = SIG_FIGS):

@@ -5,8 +5,8 @@ areas, scatter points and images) so nbval, which ignores PNG data, still
 fails when a curve changes; the chapter tags the figure cell ``remove-stdout``
 so the reader sees the figure only. A figure made with
 :func:`frictionlib.book.style.figure` is checked against the book's style
-first. Chapter figure builders live in :mod:`frictionlib.figures` (one module
-per chapter), end with :func:`show` and return None: nbval executes cells
+first. Chapter figure builders live in each chapter's package (e.g.
+:mod:`frictionlib.book.ch03_smc_tuning.figures`), end with :func:`show` and return None: nbval executes cells
 without IPython history, so a trailing ``;`` does not suppress a returned
 figure there, and the figure would appear twice.
 """
@@ -20,6 +20,7 @@ from matplotlib.collections import Collection, PolyCollection
 from matplotlib.image import AxesImage
 
 from frictionlib.book.display import _fmt, fingerprint
+from frictionlib.book import style
 
 
 def figure_fingerprint(fig) -> list[str]:
@@ -61,7 +62,6 @@ def show(fig=None) -> None:
     The fingerprint is printed to stdout (compared by nbval); the image itself
     follows as the cell's display output.
     """
-    from frictionlib.book import style
 
     fig = fig or plt.gcf()
     if style.is_styled(fig):

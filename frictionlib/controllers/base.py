@@ -46,6 +46,8 @@ from .. import params as _params
 from ..references import Reference
 from ..validation import as_finite_array, positive_int
 
+__all__ = ["Controller", "LawTable", "register", "registered_types", "parameter_class", "build_controller",
+           "load_parameter_sets", "PD_LAW", "SMC_LAW", "REAL_COLUMNS", "FLAG_COLUMNS", "RC", "FC"]
 
 # --------------------------------------------------------------------------------------------
 # parameter handling: scalars or 1-D arrays (one value per run)
@@ -84,15 +86,19 @@ def _param_rows(params) -> int:
 # --------------------------------------------------------------------------------------------
 # the compiled form of a law
 
+#: the law flag of a P/PD run (plus an optional precomputed feedforward) in a :class:`LawTable`
 PD_LAW = 0
+#: the law flag of a sliding-mode run in a :class:`LawTable`
 SMC_LAW = 1
-#: float columns of :attr:`LawTable.real`
+#: the float columns of a :class:`LawTable` (its array ``real``)
 REAL_COLUMNS = ("proportional_gain", "derivative_gain", "mass", "bandwidth", "reaching_rate", "static_friction",
                 "presliding_uncertainty", "sliding_uncertainty", "presliding_velocity", "boundary_layer",
                 "divergence_limit")
-#: integer columns of :attr:`LawTable.flags`
+#: the integer columns of a :class:`LawTable` (its array ``flags``)
 FLAG_COLUMNS = ("law", "feedforward_row", "band_row", "reference_regime")
+#: column index of each name of :data:`REAL_COLUMNS`
 RC = {name: i for i, name in enumerate(REAL_COLUMNS)}
+#: column index of each name of :data:`FLAG_COLUMNS`
 FC = {name: i for i, name in enumerate(FLAG_COLUMNS)}
 
 
@@ -100,14 +106,21 @@ FC = {name: i for i, name in enumerate(FLAG_COLUMNS)}
 class LawTable:
     """The laws of a batch, one row per run, as the compiled loop reads them.
 
-    real : (B, len(REAL_COLUMNS)) floats (``boundary_layer`` 0 = ``sign(s)``;
+    Attributes
+    ----------
+    real
+        (B, len(REAL_COLUMNS)) floats (``boundary_layer`` 0 = ``sign(s)``;
         ``divergence_limit`` inf = no guard)
-    flags : (B, len(FLAG_COLUMNS)) ints: the law (``PD_LAW``/``SMC_LAW``), the
-        row of :attr:`feedforward` and of :attr:`band` the run reads (-1 = none),
+    flags
+        (B, len(FLAG_COLUMNS)) ints: the law (``PD_LAW``/``SMC_LAW``), the
+        row of ``feedforward`` and of ``band`` the run reads (-1 = none),
         1 if the SMC regime follows the reference velocity
-    feedforward : (R, n) precomputed feedforward forces [N]
-    band : (R, n) per-sample presliding band v1 [m/s] (the adaptive SMC)
-    owners : (controller, first run, end run): each receives its runs' final divergence flags and
+    feedforward
+        (R, n) precomputed feedforward forces [N]
+    band
+        (R, n) per-sample presliding band v1 [m/s] (the adaptive SMC)
+    owners
+        (controller, first run, end run): each receives its runs' final divergence flags and
         sliding variable after a compiled run (:meth:`Controller.finish_compiled`)
     """
 
@@ -119,6 +132,7 @@ class LawTable:
 
     @classmethod
     def empty(cls, batch: int, law: int) -> "LawTable":
+        """A table of ``batch`` runs of the law ``law`` with every number 0, no guard and no per-sample rows."""
         real = np.zeros((batch, len(REAL_COLUMNS)))
         real[:, RC["divergence_limit"]] = np.inf
         flags = np.full((batch, len(FLAG_COLUMNS)), -1, dtype=np.int64)
@@ -127,10 +141,12 @@ class LawTable:
         return cls(real, flags)
 
     def set(self, name: str, value) -> None:
+        """Set the float column ``name`` (one of :data:`REAL_COLUMNS`) for every run."""
         self.real[:, RC[name]] = value
 
     @property
     def batch(self) -> int:
+        """The number of runs (rows)."""
         return self.real.shape[0]
 
     @staticmethod
@@ -238,10 +254,12 @@ def register(type_name: str, params_class: type):
 
 
 def registered_types() -> tuple[str, ...]:
+    """The registered controller types (the JSON ``"type"`` names), sorted."""
     return tuple(sorted(_REGISTRY))
 
 
 def parameter_class(type_name: str) -> type:
+    """The parameter class registered for the controller type ``type_name`` (ValueError if unknown)."""
     if type_name not in _REGISTRY:
         raise ValueError(f"controller type must be one of {registered_types()}, got {type_name!r}")
     return _REGISTRY[type_name][0]

@@ -1,4 +1,4 @@
-"""The Stribeck curve, written once for every model and fit.
+"""The Stribeck curve, written once for every model and fit::
 
     s(v) = sign(v) * (Fc + (Fs - Fc) * exp(-(|v| / Vs)**delta))
 
@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import numba
 import numpy as np
+
+__all__ = ["stribeck", "stribeck_magnitude", "stribeck_level"]
 
 
 @numba.njit(cache=True)
