@@ -212,8 +212,8 @@ def test_the_code_version_follows_every_import_and_ignores_docstrings(tmp_path):
     before = code.version("frictionlib.a")
     edited = dict(PACKAGE)
     edited["frictionlib/a.py"] = edited["frictionlib/a.py"].replace('"""Docs."""', '"""Other docs,\n    two lines."""')
-    edited["frictionlib/c.py"] = "# a comment\nX = 1  # the value\n"
-    assert _package(tmp_path / "docs", edited).version("frictionlib.a") == before
+    edited["frictionlib/c.py"] = "# a comment\n__all__ = [\"X\"]\nX = 1  # the value\n"
+    assert _package(tmp_path / "docs", edited).version("frictionlib.a") == before   # comments, docs, __all__
     edited["frictionlib/c.py"] = "X = 2\n"
     after = _package(tmp_path / "code", edited).version("frictionlib.a")
     assert [m for m in before if before[m] != after[m]] == ["frictionlib.c"]

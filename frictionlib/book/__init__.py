@@ -12,3 +12,5 @@ datasets) never imports from here. This package holds:
   :mod:`frictionlib.book.ch03_smc_tuning` (its experiments, its pipeline steps, its figures);
   chapter 10's study is :mod:`frictionlib.book.ch10_study` (``python -m frictionlib.book.ch10_study``).
 """
+
+__all__ = []

@@ -23,6 +23,9 @@ import sys
 import numpy as np
 from frictionlib.book import style
 
+__all__ = ["SIG_FIGS", "setup", "format_float", "round_sig", "fingerprint", "rounded", "EMPTY_CELL",
+           "UNNUMBERED_CLASS", "table", "table_cells", "plus_minus", "glue_value", "glue"]
+
 #: significant figures used in fingerprints and tables
 SIG_FIGS = 4
 

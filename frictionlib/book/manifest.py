@@ -67,6 +67,12 @@ def digest(path: str | Path, ignore: Iterable[str] = ()) -> str:
 # the code version
 
 
+def _is_all(node: ast.AST) -> bool:
+    """``__all__ = [...]`` (the module's public names: no computation depends on it)."""
+    return (isinstance(node, ast.Assign) and len(node.targets) == 1
+            and isinstance(node.targets[0], ast.Name) and node.targets[0].id == "__all__")
+
+
 def _strip_docstrings(tree: ast.AST) -> ast.AST:
     for node in ast.walk(tree):
         if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
@@ -74,6 +80,8 @@ def _strip_docstrings(tree: ast.AST) -> ast.AST:
             if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) \
                     and isinstance(body[0].value.value, str):
                 node.body = body[1:] or [ast.Pass()]
+        if isinstance(node, ast.Module):
+            node.body = [n for n in node.body if not _is_all(n)] or [ast.Pass()]
     return tree
 
 
@@ -96,7 +104,7 @@ class CodeIndex:
     every ``frictionlib`` module it imports (absolute or relative, at module or function level),
     transitively, and the packages holding them (their ``__init__`` runs on import), except
     :data:`MACHINERY`. A module's digest is the sha256 of its syntax tree with the docstrings removed
-    (``ast.unparse``), so editing a comment or a docstring changes no version. Nothing is imported.
+    (``ast.unparse``), so editing a comment, a docstring or ``__all__`` changes no version. Nothing is imported.
     """
 
     def __init__(self, root: str | Path | None = None):

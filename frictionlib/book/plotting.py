@@ -22,6 +22,8 @@ from matplotlib.image import AxesImage
 from frictionlib.book.display import _fmt, fingerprint
 from frictionlib.book import style
 
+__all__ = ["figure_fingerprint", "show"]
+
 
 def figure_fingerprint(fig) -> list[str]:
     """One text line per artist carrying data in ``fig``."""

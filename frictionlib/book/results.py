@@ -22,6 +22,8 @@ import pandas as pd
 from frictionlib.book import manifest
 from frictionlib.params import read_json, write_json
 
+__all__ = ["CSV_FLOAT_FORMAT", "MissingResultError", "ResultStore"]
+
 #: text form of the floats in result tables
 CSV_FLOAT_FORMAT = "%.10g"
 

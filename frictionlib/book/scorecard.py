@@ -50,6 +50,10 @@ from frictionlib.book.display import EMPTY_CELL
 from frictionlib.validation import fraction
 from frictionlib.book.display import round_sig
 
+__all__ = ["VERDICTS", "RULES", "QUANTITY_TABLES", "QUANTITY_COLUMNS", "Quantity", "paper_value", "verdict",
+           "read_quantities", "quantity_table", "fill", "claim_verdict", "build", "summary", "NOT_YET",
+           "present", "reader_tables"]
+
 VERDICTS = ("reproduces", "partly", "does not")
 RULES = ("check", "value", "ordering", "below_one")
 #: the results tables the scorecard reads (glob in the results folder)

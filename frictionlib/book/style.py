@@ -28,6 +28,9 @@ import matplotlib
 import matplotlib.pyplot as plt
 from matplotlib.text import Text
 
+__all__ = ["COLUMN_WIDTH_PX", "FIGURE_PADDING_PX", "FIGURE_WIDTH_PX", "DPI", "MIN_FONT_PT", "RC", "apply",
+           "figure", "is_styled", "problems", "check"]
+
 #: width of the book's text column in CSS px at a 1280 px window (measured in Chromium)
 COLUMN_WIDTH_PX = 676
 #: padding of a captioned figure on each side (sphinx-book-theme)

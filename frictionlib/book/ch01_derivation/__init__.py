@@ -4,3 +4,5 @@
   switching-law curves of the paper's Figure 1 (pipeline step ``derivation``);
 - :mod:`.figures`: the chapter's drawing.
 """
+
+__all__ = []

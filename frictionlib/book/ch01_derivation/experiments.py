@@ -22,6 +22,9 @@ from frictionlib.book import scorecard
 from frictionlib.controllers import SlidingMode, SlidingModeParams
 from frictionlib.references import Reference
 
+__all__ = ["SECTION", "chapter_params", "LAWS", "reaching_condition_check", "reaching_table",
+           "paper_boundary_layer_mm", "switching_law_curves", "law_check", "produce_scorecard"]
+
 #: the configuration section with chapter 1's illustrative SMC variables (``data/derivation_check.json``)
 SECTION = "derivation_check"
 #: control period used to build the two-sample references of the grid (any value works: the law is static)

@@ -4,6 +4,8 @@ from __future__ import annotations
 from frictionlib.book.plotting import show
 from frictionlib.book import style
 
+__all__ = ["switching_law"]
+
 
 def switching_law(curves: dict) -> None:
     """``-K sign(s)`` and ``-K sat(s/Phi)`` against ``s`` (mm/s), from

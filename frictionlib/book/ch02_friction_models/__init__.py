@@ -7,3 +7,5 @@
   the GMS clamp changes;
 - :mod:`.figures` and :mod:`.figures_gms`: the chapter's drawing.
 """
+
+__all__ = []

@@ -13,6 +13,9 @@ from frictionlib.book.plotting import show
 from frictionlib.units import MM, UM
 from frictionlib.book import style
 
+__all__ = ["MS", "presliding_memory", "steady_sliding", "frictional_lag", "break_away", "dwell_time",
+           "STICK_SLIP_TRACES", "TRACE_WINDOW", "stick_slip", "presliding_band", "step_size"]
+
 #: s -> ms
 MS = 1e3
 

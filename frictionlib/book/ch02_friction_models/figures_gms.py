@@ -11,6 +11,8 @@ from frictionlib.book.plotting import show
 from frictionlib.units import MM, UM
 from frictionlib.book import style
 
+__all__ = ["MS", "presliding", "steady_sliding_fit", "speed_step", "READINGS", "clamp_comparison"]
+
 #: s -> ms
 MS = 1e3
 

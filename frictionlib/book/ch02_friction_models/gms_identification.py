@@ -32,6 +32,9 @@ from frictionlib.references import Reference
 from frictionlib.units import MM, UM
 from frictionlib.validation import instance, positive
 
+__all__ = ["GMSFitReport", "gms_fit_report", "ClampComparison", "clamp_comparison", "clamp_feedforward",
+           "produce_identified_gms"]
+
 
 @dataclass(frozen=True, eq=False)
 class GMSFitReport:

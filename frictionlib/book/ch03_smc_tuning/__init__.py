@@ -29,3 +29,11 @@ from frictionlib.book.ch03_smc_tuning.smc_design import SMCVariables, derive_smc
 from frictionlib.book.ch03_smc_tuning.steps import read_smc_variables, tracking_loop  # noqa: F401
 from frictionlib.book.ch03_smc_tuning.table2 import Table2Settings, band_statistics, control_table, run_schemes, step_precision, step_size_check, summary
 from frictionlib.book.ch03_smc_tuning.tuning import CandidateRuns, TuningProtocol, tune_all  # noqa: F401
+
+__all__ = ["checks", "loop", "smc_design", "steps", "table2", "tables", "tuning", "FigureRun",
+           "feedforward_check", "figure_run", "largest_settling_offset", "offset_sweep",
+           "pure_p_linear_stability", "tuned_parameter_table", "TrackingLoop", "error_measures",
+           "run_guarded", "SMCVariables", "derive_smc_variables", "plant_smc_variables",
+           "read_smc_variables", "tracking_loop", "Table2Settings", "band_statistics", "control_table",
+           "run_schemes", "step_precision", "step_size_check", "summary", "CandidateRuns", "TuningProtocol",
+           "tune_all"]

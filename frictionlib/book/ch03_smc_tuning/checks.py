@@ -25,6 +25,9 @@ from frictionlib.validation import positive, positive_int, seed as check_seed
 from frictionlib.book.loop import TrackingLoop
 from frictionlib.book.schemes import parameters, table2_keys
 
+__all__ = ["FigureRun", "figure_run", "offset_sweep", "largest_settling_offset", "FeedforwardCheck",
+           "feedforward_check", "pure_p_linear_stability", "p_stability_limit", "tuned_parameter_table"]
+
 
 @dataclass(frozen=True, eq=False)
 class FigureRun:

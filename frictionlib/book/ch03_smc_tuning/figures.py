@@ -17,6 +17,9 @@ from frictionlib.book.plotting import show
 from frictionlib.units import MM, UM
 from frictionlib.book import style
 
+__all__ = ["gain_lines", "smc_sweeps", "smc_variables", "figure7", "figure7_pd", "save_figure7",
+           "initial_offset"]
+
 
 
 def _plain_log_ticks(axis, ticks) -> None:

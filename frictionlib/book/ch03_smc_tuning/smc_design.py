@@ -35,6 +35,9 @@ from frictionlib.uncertainty_band import V1Law, design_v1
 from frictionlib.validation import instance, nonnegative, positive, positive_int
 from frictionlib.book.ch02_friction_models.phenomena import SteadySliding, steady_sliding
 
+__all__ = ["SMCVariables", "sliding_mode_params", "sliding_speeds", "FrictionVariables",
+           "friction_variables", "derive_smc_variables", "plant_smc_variables", "choose_bandwidth"]
+
 #: the fields of :class:`SMCVariables` stored as arrays
 _ARRAYS = ("designed_v1", "speed", "force", "fluctuation", "envelope_low", "envelope_high")
 

@@ -35,6 +35,9 @@ from frictionlib.book.ch03_smc_tuning.table2 import Table2Settings, run_schemes,
 from frictionlib.book.ch03_smc_tuning.tuning import GAIN_SCHEMES, CandidateRuns, TuningProtocol, gain_lines, smc_sweep_table, trace_table, tune_all, tuned_entries
 from frictionlib.book.ch03_smc_tuning import figures as draw
 
+__all__ = ["TUNED", "SMC_VARIABLES", "read_smc_variables", "tracking_loop", "produce_tuning",
+           "produce_table2"]
+
 TUNED = "controllers_tuned.json"
 SMC_VARIABLES = "smc_variables.json"
 

@@ -29,6 +29,10 @@ from frictionlib.validation import positive, positive_int, seeds as check_seeds
 from frictionlib.book.loop import SETTINGS, TrackingLoop
 from frictionlib.book.schemes import PAPER_KEYS, label, parameters, table2_keys
 
+__all__ = ["RUN_COLUMNS", "StepCheck", "Table2Settings", "band_statistics", "run_schemes", "base_substeps",
+           "summary", "step_size_check", "StepPrecision", "step_precision", "control_table", "half_widths",
+           "relative_half_widths", "scorecard_rows"]
+
 #: the columns of ``table2_runs.csv``
 RUN_COLUMNS = ("scheme", "seed", "substeps", "rms", "max", "control_rms", "control_tv", "diverged")
 

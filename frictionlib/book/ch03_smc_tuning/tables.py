@@ -13,6 +13,9 @@ from frictionlib.book.display import round_sig
 from frictionlib.units import MM, UM
 from frictionlib.book.schemes import label
 
+__all__ = ["interval_text", "pure_p", "tuned_gains", "smc_variables", "table2_errors", "table2_ratios",
+           "step_size", "control", "smc_band", "offsets", "feedforward"]
+
 #: the halvings of the plant step, as the reader reads them
 _HALVING = {1: "first", 2: "second", 3: "third"}
 

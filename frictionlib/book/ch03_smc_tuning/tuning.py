@@ -47,6 +47,11 @@ from frictionlib.book.schemes import label
 from frictionlib.book.ch03_smc_tuning.smc_design import SMCVariables, choose_bandwidth
 from frictionlib.lockstep import run_lockstep
 
+__all__ = ["GAIN_SCHEMES", "ADMISSIBLE", "MARGIN_DIVERGED", "DIVERGED", "OUTSIDE_MARGIN", "TuningProtocol",
+           "Evaluation", "CandidateRuns", "phase_margin_bound", "TuningResult", "tune_proportional",
+           "pd_start", "tune_pd", "SMCSweep", "SMCTuning", "tune_smc", "tune_all", "gain_lines",
+           "trace_table", "smc_sweep_table", "tuned_entries"]
+
 #: the scheme keys of the gain searches and the kind of loop each tunes
 GAIN_SCHEMES = {"P": "feedback", "P_feedforward": "feedforward", "PD": "feedback", "PD_feedforward": "feedforward"}
 #: status words of the tuning trace

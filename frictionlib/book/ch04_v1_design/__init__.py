@@ -4,3 +4,5 @@
 - :mod:`.closed_loop`: the SMC around the designed ``v1`` and the calibration (step ``v1_closed_loop``);
 - :mod:`.report`: the products read back for the chapter; :mod:`.figures`: the drawing.
 """
+
+__all__ = []

@@ -45,6 +45,13 @@ from frictionlib.validation import as_finite_array, instance, one_of, positive, 
 from frictionlib.book.ch02_friction_models import phenomena as fp
 from frictionlib.book.scorecard import quantity_table
 
+__all__ = ["SECTION", "PLANTS", "LAW", "SINUSOIDS", "FITS", "TOLERANCE_SCAN", "PRESLIDING",
+           "REFERENCE_DESIGN", "SCORECARD", "V1DesignParams", "settings", "sliding_curve", "grid_max_speed",
+           "drive_sinusoids", "SinusoidSweep", "sinusoid_sweep", "no_ageing", "run_presliding_distance",
+           "dwell_from_reversal", "sinusoid_table", "LawFits", "fit_laws", "tolerance_scan",
+           "full_yield_distance", "presliding_comparison", "reference_design", "scorecard_rows",
+           "produce_v1_law"]
+
 #: the chapter's settings file (an input section of the configuration)
 SECTION = "v1_design"
 #: the two plants of the sweep: the book's, and the same without contact ageing (``strength_gain = 0``)

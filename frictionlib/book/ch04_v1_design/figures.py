@@ -9,6 +9,9 @@ from frictionlib.units import MM, UM
 from frictionlib.book import style
 from frictionlib.stats import mean_interval
 
+__all__ = ["BAND_COLOR", "CURVE_COLOR", "LOOP_COLOR", "friction_velocity_loops", "v1_laws", "law_deviations",
+           "closed_loop_sweep"]
+
 BAND_COLOR, CURVE_COLOR, LOOP_COLOR = "0.82", "C1", "C0"
 
 

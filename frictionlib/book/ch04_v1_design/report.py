@@ -22,6 +22,8 @@ from frictionlib.book.ch02_friction_models import phenomena as fp
 from frictionlib.book.ch04_v1_design.closed_loop import SWEEP, ClosedLoopV1Sweep
 from frictionlib.book.ch04_v1_design.design import FITS, PLANTS, PRESLIDING, REFERENCE_DESIGN, SCORECARD, SINUSOIDS, TOLERANCE_SCAN, LawFits, V1DesignParams, _run_index, drive_sinusoids, grid_max_speed, settings, sliding_curve
 
+__all__ = ["PRESLIDING_RANGE", "V1Results", "load_results", "PanelLoops", "panel_loops"]
+
 
 #: chapter 2's product with the book's presliding range (ResultStore.presliding_range reads its distance)
 PRESLIDING_RANGE = "presliding_range.json"

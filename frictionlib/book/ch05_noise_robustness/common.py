@@ -65,6 +65,11 @@ from frictionlib.book.display import format_float
 from frictionlib.simulate import simulate
 from frictionlib.units import MM, UM
 
+__all__ = ["SECTION", "SCHEMES", "WHITE", "NoiseExperimentSettings", "NoiseLoop", "check_seeds",
+           "noise_loop", "nominal_control_force", "setup_table", "switching_gains", "scaled_smc_parameters",
+           "RunBlock", "run_blocks", "regime_misjudgement", "labels", "disturbance_cells", "paired_ratios",
+           "summarise", "interval_text"]
+
 #: the chapter's settings file (``data/noise_robustness.json``), read with ``config.section``
 SECTION = "noise_robustness"
 #: the schemes of the paper's Table 3: tuned parameter key -> label (the paper's row names)

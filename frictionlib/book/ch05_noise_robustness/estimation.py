@@ -28,6 +28,11 @@ from frictionlib.units import UM
 from frictionlib.book.ch05_noise_robustness.common import SCHEMES, WHITE, NoiseLoop, RunBlock, interval_text, labels, noise_loop, paired_ratios, run_blocks, summarise, switching_gains
 from frictionlib.book.ch05_noise_robustness.table3 import SWITCHING
 
+__all__ = ["ESTIMATORS_FILE", "TRUE_STATE", "BACKWARD", "KALMAN_2", "KALMAN_3", "VELOCITY_SOURCES",
+           "MEASURES", "RECORD", "make_estimator", "scaled_sensor", "estimator_runs", "estimator_comparison",
+           "sensor_label", "estimator_table", "VelocityTraces", "velocity_traces",
+           "produce_estimator_comparison", "estimator_facts"]
+
 ESTIMATORS_FILE = "estimators.csv"
 #: velocity sources, in table order
 TRUE_STATE, BACKWARD, KALMAN_2, KALMAN_3 = ("true state", "backward difference", "Kalman (x, v)",

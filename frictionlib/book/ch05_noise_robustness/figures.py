@@ -16,6 +16,8 @@ from frictionlib.book.schemes import colour
 from frictionlib.units import MM, UM
 from frictionlib.book import style
 
+__all__ = ["COLORS", "figure8", "disturbance_sweep", "gain_margin", "velocity_estimates"]
+
 #: the scheme table's colours, by the chapter's labels
 COLORS = {label: colour(key) for key, label in SCHEMES.items()}
 

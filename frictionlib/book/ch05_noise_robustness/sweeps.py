@@ -24,6 +24,11 @@ from frictionlib.book.pipeline import Product
 from frictionlib.book.ch05_noise_robustness.common import SCHEMES, WHITE, NoiseLoop, RunBlock, disturbance_cells, interval_text, noise_loop, paired_ratios, run_blocks, scaled_smc_parameters, summarise, switching_gains
 from frictionlib.book.ch05_noise_robustness.table3 import SWITCHING
 
+__all__ = ["SWEEP_FILE", "GAIN_MARGIN_FILE", "RATIO_MEASURES", "YES", "NO", "UNDECIDED", "sweep_cells",
+           "disturbance_sweep", "bandwidth_label", "claim_cells", "claim_table", "gain_margin_sweep",
+           "onset_cells", "onset_table", "produce_disturbance_sweep", "produce_gain_margin", "sweep_facts",
+           "gain_margin_facts"]
+
 SWEEP_FILE, GAIN_MARGIN_FILE = "disturbance_sweep.csv", "gain_margin.csv"
 #: the measures every summary holds (means with their 95 % intervals)
 RATIO_MEASURES = ("rms_error_m", "rms_ratio", "max_ratio")

@@ -27,6 +27,12 @@ from frictionlib.book.scorecard import quantity_table
 from frictionlib.units import UM
 from frictionlib.book.ch05_noise_robustness.common import SCHEMES, WHITE, NoiseLoop, RunBlock, disturbance_cells, interval_text, noise_loop, nominal_control_force, paired_ratios, run_blocks, switching_gains
 
+__all__ = ["MEASURES", "SUMMARY_FILE", "READINGS_FILE", "SCORECARD_FILE", "scheme_runs", "table3_runs",
+           "table3_summary", "scheme_ratio", "example_ratios", "scorecard_rows", "READINGS",
+           "disturbance_readings", "readings_table", "paper_table3", "table3_display", "Figure8Runs",
+           "figure8_runs", "Table3Result", "SWITCHING", "SCHEME_RUNS", "produce_pff_runs",
+           "produce_smc_runs", "read_runs", "produce_table3", "setup_facts", "table3_facts", "figure8_facts"]
+
 #: the error measures of the table: column prefix -> what the reader reads
 MEASURES = {"rms": "RMS", "max": "maximum"}
 #: the products of the step ``table3``

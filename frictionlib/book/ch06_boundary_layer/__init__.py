@@ -4,3 +4,5 @@
   ``|e| <= Phi/lambda`` (pipeline step ``boundary_layer``);
 - :mod:`.report`: the products read back for the chapter; :mod:`.figures`: the drawing.
 """
+
+__all__ = []

@@ -55,6 +55,13 @@ from frictionlib.stats import interval, paired_ratio
 from frictionlib.validation import instance, nonnegative, positive, positive_int, seed, seeds
 from frictionlib.book.scorecard import quantity_table
 
+__all__ = ["SECTION", "SWEEP", "COMPARISON", "BOUND", "SCORECARD", "CONDITIONS", "CONDITION_LABELS", "LAWS",
+           "RECORD", "BoundaryLayerSettings", "settings", "switching_smc", "paper_thickness",
+           "paper_boundary_layer", "switching_gains", "sampling_step", "recommended_boundary_layer",
+           "sweep_widths", "after", "regime_velocity", "run_metrics", "width_sweep",
+           "paper_width_comparison", "bounded_disturbance", "error_bound_check", "scorecard_rows",
+           "produce_boundary_layer", "Figure9Result", "figure9"]
+
 #: the chapter's settings file (an input section of the configuration)
 SECTION = "boundary_layer"
 #: the products of the step

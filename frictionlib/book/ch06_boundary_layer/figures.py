@@ -11,6 +11,8 @@ from frictionlib.book.plotting import show
 from frictionlib.units import MM, UM
 from frictionlib.book import style
 
+__all__ = ["ZOOM", "figure9", "sweep", "pareto", "error_bound", "bound_breach"]
+
 ZOOM = (5.0, 5.1)   # s: the stretch of the control shown enlarged
 
 

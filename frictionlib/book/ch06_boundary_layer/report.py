@@ -20,6 +20,9 @@ from frictionlib.validation import one_of, positive
 from frictionlib.book.display import plus_minus
 from frictionlib.book.ch06_boundary_layer.experiments import BOUND, COMPARISON, CONDITIONS, SCORECARD, SWEEP, BoundaryLayerSettings, Figure9Result, _scalar, after, paper_boundary_layer, paper_thickness, recommended_boundary_layer, regime_velocity, sampling_step, settings, switching_gains, switching_smc
 
+__all__ = ["SHORT_LABELS", "pareto_mask", "BoundaryLayerResults", "load_results", "switching_band_table",
+           "BoundBreach", "bound_breach"]
+
 #: the measurement conditions in a table cell
 SHORT_LABELS = {"true_state": "true state", "kalman": "noisy, Kalman"}
 #: the per-width means of these columns appear in the chapter: column -> (header, display scale)

@@ -12,3 +12,11 @@ from frictionlib.book.ch07_identification import report  # noqa: F401
 from frictionlib.book.ch07_identification.products import IdentificationResults, load_results, paired_ratios, produce_identification  # noqa: F401
 from frictionlib.book.ch07_identification.protocol import ChapterSettings, ExperimentRecords, IdentificationExperiments, experiment_runs, load_settings, run_protocol, surface_seeds
 from frictionlib.book.ch07_identification.study import CONSISTENT, MODEL, STEADY, VARIANTS, IdentificationStudy, PremiseCheck, break_away_table, comparison_table, identification_study, identified_smc, identify_records, loop_record, premise_check, protocol_table, ramp_traces, sliding_runs_table, smc_comparison, speed_range_table, uncertainty_check, v1_points
+
+__all__ = ["report", "IdentificationResults", "load_results", "paired_ratios", "produce_identification",
+           "ChapterSettings", "ExperimentRecords", "IdentificationExperiments", "experiment_runs",
+           "load_settings", "run_protocol", "surface_seeds", "CONSISTENT", "MODEL", "STEADY", "VARIANTS",
+           "IdentificationStudy", "PremiseCheck", "break_away_table", "comparison_table",
+           "identification_study", "identified_smc", "identify_records", "loop_record", "premise_check",
+           "protocol_table", "ramp_traces", "sliding_runs_table", "smc_comparison", "speed_range_table",
+           "uncertainty_check", "v1_points"]

@@ -9,6 +9,8 @@ from frictionlib.book.plotting import show
 from frictionlib.units import MM, UM
 from frictionlib.book import style
 
+__all__ = ["POSITIVE", "NEGATIVE", "BAND", "CONSISTENT", "sliding_and_break_away", "v1_law", "premise"]
+
 #: colours of the two directions and of the identified band
 POSITIVE, NEGATIVE, BAND, CONSISTENT = "C0", "C1", "C2", "C3"
 

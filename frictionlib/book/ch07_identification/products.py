@@ -38,6 +38,9 @@ from frictionlib.book.ch07_identification import study as st
 from frictionlib.book.ch07_identification.protocol import load_settings
 from frictionlib.controllers import SlidingModeParams
 
+__all__ = ["SWITCHING", "CSV_PRODUCTS", "PRODUCTS", "paired_ratios", "produce_identification",
+           "IdentificationResults", "load_results"]
+
 SWITCHING = ("the closed loop is a switching law: a last-bit difference can flip one sign decision and move a "
              "run's maximum error")
 CSV_PRODUCTS = ("identification.csv", "identification_uncertainty.csv", "identification_speed_range.csv",

@@ -44,6 +44,9 @@ from frictionlib.params import ParameterSet
 from frictionlib.plant import simulate_open_loop
 from frictionlib.validation import as_finite_array, nonnegative, one_of, positive, positive_int, seed, seeds
 
+__all__ = ["SECTION", "BORROWED", "IdentificationExperiments", "ChapterSettings", "load_settings",
+           "ExperimentRecords", "experiment_runs", "surface_seeds", "run_protocol"]
+
 #: the chapter's input section (``data/identification.json``)
 SECTION = "identification"
 #: what the analysis section must not hold, and where each value comes from

@@ -12,6 +12,10 @@ from frictionlib.identification.smc_variables import SPEED_CONSTANCY, accelerati
 from frictionlib.units import MM, UM
 from frictionlib.book.ch07_identification import study as st
 
+__all__ = ["LABELS", "protocol_table", "variables_table", "uncertainty_table", "speed_range_table",
+           "break_away_table", "premise_table", "VARIANT_LABELS", "smc_table", "numbers",
+           "significant_figures"]
+
 #: display label and scale of each variable of the comparison table
 LABELS = {"F_s": ("$F_s$ (N)", 1.0), "f_p": ("$f_p$, steady (N)", 1.0),
           "f_p consistent": ("$f_p$, consistent (N)", 1.0), "f_s": ("$f_s$ (N)", 1.0),

@@ -49,6 +49,11 @@ from frictionlib.simulate import simulate
 from frictionlib.validation import instance
 from frictionlib.book.ch07_identification.protocol import ChapterSettings, experiment_runs, run_protocol
 
+__all__ = ["MODEL", "STEADY", "CONSISTENT", "VARIANTS", "IdentificationStudy", "identify_records",
+           "identification_study", "PremiseCheck", "premise_check", "identified_smc", "protocol_table",
+           "UNITS", "comparison_table", "uncertainty_check", "speed_range_table", "break_away_table",
+           "sliding_runs_table", "ramp_traces", "loop_record", "v1_points", "smc_comparison"]
+
 #: the closed-loop variants, in table order
 MODEL, STEADY, CONSISTENT = "model-derived", "identified, f_p steady", "identified, f_p consistent"
 VARIANTS = (MODEL, STEADY, CONSISTENT)

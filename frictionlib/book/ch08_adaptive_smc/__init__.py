@@ -14,3 +14,10 @@ from frictionlib.book.ch08_adaptive_smc import report  # noqa: F401
 from frictionlib.book.ch08_adaptive_smc.held_out import BASELINE, HeldOutResults, family_table, geometric_ratio, held_out_runs, load_results, nominal_control_force, produce_adaptive_smc, ratio_table, scorecard_rows
 from frictionlib.book.ch08_adaptive_smc.settings import ADAPTATION_PAIRS, CONDITIONS, CONTROLLERS, AdaptiveSMCSettings, ReferenceFamily, StepChange, load_settings
 from frictionlib.book.ch08_adaptive_smc.setup import ControllerInputs, ControllerSetup, V1Tracking, band_schedules, controller_inputs, controller_setup, family_references, settling_time, step_change_reference, v1_tracking, whole_record_v1, window_study
+
+__all__ = ["report", "BASELINE", "HeldOutResults", "family_table", "geometric_ratio", "held_out_runs",
+           "load_results", "nominal_control_force", "produce_adaptive_smc", "ratio_table", "scorecard_rows",
+           "ADAPTATION_PAIRS", "CONDITIONS", "CONTROLLERS", "AdaptiveSMCSettings", "ReferenceFamily",
+           "StepChange", "load_settings", "ControllerInputs", "ControllerSetup", "V1Tracking",
+           "band_schedules", "controller_inputs", "controller_setup", "family_references", "settling_time",
+           "step_change_reference", "v1_tracking", "whole_record_v1", "window_study"]

@@ -9,6 +9,8 @@ from frictionlib.book.plotting import show
 from frictionlib.units import MM
 from frictionlib.book import style
 
+__all__ = ["PAIRS", "v1_step", "band_schedules", "adaptation"]
+
 #: the adaptation pairs of the comparison figure: (adaptive, fixed, label, marker, colour)
 PAIRS = (("adaptive SMC", "fixed SMC", "the paper's design (steady $f_p$)", "o", "C0"),
          ("adaptive SMC, consistent", "fixed SMC, consistent", "consistent $f_p$ (chapter 7)", "s", "C3"),

@@ -44,6 +44,10 @@ from frictionlib.simulate import simulate
 from frictionlib.book.ch08_adaptive_smc.settings import ADAPTATION_PAIRS, CONDITIONS, CONTROLLERS, AdaptiveSMCSettings, load_settings
 from frictionlib.book.ch08_adaptive_smc.setup import ControllerSetup, controller_inputs, controller_setup, family_references, whole_record_v1
 
+__all__ = ["RUNS", "FAMILIES", "RATIOS", "SWITCHING", "BASELINE", "nominal_control_force", "held_out_runs",
+           "geometric_ratio", "family_table", "ratio_table", "scorecard_rows", "produce_adaptive_smc",
+           "HeldOutResults", "load_results"]
+
 #: the per-run table and the statistics the chapter shows
 RUNS, FAMILIES, RATIOS = "adaptive_smc.csv", "adaptive_smc_families.csv", "adaptive_smc_ratios.csv"
 SWITCHING = ("switching laws: a last-bit difference can flip one sign decision and move a run's maximum error; "

@@ -13,6 +13,8 @@ from frictionlib.units import MM, UM, UM_LABEL
 from frictionlib.book.ch08_adaptive_smc.held_out import BASELINE
 from frictionlib.book.ch08_adaptive_smc.settings import CONTROLLERS
 
+__all__ = ["RMS_COLUMNS", "SHORT", "tracking_table", "window_table", "rms_table", "overall_table", "numbers"]
+
 #: the columns of the per-family error table (clean)
 RMS_COLUMNS = ("fixed SMC", "adaptive SMC", "fixed SMC, consistent", "adaptive SMC, consistent", "P+FF")
 #: short display names of the controllers

@@ -20,6 +20,9 @@ from frictionlib.params import ParameterSet
 from frictionlib.references import FilteredRandomParams, Reference, filtered_random, point_to_point, sinusoid
 from frictionlib.validation import as_finite_array, nonnegative, one_of, positive, positive_int, seeds
 
+__all__ = ["SECTION", "CONTROLLERS", "ADAPTATION_PAIRS", "CONDITIONS", "FAMILY_KINDS", "ReferenceFamily",
+           "StepChange", "AdaptiveSMCSettings", "load_settings"]
+
 #: the chapter's input section
 SECTION = "adaptive_smc"
 #: every controller the held-out comparison can run, in table order (:mod:`.held_out`)

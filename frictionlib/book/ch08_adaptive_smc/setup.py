@@ -46,6 +46,10 @@ from frictionlib.units import MM
 from frictionlib.validation import instance, positive
 from frictionlib.book.ch08_adaptive_smc.settings import AdaptiveSMCSettings, StepChange
 
+__all__ = ["ControllerInputs", "controller_inputs", "ControllerSetup", "controller_setup",
+           "step_change_reference", "settling_time", "V1Tracking", "v1_tracking", "family_references",
+           "whole_record_v1", "window_study", "band_schedules"]
+
 
 @dataclass(frozen=True)
 class ControllerInputs:

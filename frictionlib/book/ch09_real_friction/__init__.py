@@ -49,3 +49,15 @@ from frictionlib.book.ch09_real_friction.tribometer import MODELS_FILE, StoredMo
 from frictionlib.book.ch09_real_friction.tables import asymmetry_display, band_display, drive_band_display, elements_display, gms_display, phenomena_display, smc_variable_display, start_stop_display, layer_display, table2_comparison, table3_display, validation_display, verdict_changes, verdict_display, with_interval, COMPARISON_CLAIMS
 from frictionlib.book.ch09_real_friction import identification  # noqa: F401,E402  (declares the pipeline step)
 from frictionlib.book.ch09_real_friction import loop  # noqa: F401,E402  (declares the pipeline step real_friction: the paper's comparison on real friction)
+
+__all__ = ["DriveIdentification", "asymmetry_table", "drive_curves", "drive_map_table", "drive_points",
+           "drive_runs", "identify_drive", "payload_torque", "start_stop_attempts", "PHENOMENA",
+           "asperity_along", "dwell_curves", "phenomena_numbers", "phenomena_table", "transition_curves",
+           "SECTION", "RealDataSettings", "load_settings", "MODELS_FILE", "StoredModel",
+           "TribometerIdentification", "element_table", "identify_tribometer", "model_parameter_table",
+           "models_json", "overlay_windows", "parts", "record_summary", "stored_model", "tribometer_file",
+           "tribometer_record", "v1_design_table", "asymmetry_display", "band_display", "drive_band_display",
+           "elements_display", "gms_display", "phenomena_display", "smc_variable_display",
+           "start_stop_display", "layer_display", "table2_comparison", "table3_display",
+           "validation_display", "verdict_changes", "verdict_display", "with_interval", "COMPARISON_CLAIMS",
+           "identification", "loop"]

@@ -13,6 +13,9 @@ from frictionlib.identification.record_smc import ConstantSpeedIdentification
 from frictionlib.validation import one_of
 from frictionlib.book.ch09_real_friction.settings import RealDataSettings, estimate_row
 
+__all__ = ["DriveIdentification", "identify_drive", "drive_runs", "drive_points", "drive_curves",
+           "drive_map_table", "payload_torque", "asymmetry_table", "drive_smc_rows", "start_stop_attempts"]
+
 
 @dataclass(frozen=True, eq=False)
 class DriveIdentification:

@@ -12,6 +12,9 @@ from frictionlib.book.plotting import show
 from frictionlib.units import MM, UM
 from frictionlib.book import style
 
+__all__ = ["DIRECTION_COLOURS", "RECORD_COLOURS", "MODEL_COLOURS", "MILLI", "drive_maps",
+           "tribometer_window", "transitions_and_dwells", "model_overlay", "error_traces"]
+
 #: colours of the two directions, the records and the models (one meaning per colour in the chapter)
 DIRECTION_COLOURS = {1: "C0", -1: "C3"}
 RECORD_COLOURS = {"tribometer": "k", "asperity plant": "C1"}

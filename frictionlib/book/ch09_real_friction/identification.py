@@ -12,6 +12,8 @@ from frictionlib.book.ch09_real_friction.phenomena import asperity_along, dwell_
 from frictionlib.book.ch09_real_friction.settings import estimate_row, load_settings
 from frictionlib.book.ch09_real_friction.tribometer import MODELS_FILE, element_table, identify_tribometer, model_parameter_table, models_json, tribometer_record, v1_design_table
 
+__all__ = ["IDENTIFICATION_PRODUCTS", "produce_real_identification"]
+
 IDENTIFICATION_PRODUCTS = (
     MODELS_FILE, "real_model_parameters.csv", "real_validation.csv", "real_elements.csv", "real_smc_variables.csv",
     "real_transitions.csv", "real_phenomena_numbers.csv", "real_phenomena.csv", "real_v1_design.csv",

@@ -70,6 +70,12 @@ from frictionlib.controllers import load_parameter_sets
 from frictionlib.book.schemes import label, labels as scheme_labels, parameters, table2_keys
 from frictionlib.book.ch09_real_friction.tribometer import MODELS_FILE, stored_model
 
+__all__ = ["SCHEMES", "TUNED_FILE", "PARTS", "RealPlantSettings", "load_loop_settings", "plant_gms",
+           "RecordSMCDesign", "smc_design", "real_loop", "tuned_sets", "tuned_display", "tune",
+           "model_mismatch", "feedforward_check", "FEEDFORWARD_MODELS", "feedforward_summary", "ErrorTraces",
+           "error_traces", "nominal_control_force", "table3_runs", "table3_summary",
+           "boundary_layer_summary", "scorecard_rows", "LOOP_PRODUCTS", "produce_real_comparison"]
+
 #: the schemes of the comparison (the keys of chapter 3's tuned sets)
 SCHEMES = table2_keys()
 TUNED_FILE = "controllers_real.json"

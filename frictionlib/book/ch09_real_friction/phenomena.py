@@ -11,6 +11,9 @@ from frictionlib.identification import MotionRecord, RecordSettings
 from frictionlib.identification.record_smc import RecordIdentification
 from frictionlib.validation import instance, nonnegative, positive_int
 
+__all__ = ["PEAK_WINDOW", "PARTIAL_STROKE", "asperity_along", "phenomena_numbers", "PHENOMENA", "EVIDENCE",
+           "phenomena_table", "transition_curves", "dwell_curves"]
+
 #: a break-away peak window, in presliding distances from the onset
 PEAK_WINDOW = 1.5
 #: a stroke shorter than this share of the median stroke is partial (a minor loop)

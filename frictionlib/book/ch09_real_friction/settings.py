@@ -9,6 +9,8 @@ from frictionlib.identification.smc_variables import Estimate
 from frictionlib.params import ParameterSet
 from frictionlib.validation import fraction, instance, one_of, positive, positive_int
 
+__all__ = ["SECTION", "RealDataSettings", "load_settings", "estimate_row"]
+
 SECTION = "real_friction"
 
 

@@ -8,6 +8,12 @@ import pandas as pd
 from frictionlib.book.schemes import label
 from frictionlib.units import UM
 
+__all__ = ["MILLI", "with_interval", "asymmetry_display", "band_display", "phenomena_display",
+           "validation_display", "elements_display", "GMS_ROWS", "gms_display", "SMC_ROWS", "UNIT_LABELS",
+           "smc_variable_display", "drive_band_display", "start_stop_display", "COMPARISON_CLAIMS",
+           "TABLE3_CLAIMS", "LAYER_CLAIMS", "verdict_display", "verdict_changes", "table2_comparison",
+           "table3_display", "layer_display"]
+
 #: N m -> mN m
 MILLI = 1e3
 

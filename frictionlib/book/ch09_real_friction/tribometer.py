@@ -20,6 +20,10 @@ from frictionlib.friction.gms import GMS
 from frictionlib.friction.lugre import LuGre
 from frictionlib.references import filtered_random
 
+__all__ = ["EMPTY_WEIGHT", "MODELS_FILE", "tribometer_file", "tribometer_record", "record_summary", "parts",
+           "TribometerIdentification", "identify_tribometer", "element_table", "model_parameter_table",
+           "models_json", "StoredModel", "stored_model", "overlay_windows", "v1_design_table"]
+
 #: a GMS element with a smaller weight carries no force of the record (empty)
 EMPTY_WEIGHT = 1e-3
 MODELS_FILE = "real_models.json"

@@ -10,5 +10,7 @@ scheduler address), :mod:`.analysis` (shares with intervals, variance-based
 sensitivity, the inverse search). ``python -m frictionlib.book.ch10_study`` (``make
 study``) runs the full study into ``data/study/``.
 """
+
+__all__ = ["CODE_VERSION"]
 #: bump when the evaluation's code changes what a record holds: every stored record is then recomputed
 CODE_VERSION = "study-1"

@@ -7,6 +7,8 @@ from frictionlib.book.config import BookConfig
 from frictionlib.book.ch10_study.engine import SCHEDULER_ENV
 from frictionlib.book.ch10_study.report import run_study
 
+__all__ = []
+
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(prog="python -m frictionlib.book.ch10_study", description=__doc__)

@@ -27,6 +27,10 @@ from frictionlib.book.ch10_study.claims import Claims, holds, verdicts
 from frictionlib.book.ch10_study.evaluate import quantities
 from frictionlib.book.scorecard import paper_value
 
+__all__ = ["BINS", "TARGETS", "paper_targets", "inverse_objective", "setup_table", "shares", "wilson",
+           "first_order", "sensitivity", "decisive", "inverse_search", "VARIABLE_LABELS", "VARIABLE_WORDS",
+           "CLAIM_LABELS", "claim_label", "share_table", "inverse_table", "setup_values_table"]
+
 BINS = 8
 #: the paper's numbers the inverse search matches: (our quantity, path in paper_results.json), in mm there
 TARGETS = (("table2.P.rms", "table2.P.rms_error_mm"), ("table2.P.max", "table2.P.max_error_mm"),

@@ -17,6 +17,8 @@ from frictionlib.book.scorecard import Quantity, claim_verdict
 from frictionlib.validation import fraction
 from frictionlib.book.ch10_study.evaluate import quantities
 
+__all__ = ["HOLDS", "Claims", "study_claims", "verdicts", "holds", "stored_claims"]
+
 HOLDS = "reproduces"
 
 

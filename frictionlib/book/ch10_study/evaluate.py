@@ -49,6 +49,11 @@ from frictionlib.book.ch03_smc_tuning.steps import read_smc_variables
 from frictionlib.book.ch03_smc_tuning.tuning import TuningProtocol
 from frictionlib.book.loop import SETTINGS, LoopSettings
 
+__all__ = ["StudyBase", "AsperityStudyBase", "VALIDATION_ONLY", "base_from_config", "substeps_for",
+           "gain_grid", "plant_params", "asperity_params", "plant_friction", "feedforward_params",
+           "reference_params", "smc_params", "tune", "P", "PFF", "SMC", "RUNS", "evaluate_chunk",
+           "quantities"]
+
 
 @dataclass(frozen=True)
 class StudyBase:

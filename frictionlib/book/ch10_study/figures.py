@@ -8,6 +8,8 @@ from frictionlib.book.plotting import show
 from frictionlib.book.ch10_study.analysis import VARIABLE_LABELS, claim_label
 from frictionlib.book import style
 
+__all__ = ["shares", "sensitivity", "regions"]
+
 
 def shares(share, book) -> None:
     """Per claim, the share of setups where it holds with its 95 % interval; a star where it holds at the

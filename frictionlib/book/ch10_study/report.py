@@ -32,6 +32,8 @@ from frictionlib.book.ch10_study.space import sample, space_from_config
 from frictionlib.book.ch10_study.store import MANIFEST, StudyStore, read_manifest, setup_key
 from frictionlib.book.ch10_study.validation import run_validation
 
+__all__ = ["run_study", "live_check", "StoredStudy", "HEADLINE", "chapter_numbers"]
+
 def _write_json(path: Path, d) -> None:
     path.write_text(json.dumps(d, indent=1, sort_keys=True) + "\n")
 

@@ -25,6 +25,10 @@ import scipy.stats.qmc
 
 from frictionlib.params import read_json
 
+__all__ = ["KINDS", "SIGNIFICANT", "SETTINGS", "Variable", "parse_variable", "SetupSpace",
+           "REQUIRED_VARIABLES", "parse_space", "SECTION", "load_space", "book_values", "space_from_config",
+           "with_book_values", "sample"]
+
 KINDS = ("log", "grid", "choice")
 SIGNIFICANT = 12
 #: settings every space file must hold (name -> what it is)

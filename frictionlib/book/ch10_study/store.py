@@ -22,6 +22,8 @@ from pathlib import Path
 from frictionlib.book.ch10_study import CODE_VERSION
 from frictionlib.params import jsonable
 
+__all__ = ["setup_key", "StudyStore", "MANIFEST", "read_manifest"]
+
 
 def setup_key(setup: dict, base) -> str:
     """The record key of a setup (see the module docstring)."""

@@ -48,6 +48,10 @@ from frictionlib.book.ch10_study.evaluate import AsperityStudyBase, StudyBase, b
 from frictionlib.book.ch10_study.space import sample, space_from_config
 from frictionlib.book.ch10_study.store import StudyStore, read_manifest, setup_key
 
+__all__ = ["COMPARISONS", "OVERRIDES", "ENTRIES", "FOLDER", "ValidationSettings", "validation_settings",
+           "variants", "PAIRS", "choose", "agreement", "run_validation", "validate_stored",
+           "StoredValidation", "agreement_table", "chapter_numbers"]
+
 #: the comparisons, in order: (name, what the shortcut is, what it is checked against)
 COMPARISONS = (("record", "the study's record and tuning seeds", "the book's record and tuning seeds"),
                ("plant", "the GMS plant", "the asperity plant"))

@@ -30,3 +30,11 @@ from frictionlib.book.ch02_friction_models.phenomena.sliding import BreakAway, D
 from frictionlib.book.ch02_friction_models.phenomena.step_size import StepSizeConvergence, step_size_convergence  # noqa: F401
 from frictionlib.book.ch02_friction_models.phenomena.stick_slip import DRIVE_SPEEDS, StickSlip, stick_slip  # noqa: F401
 from frictionlib.book.ch02_friction_models.phenomena import steps  # noqa: F401,E402  (declares the pipeline step)
+
+__all__ = ["advance", "simulate_open_loop", "simulate_spring_drive", "check_plant", "parameter_table",
+           "piecewise_path", "population_seeds", "Figure2Settings", "PreslidingBand", "PreslidingMemory",
+           "PreslidingRangeSettings", "book_presliding_range", "figure2", "figure2_surfaces",
+           "presliding_band", "presliding_memory", "presliding_range_table", "v1_tolerance", "BreakAway",
+           "DwellTime", "FrictionalLag", "SteadySliding", "break_away_vs_rate", "dwell_time",
+           "frictional_lag", "steady_sliding", "StepSizeConvergence", "step_size_convergence",
+           "DRIVE_SPEEDS", "StickSlip", "stick_slip", "steps"]

@@ -7,6 +7,8 @@ import pandas as pd
 from frictionlib.friction.asperity import AsperityParams
 from frictionlib.validation import as_finite_array, instance, positive, positive_int
 
+__all__ = ["check_plant", "population_seeds", "piecewise_path", "PARAMETERS", "parameter_table"]
+
 
 def check_plant(params) -> AsperityParams:
     """``params`` must be the asperity plant's :class:`AsperityParams` (``config.plant`` when ``setup.json``

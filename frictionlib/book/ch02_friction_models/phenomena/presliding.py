@@ -26,6 +26,10 @@ from frictionlib.validation import as_finite_array, positive, positive_int
 from frictionlib.book.ch02_friction_models.phenomena.common import check_plant, piecewise_path, population_seeds
 from frictionlib.book.ch02_friction_models.phenomena.sliding import SteadySliding, steady_sliding
 
+__all__ = ["SETTINGS", "PreslidingRangeSettings", "Figure2Settings", "PreslidingMemory", "presliding_memory",
+           "book_presliding_range", "presliding_range_table", "PreslidingBand", "presliding_band", "figure2",
+           "figure2_surfaces"]
+
 #: the chapter's settings file (``data/friction_phenomena.json``)
 SETTINGS = "friction_phenomena"
 

@@ -21,6 +21,9 @@ from frictionlib.units import MM
 from frictionlib.validation import as_finite_array, positive, positive_int
 from frictionlib.book.ch02_friction_models.phenomena.common import check_plant, population_seeds
 
+__all__ = ["SteadySliding", "steady_sliding", "FrictionalLag", "frictional_lag", "BreakAway",
+           "break_away_vs_rate", "DwellTime", "dwell_time"]
+
 
 # ---------------------------------------------------------------------------
 # steady sliding

@@ -11,6 +11,8 @@ from frictionlib.plant import simulate_open_loop
 from frictionlib.validation import as_finite_array, positive, positive_int
 from frictionlib.book.ch02_friction_models.phenomena.common import check_plant
 
+__all__ = ["MS", "StepSizeConvergence", "step_size_convergence"]
+
 #: s -> ms
 MS = 1e3
 

@@ -12,6 +12,8 @@ from frictionlib.book import pipeline
 from frictionlib.book import scorecard
 from frictionlib.book.ch02_friction_models.phenomena.presliding import book_presliding_range, figure2, figure2_surfaces
 
+__all__ = ["PRESLIDING_RANGE", "SCORECARD", "produce_friction_phenomena"]
+
 #: the product with the plant's presliding range (read with ResultStore.presliding_range)
 PRESLIDING_RANGE = "presliding_range.json"
 #: the scorecard quantities of chapter 2

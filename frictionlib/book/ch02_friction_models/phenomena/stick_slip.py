@@ -20,6 +20,8 @@ from frictionlib.units import MM
 from frictionlib.validation import as_finite_array, positive
 from frictionlib.book.ch02_friction_models.phenomena.common import check_plant
 
+__all__ = ["DRIVE_SPEEDS", "StickSlip", "stick_slip"]
+
 #: drive speeds of the book's sweep [m/s]: 13 log-spaced speeds from 0.1 to 100 mm/s
 DRIVE_SPEEDS = tuple(np.geomspace(0.1e-3, 100e-3, 13).tolist())
 
