@@ -40,7 +40,7 @@ import scipy.signal
 
 from .outcomes import warn
 from .records import MotionRecord, RecordSettings, Segmentation, check_settings, segment_record
-from .smc_variables import Estimate
+from .bootstrap import Estimate
 
 #: bootstrap stream id (with the caller's seed) of the mass estimate
 MASS_STREAM = 1
@@ -69,7 +69,7 @@ def check_inertia(record: MotionRecord, seg: Segmentation, mass: float, what: st
 class MassEstimate:
     """The moving mass from inverse-dynamics least squares (module docstring).
 
-    estimate : :class:`~frictionlib.identification.smc_variables.Estimate` of ``m``
+    estimate : :class:`~frictionlib.identification.bootstrap.Estimate` of ``m``
     coefficients : the coefficients of the mass fit's own friction basis (``Fc+``, ``Fc-``, ``sigma2+``,
         ``sigma2-``; fitted over every moving sample with the mass): not the static maps, which are fitted
         to the sliding points and are the record's friction

@@ -69,7 +69,7 @@ from ..friction.lugre import LuGre, LuGreParams
 from ..validation import instance
 from .gms_fit import fit_maxwell_slip
 from .records import MotionRecord, RecordSettings, Segmentation, check_settings, segment_record
-from .smc_variables import Estimate
+from .bootstrap import Estimate
 from .static_maps import StaticMaps
 
 #: bootstrap stream ids (with the caller's seed) of the two fits
@@ -118,7 +118,7 @@ class ModelFit:
         return _named(self.kind, self.params, self.offset)
 
     def estimates(self) -> dict:
-        """Parameter name -> :class:`~frictionlib.identification.smc_variables.Estimate` with the basic
+        """Parameter name -> :class:`~frictionlib.identification.bootstrap.Estimate` with the basic
         bootstrap interval (module docstring; NaN spread without bootstrap)."""
         return {name: basic_interval(value, self.replicates.get(name, []), self.confidence, _scale(name))
                 for name, value in self.values().items()}
@@ -350,10 +350,7 @@ def fit_gms(record: MotionRecord, maps: StaticMaps, settings: RecordSettings | N
               sigma2]
     lower = [*np.log(k0) - 12, *np.full(n - 1, -20.0), np.log(fc) - 5, np.log(c0) - 20, 0.0]
     upper = [*np.log(k0) + 12, *np.full(n - 1, 20.0), np.log(fc) + 5, np.log(c0) + 5, np.inf]
-    if stribeck:
-        theta0 += [np.log(stribeck[0]), np.log(stribeck[1])]
-        lower += [np.log(fc) - 5, np.log(stribeck[1]) - 10]
-        upper += [np.log(fc) + 5, np.log(stribeck[1]) + 10]
+    _add_stribeck(theta0, lower, upper, stribeck, fc)
 
     def build(t):
         logits = np.concatenate([[0.0], t[n:2 * n - 1]])
@@ -380,10 +377,7 @@ def fit_lugre(record: MotionRecord, maps: StaticMaps, settings: RecordSettings |
     theta0 = [np.log(sigma0), 0.0, sigma2, np.log(fc)]
     lower = [np.log(sigma0) - 12, 0.0, 0.0, np.log(fc) - 5]
     upper = [np.log(sigma0) + 12, np.inf, np.inf, np.log(fc) + 5]
-    if stribeck:
-        theta0 += [np.log(stribeck[0]), np.log(stribeck[1])]
-        lower += [np.log(fc) - 5, np.log(stribeck[1]) - 10]
-        upper += [np.log(fc) + 5, np.log(stribeck[1]) + 10]
+    _add_stribeck(theta0, lower, upper, stribeck, fc)
 
     def build(t):
         Fc = np.exp(t[3])
@@ -392,6 +386,15 @@ def fit_lugre(record: MotionRecord, maps: StaticMaps, settings: RecordSettings |
 
     problem = _problem("LuGre", build, theta0, lower, upper, record, target, warmup, scale, settings, offset)
     return _fit(problem, settings, LUGRE_STREAM, seg, record, (record.position_unit, record.force_unit))
+
+
+def _add_stribeck(theta0: list, lower: list, upper: list, stribeck, fc: float) -> None:
+    """Append, with a Stribeck start ``(Fs, Vs)``, the log Stribeck level and speed to the start and the bounds
+    (in place)."""
+    if stribeck:
+        theta0 += [np.log(stribeck[0]), np.log(stribeck[1])]
+        lower += [np.log(fc) - 5, np.log(stribeck[1]) - 10]
+        upper += [np.log(fc) + 5, np.log(stribeck[1]) + 10]
 
 
 def _problem(kind, build, theta0, lower, upper, record, target, warmup, scale, settings, offset) -> _Problem:

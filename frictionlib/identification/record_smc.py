@@ -8,9 +8,9 @@ of to designed experiments:
 - ``F_s``, ``f_p``: the sliding band of chapter 7. Every sliding segment plays
   the part of a constant-velocity run: its samples are cut into
   ``sliding_blocks`` blocks and
-  :func:`~frictionlib.identification.smc_variables.block_statistics` gives the
+  :func:`~frictionlib.identification.smc_estimation.block_statistics` gives the
   ``band_quantile`` quantiles of ``|F|`` and their block-bootstrap replicates;
-  :meth:`~frictionlib.identification.smc_variables.SlidingRuns.band` gives the
+  :meth:`~frictionlib.identification.smc_estimation.SlidingRuns.band` gives the
   band edges over the segments' speed range, ``F_s`` its centre and ``f_p``
   its half width (unchanged definitions).
 - ``f_s``: chapter 7 takes the largest break-away friction of force ramps from
@@ -68,7 +68,8 @@ from .model_fit import ModelFit, fit_gms, fit_lugre, validate
 from .inverse_dynamics import MassEstimate, MassNotIdentified, check_inertia, estimate_mass
 from .outcomes import IdentificationWarning, NotIdentified, identified, warn
 from .records import MotionRecord, RecordSettings, Segmentation, check_record, check_settings, segment_record
-from .smc_variables import Estimate, SlidingRuns, block_statistics
+from .bootstrap import Estimate, estimate_table
+from .smc_estimation import SlidingRuns, block_statistics
 from .static_maps import SlidingPoints, StaticMaps, fit_static_maps
 
 #: bootstrap stream id (with the caller's seed) of the SMC variables
@@ -77,14 +78,8 @@ SMC_STREAM = 3
 BAND_FLOOR = 1e-6
 
 
-def _estimate_table(rows) -> pd.DataFrame:
-    return pd.DataFrame([{"variable": name, "value": e.value, "bootstrap std": e.std, "ci low": e.ci_low,
-                          "ci high": e.ci_high, "unit": unit} for name, e, unit in rows]).astype(
-        {"variable": object, "unit": object})
-
-
 def sliding_runs(velocity_parts, friction_parts, settings: RecordSettings, rng, labels) -> SlidingRuns:
-    """Chapter 7's :class:`~frictionlib.identification.smc_variables.SlidingRuns` from steady stretches
+    """Chapter 7's :class:`~frictionlib.identification.smc_estimation.SlidingRuns` from steady stretches
     (lists of 1-D velocity and friction arrays), each cut into ``sliding_blocks`` blocks (a remainder at its
     end is dropped)."""
     K = settings.sliding_blocks
@@ -105,9 +100,7 @@ def sliding_runs(velocity_parts, friction_parts, settings: RecordSettings, rng, 
 def band_estimates(sliding: SlidingRuns, confidence: float, speed_min=None, speed_max=None):
     """``(F_s, f_p)``: centre and half width of the sliding band over ``[speed_min, speed_max]``, as
     chapter 7 defines them, with their bootstrap intervals."""
-    lower, upper, boot_lower, boot_upper = sliding.band(speed_min, speed_max)
-    return (Estimate.from_replicates(0.5 * (upper + lower), 0.5 * (boot_upper + boot_lower), confidence),
-            Estimate.from_replicates(0.5 * (upper - lower), 0.5 * (boot_upper - boot_lower), confidence))
+    return sliding.estimates(confidence, speed_min, speed_max)
 
 
 @dataclass(frozen=True, eq=False)
@@ -154,16 +147,15 @@ class RecordSMCVariables:
         from the law's bootstrap replicates."""
         if self.law is None:
             raise ValueError(f"the record gives no v1 law: {self.presliding_distance.reason}")
-        v1 = ub.design_v1(self.law, reference_position, period, velocity, acceleration, method)
-        amplitude, frequency = ub.equivalent_sinusoid(reference_position, period, velocity, acceleration, method)
-        reps = self.kappa_replicates[:, None] * frequency[None, :] * np.sqrt(amplitude)[None, :]
+        v1, reps = ub.design_v1_replicates(self.law, {"kappa": self.kappa_replicates}, reference_position, period,
+                                           velocity, acceleration, method)
         return v1, [Estimate.from_replicates(v, reps[:, i], confidence) for i, v in enumerate(v1)]
 
     def table(self) -> pd.DataFrame:
         """Every variable with its interval; NaN and the reason (column ``note``) for those not identified."""
         f, x, v = self.force_unit, self.position_unit, self.speed_unit
         units = dict(zip(self.quantities(), (f, f, f, v, x, f"{x}^0.5")))
-        table = _estimate_table([(name, q if identified(q) else NotIdentified(q.reason), units[name])
+        table = estimate_table([(name, q if identified(q) else NotIdentified(q.reason), units[name])
                                  for name, q in self.quantities().items()])
         table["note"] = [getattr(q, "reason", "") for q in self.quantities().values()]
         return table.astype({"note": object})
@@ -470,7 +462,7 @@ class ConstantSpeedIdentification:
                 ("f_p (both directions)", self.sliding_uncertainty, f)]
         for name, (F_s, f_p) in self.per_direction.items():
             rows += [(f"F_s ({name})", F_s, f), (f"f_p ({name})", f_p, f)]
-        return _estimate_table(rows)
+        return estimate_table(rows)
 
 
 def identify_constant_speed_runs(velocity_runs, friction_runs, settings: RecordSettings | None = None,

@@ -27,7 +27,7 @@ relative to the record (fractions of its speed scale or friction level), so
 the same settings serve both.
 
 Friction estimate. With the Savitzky-Golay smoother ``S_k`` of
-:func:`~frictionlib.identification.smc_variables.estimate_friction`
+:func:`~frictionlib.identification.designed_runs.estimate_friction`
 (window ``smoothing_window``, order ``smoothing_order``): velocity ``S1[x]``,
 acceleration ``S2[x]``, friction ``S0[F_measured]`` when the record holds a
 measured friction force, else ``S0[u] - m S2[x]``.
@@ -86,7 +86,7 @@ import pandas as pd
 
 from ..params import ParameterSet
 from ..validation import fraction, instance, nonnegative_int, positive, positive_int
-from .smc_variables import MeasuredRuns, check_shared_settings, estimate_friction
+from .designed_runs import IdentificationSettings, MeasuredRuns, check_shared_settings, estimate_friction
 
 #: the smoothing window [s] when none is given (on a record that is not sampled too coarsely for it)
 DEFAULT_WINDOW = 0.05
@@ -206,8 +206,6 @@ class RecordSettings(ParameterSet):
 
     def window_samples(self, period: float) -> int:
         """Odd number of samples of the smoothing window at ``period`` (the rule of chapter 7's settings)."""
-        from .smc_variables import IdentificationSettings
-
         return IdentificationSettings(smoothing_window=self.window_seconds(period),
                                       smoothing_order=self.smoothing_order).window_samples(period)
 

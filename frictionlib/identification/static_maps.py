@@ -47,7 +47,7 @@ import pandas as pd
 from ..validation import as_finite_array, instance
 from . import map_selection as ms
 from .records import RecordSettings, Segmentation, check_settings
-from .smc_variables import Estimate
+from .bootstrap import Estimate
 
 DIRECTIONS = {1: "+", -1: "-"}
 GROUP_DIRECTION = {"+": 1, "-": -1, "pooled": None}
