@@ -30,6 +30,8 @@ from .identification.outcomes import IdentificationWarning
 from .identification.records import RecordSettings
 from .identification.report import format_report, identification_report
 
+__all__ = ["main", "read_record"]
+
 
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m frictionlib.identify",

@@ -8,7 +8,7 @@ inverse model), :mod:`.sliding_mode` (switching and boundary-layer SMC),
 in one batch).
 
 Parameters are frozen dataclasses (:class:`~frictionlib.params.ParameterSet`)
-stored as JSON with their ``"type"`` (:func:`load_parameter_sets`). Gains may be scalars or 1-D arrays of
+stored as JSON with their ``"type"`` (:func:`~frictionlib.controllers.base.load_parameter_sets`). Gains may be scalars or 1-D arrays of
 length ``B``, so one batched simulation sweeps gains.
 """
 from .base import (Controller, LawTable, _gain, _param_rows, build_controller, load_parameter_sets,

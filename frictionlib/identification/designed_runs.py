@@ -29,9 +29,14 @@ _STATISTICS = ("median", "mean", "max")
 class MeasuredRuns:
     """Measured records of one experiment (see the module docstring for what each must contain).
 
-    position : (n,) or (R, n) measured position [m]
-    force : same shape, the drive force (control input u) [N]
-    period : sampling period [s], > 0 (uniform sampling)
+    Parameters
+    ----------
+    position
+        (n,) or (R, n) measured position [m]
+    force
+        same shape, the drive force (control input u) [N]
+    period
+        sampling period [s], > 0 (uniform sampling)
 
     Stored as (R, n) float arrays.
     """
@@ -113,19 +118,33 @@ def check_shared_settings(settings) -> None:
 class IdentificationSettings(ParameterSet):
     """How the SMC variables are computed from the records (SI units; module docstring for the definitions).
 
-    mass : moving mass m [kg]
-    smoothing_window, smoothing_order : Savitzky-Golay window [s] and polynomial order (2..4)
-    settle_travel : travel at the start of each constant-velocity run that does not count [m]
-    sliding_blocks : blocks of the steady part of each constant-velocity run (bootstrap units)
-    band_quantile : the sliding band's edges are the q and 1-q quantiles of |F| per run
-    breakaway_displacement : displacement from the start that marks break-away in a ramp [m]
-    v1_tolerance : tolerance of the v1 definition about the sliding curve [N]
-    v1_hysteresis : speed a new velocity sign must exceed to count as a reversal [m/s]
-    v1_statistic : how the branch values of a run are reduced ("median", "mean", "max")
-    v1_form : "fixed" (v1 = kappa f sqrt(A)) or "power" (all three fitted)
-    law_resampling : "cases" (the law's bootstrap resamples the sinusoid runs and their branches)
-        or "branches" (the branches within every run only)
-    n_bootstrap, bootstrap_seed, confidence : bootstrap replicates, their seed, interval level
+    Parameters
+    ----------
+    mass
+        moving mass m [kg]
+    smoothing_window, smoothing_order
+        Savitzky-Golay window [s] and polynomial order (2..4)
+    settle_travel
+        travel at the start of each constant-velocity run that does not count [m]
+    sliding_blocks
+        blocks of the steady part of each constant-velocity run (bootstrap units)
+    band_quantile
+        the sliding band's edges are the q and 1-q quantiles of ``|F|`` per run
+    breakaway_displacement
+        displacement from the start that marks break-away in a ramp [m]
+    v1_tolerance
+        tolerance of the v1 definition about the sliding curve [N]
+    v1_hysteresis
+        speed a new velocity sign must exceed to count as a reversal [m/s]
+    v1_statistic
+        how the branch values of a run are reduced ("median", "mean", "max")
+    v1_form
+        "fixed" (v1 = kappa f sqrt(A)) or "power" (all three fitted)
+    law_resampling
+        "cases" (the law's bootstrap resamples the sinusoid runs and their branches) or "branches" (the branches
+        within every run only)
+    n_bootstrap, bootstrap_seed, confidence
+        bootstrap replicates, their seed, interval level
     """
 
     mass: float = 1.0

@@ -1,9 +1,9 @@
 """Identify a GMS friction model from simulated experiments on any friction model.
 
-The "plant" is any :class:`~frictionlib.friction.FrictionModel` (the
+The "plant" is any :class:`~frictionlib.friction.base.FrictionModel` (the
 asperity-level model in the book; a GMS with known parameters in the tests).
 Three experiments, all under prescribed motion (``plant.drive``), identify the
-three groups of GMS parameters {cite}`albender2005gms`, in this order:
+three groups of GMS parameters :cite:p:`albender2005gms`, in this order:
 
 1. **steady sliding** at a range of constant speeds, one batched call: the
    mean force over the last part of each run is fitted with
@@ -37,6 +37,12 @@ from ..friction.stribeck import stribeck
 from ..params import ParameterSet
 from ..validation import as_finite_array, nonnegative, positive, positive_array, positive_int
 
+__all__ = ["GMSExperimentSettings", "ExperimentData", "GMSFitResult", "run_experiments", "ramp_motion",
+           "sliding_groups", "sliding_motion", "step_motion", "loop_motion", "steady_sliding_response",
+           "step_response", "stribeck_model", "fit_steady_sliding", "maxwell_slip_curve", "fit_maxwell_slip",
+           "fit_attraction", "residual_table", "identify_gms", "DEFAULT_N_ELEMENTS", "MAX_FIT_SAMPLES",
+           "IDENTIFIED_FILE", "MIN_SAMPLES"]
+
 #: the default number of GMS elements (the paper's feedforward uses "a few")
 DEFAULT_N_ELEMENTS = 4
 #: samples of the virgin curve used by the piecewise-linear fit (evenly spaced)
@@ -52,20 +58,31 @@ MIN_SAMPLES = 100
 class GMSExperimentSettings(ParameterSet):
     """Protocol of the identification experiments (SI units).
 
-    h : step of the simulated experiments (s); the plant step of the book, 0.1 ms.
-    ramp_speed, ramp_distance : virgin curve, constant speed from rest (m/s, m).
-    sliding_speeds : steady-sliding speeds (m/s), non-zero.
-    sliding_distance : distance the slowest run of each decade of speed covers (m);
-        the runs of one decade are one batched call of one duration.
-    average_fraction : last fraction of each steady-sliding run that is averaged.
-    step_speeds : the two speeds of the step experiment (m/s), same sign, different.
-    step_settle_distance : distance slid at the first speed before the step (m).
-    step_duration : recording time after the step (s).
-    step_repeats, step_repeat_spacing : each step is repeated at ``step_repeats``
-        places along the track, ``step_repeat_spacing`` (m) apart, and the responses
-        are averaged (the asperity plant's force fluctuates with position).
-    loop_amplitude, loop_frequency, loop_periods : validation loop, a sinusoid whose
-        amplitude decays linearly to 30 % (nested presliding loops), not fitted.
+    Parameters
+    ----------
+    h
+        step of the simulated experiments (s); the plant step of the book, 0.1 ms.
+    ramp_speed, ramp_distance
+        virgin curve, constant speed from rest (m/s, m).
+    sliding_speeds
+        steady-sliding speeds (m/s), non-zero.
+    sliding_distance
+        distance the slowest run of each decade of speed covers (m); the runs of one decade are one batched call
+        of one duration.
+    average_fraction
+        last fraction of each steady-sliding run that is averaged.
+    step_speeds
+        the two speeds of the step experiment (m/s), same sign, different.
+    step_settle_distance
+        distance slid at the first speed before the step (m).
+    step_duration
+        recording time after the step (s).
+    step_repeats, step_repeat_spacing
+        each step is repeated at ``step_repeats`` places along the track, ``step_repeat_spacing`` (m) apart, and
+        the responses are averaged (the asperity plant's force fluctuates with position).
+    loop_amplitude, loop_frequency, loop_periods
+        validation loop, a sinusoid whose amplitude decays linearly to 30 % (nested presliding loops), not
+        fitted.
     """
 
     h: float = 1e-4
@@ -126,13 +143,17 @@ class GMSExperimentSettings(ParameterSet):
 class ExperimentData:
     """The responses of one friction model to the identification protocol.
 
-    virgin_x, virgin_force : the ramp (m, N).
-    sliding_speed, sliding_force, sliding_spread : steady sliding (m/s; mean and
-        standard deviation of the force over the averaged window, N).
-    step_time, step_x, step_force : time relative to the step (s, shape (n,)), the
-        motion of the first up-step (row 0) and down-step (row 1) runs and the force
-        averaged over the repeats of each.
-    loop_time, loop_x, loop_force : the validation presliding loop.
+    Parameters
+    ----------
+    virgin_x, virgin_force
+        the ramp (m, N).
+    sliding_speed, sliding_force, sliding_spread
+        steady sliding (m/s; mean and standard deviation of the force over the averaged window, N).
+    step_time, step_x, step_force
+        time relative to the step (s, shape (n,)), the motion of the first up-step (row 0) and down-step (row 1)
+        runs and the force averaged over the repeats of each.
+    loop_time, loop_x, loop_force
+        the validation presliding loop.
     """
 
     virgin_x: np.ndarray

@@ -1,7 +1,7 @@
 """The moving mass of a record, estimated jointly with its friction (inverse dynamics).
 
 :func:`estimate_mass`, for a record with a drive force and no given mass:
-inverse-dynamics least squares, as for robot manipulators,
+inverse-dynamics least squares, as for robot manipulators, ::
 
     K[u] = m S2[x] + sum_d [d] (Fc_d + sigma2_d |v|)
 
@@ -42,6 +42,9 @@ from .outcomes import warn
 from .records import MotionRecord, RecordSettings, Segmentation, check_settings, segment_record
 from .bootstrap import Estimate
 
+__all__ = ["MassEstimate", "estimate_mass", "MassNotIdentified", "check_inertia", "MASS_STREAM",
+           "IMPLAUSIBLE_INERTIA"]
+
 #: bootstrap stream id (with the caller's seed) of the mass estimate
 MASS_STREAM = 1
 #: an inertial force ``m S2[x]`` this many times the drive force (95th percentiles of their magnitudes) is
@@ -69,11 +72,18 @@ def check_inertia(record: MotionRecord, seg: Segmentation, mass: float, what: st
 class MassEstimate:
     """The moving mass from inverse-dynamics least squares (module docstring).
 
-    estimate : :class:`~frictionlib.identification.bootstrap.Estimate` of ``m``
-    coefficients : the coefficients of the mass fit's own friction basis (``Fc+``, ``Fc-``, ``sigma2+``,
-        ``sigma2-``; fitted over every moving sample with the mass): not the static maps, which are fitted
-        to the sliding points and are the record's friction
-    n_rows : samples used; relative_excitation : ``std(m S2[x]) / std(S0[u])`` over them
+    Parameters
+    ----------
+    estimate
+        :class:`~frictionlib.identification.bootstrap.Estimate` of ``m``
+    coefficients
+        the coefficients of the mass fit's own friction basis (``Fc+``, ``Fc-``, ``sigma2+``, ``sigma2-``;
+        fitted over every moving sample with the mass): not the static maps, which are fitted to the sliding
+        points and are the record's friction
+    n_rows
+        samples used
+    relative_excitation
+        ``std(m S2[x]) / std(S0[u])`` over them
     """
 
     estimate: Estimate

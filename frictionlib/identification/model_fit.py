@@ -35,7 +35,7 @@ Parameters and starting point:
 
 Intervals (``n_model_bootstrap`` > 0): a bootstrap that keeps the position's
 quantisation. The measured position is known only to within the record's
-resolution ``q`` (:attr:`~frictionlib.identification.records.MotionRecord.resolution`),
+resolution ``q`` (:attr:`~frictionlib.identification.motion_record.MotionRecord.resolution`),
 and with stiff presliding that, not the force noise, limits the
 stiffnesses: a fit along the quantised position is biased. A replicate
 takes a plausible true path, the measured position plus uniform errors in
@@ -72,6 +72,9 @@ from .records import MotionRecord, RecordSettings, Segmentation, check_settings,
 from .bootstrap import Estimate
 from .static_maps import StaticMaps
 
+__all__ = ["ModelFit", "fit_gms", "fit_lugre", "Validation", "validate", "basic_interval", "reversal_curve",
+           "GMS_STREAM", "LUGRE_STREAM", "MAX_NFEV", "MAX_NFEV_REFIT", "DIFF_STEP"]
+
 #: bootstrap stream ids (with the caller's seed) of the two fits
 GMS_STREAM, LUGRE_STREAM = 4, 5
 #: least-squares evaluations of the fit on the data and of each bootstrap refit
@@ -84,12 +87,22 @@ DIFF_STEP = 1e-4
 class ModelFit:
     """A GMS or LuGre fitted to a record (module docstring).
 
-    kind : "GMS" or "LuGre"; params : :class:`~frictionlib.friction.GMSParams` or
-        :class:`~frictionlib.friction.LuGreParams`; offset : the constant force added to the model's
-    mass : the mass behind the fitted target (``None``: measured friction)
-    warmup : samples of the fitted record left out of the residual
-    rms, nrmse : residual on the fitted record (force unit; RMS / std of the target)
-    replicates : parameter name -> bootstrap values (empty without ``n_model_bootstrap``)
+    Parameters
+    ----------
+    kind
+        "GMS" or "LuGre"
+    params
+        :class:`~frictionlib.friction.gms.GMSParams` or :class:`~frictionlib.friction.lugre.LuGreParams`
+    offset
+        the constant force added to the model's force
+    mass
+        the mass behind the fitted target (``None``: measured friction)
+    warmup
+        samples of the fitted record left out of the residual
+    rms, nrmse
+        residual on the fitted record (force unit; RMS / std of the target)
+    replicates
+        parameter name -> bootstrap values (empty without ``n_model_bootstrap``)
     """
 
     kind: str
@@ -124,6 +137,7 @@ class ModelFit:
                 for name, value in self.values().items()}
 
     def table(self) -> pd.DataFrame:
+        """The fitted parameters with their units and basic bootstrap intervals (NaN without replicates)."""
         f, x = self.force_unit, self.position_unit
         units = {"Fc": f, "Fs": f, "offset": f, "Vs": f"{x}/s", "vs": f"{x}/s", "delta": "-", "C": f"{f}/s",
                  "sigma2": f"{f} s/{x}", "sigma1": f"{f} s/{x}", "sigma0": f"{f}/{x}", "stiffness": f"{f}/{x}"}
@@ -446,6 +460,7 @@ class Validation:
         return self.errors()[1]
 
     def table(self) -> pd.DataFrame:
+        """The RMS and normalised RMS errors over the whole record and per regime (sliding, transition, dwell)."""
         rows = []
         for regime in (None, "sliding", "transition", "dwell"):
             rms, nrmse, n = self.errors(regime)

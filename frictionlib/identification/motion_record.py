@@ -14,7 +14,7 @@ import numpy as np
 
 from ..validation import as_finite_array, nonnegative, positive
 
-#: the units a record may be in: (position unit, force unit) -> the unit of its mass
+#: the units a record may be in, (position unit, force unit) -> the unit of its mass
 UNITS = {("m", "N"): "kg", ("rad", "N m"): "kg m^2"}
 #: the sampling period, the position's span and the largest force must lie in this range (in the record's
 #: units): far outside it a unit or a scale factor is wrong (a position in nm read as m, a force in uN as N)
@@ -27,14 +27,22 @@ TIME_STEP_TOLERANCE = 1e-3
 class MotionRecord:
     """A uniformly sampled record of a moving part.
 
-    time : (n,) increasing, uniform [s]
-    position : (n,) [m] (or [rad])
-    drive_force : (n,) the force that drives the part, ``u`` [N] (or motor torque [N m]); ``None`` if absent
-    friction : (n,) a directly measured friction force [N], same sign convention as the module's; ``None`` if absent
-    position_unit, force_unit : labels of the units ("m", "N" or "rad", "N m")
-    name : a label for tables
-    position_resolution : the position's quantisation step; ``None``: read from the record
-        (:attr:`resolution`)
+    Parameters
+    ----------
+    time
+        (n,) increasing, uniform [s]
+    position
+        (n,) [m] (or [rad])
+    drive_force
+        (n,) the force that drives the part, ``u`` [N] (or motor torque [N m]); ``None`` if absent
+    friction
+        (n,) a directly measured friction force [N], same sign convention as the module's; ``None`` if absent
+    position_unit, force_unit
+        labels of the units ("m", "N" or "rad", "N m")
+    name
+        a label for tables
+    position_resolution
+        the position's quantisation step; ``None``: read from the record (:attr:`resolution`)
 
     At least one of ``drive_force`` and ``friction`` is needed.
     """
@@ -109,12 +117,12 @@ class MotionRecord:
 
     @property
     def mass_unit(self) -> str:
-        """The unit of the record's mass: kg (linear) or kg m^2 (rotary)."""
+        """The unit of the record's mass, kg (linear) or kg m^2 (rotary)."""
         return UNITS[(self.position_unit, self.force_unit)]
 
     @property
     def resolution(self) -> float:
-        """The position's quantisation step: ``position_resolution`` if given, else the smallest non-zero
+        """The position's quantisation step, ``position_resolution`` if given, else the smallest non-zero
         position step when at least 95 % of the non-zero steps are whole multiples of it (within 1 %), else 0."""
         if self.position_resolution is not None:
             return self.position_resolution

@@ -107,7 +107,10 @@ def band_estimates(sliding: SlidingRuns, confidence: float, speed_min=None, spee
 class RecordSMCVariables:
     """The SMC variables of a record (module docstring).
 
-    sliding : the band's per-segment statistics; static_friction ``F_s``, sliding_uncertainty ``f_p``,
+    Parameters
+    ----------
+    sliding
+        the band's per-segment statistics; static_friction ``F_s``, sliding_uncertainty ``f_p``,
     presliding_uncertainty ``f_s``, v1 (measured), presliding_distance ``d``, kappa : Estimates, or
     :class:`~frictionlib.identification.outcomes.NotIdentified` with the reason
     law : the :class:`~frictionlib.uncertainty_band.V1Law` of ``d`` (``None`` without ``d``);
@@ -288,9 +291,15 @@ class RecordIdentification:
     identified), the static maps, the SMC variables and the GMS and LuGre fits (``None`` without
     ``fit_models``, ``None`` too when not identified: see ``not_identified``).
 
-    friction_basis : how the friction was obtained (measured; ``u - m a`` with the given or the estimated mass;
-        ``u`` with inertia neglected when the mass is not identified), one basis for every quantity
-    not_identified : quantity -> the reason it is not identified; warnings : what the caller should know
+    Parameters
+    ----------
+    friction_basis
+        how the friction was obtained (measured; ``u - m a`` with the given or the estimated mass; ``u`` with
+        inertia neglected when the mass is not identified), one basis for every quantity
+    not_identified
+        quantity -> the reason it is not identified
+    warnings
+        what the caller should know
     """
 
     record_name: str
@@ -457,6 +466,7 @@ class ConstantSpeedIdentification:
     force_unit: str = "N"
 
     def table(self) -> pd.DataFrame:
+        """``F_s`` and ``f_p`` of both directions, then of each direction, with their intervals."""
         f = self.force_unit
         rows = [("F_s (both directions)", self.static_friction, f),
                 ("f_p (both directions)", self.sliding_uncertainty, f)]
@@ -493,4 +503,4 @@ def identify_constant_speed_runs(velocity_runs, friction_runs, settings: RecordS
 
 __all__ = ["ConstantSpeedIdentification", "HoldoutValidation", "RecordIdentification", "RecordSMCVariables",
            "band_estimates", "holdout_validation", "identify_constant_speed_runs", "identify_record",
-           "sliding_runs", "smc_variables"]
+           "require_sliding", "sliding_runs", "smc_variables", "SMC_STREAM", "BAND_FLOOR"]

@@ -3,7 +3,7 @@
 Chapter 7 identifies the SMC variables from three designed experiments
 (:mod:`~frictionlib.identification.smc_variables`). A user of a real stage
 mostly has a log of whatever the stage did. This module and its companions
-take such a log, a :class:`MotionRecord` (time, position and the drive force
+take such a log, a :class:`~frictionlib.identification.motion_record.MotionRecord` (time, position and the drive force
 ``u`` or a directly measured friction force), and identify what the book
 needs from it:
 
@@ -87,6 +87,10 @@ import pandas as pd
 from ..params import ParameterSet
 from ..validation import fraction, instance, nonnegative_int, positive, positive_int
 from .designed_runs import IdentificationSettings, MeasuredRuns, check_shared_settings, estimate_friction
+from .motion_record import TIME_STEP_TOLERANCE, MotionRecord  # noqa: F401  (MotionRecord: imported from here too)
+
+__all__ = ["RecordSettings", "check_settings", "check_record", "Strokes", "Segmentation", "segment_record",
+           "steady_pieces", "DEFAULT_WINDOW", "FINE_WINDOW", "NOISE_ROUGHNESS", "KNEE_STIFFNESS", "MIN_WINDOWS"]
 
 #: the smoothing window [s] when none is given (on a record that is not sampled too coarsely for it)
 DEFAULT_WINDOW = 0.05
@@ -98,8 +102,6 @@ NOISE_ROUGHNESS = 0.5
 #: the stiffness fraction of the knee test on a finely sampled record (``stiffness_fraction=None``)
 KNEE_STIFFNESS = 0.05
 
-from .motion_record import TIME_STEP_TOLERANCE, MotionRecord  # noqa: F401,E402
-
 #: a record must span at least this many smoothing windows
 MIN_WINDOWS = 20
 
@@ -108,33 +110,53 @@ MIN_WINDOWS = 20
 class RecordSettings(ParameterSet):
     """How a record is identified (module docstrings of this package for each definition).
 
-    mass : moving mass [kg] ([kg m^2] for a rotary record); ``None``: estimated (needs a drive force),
-        ignored when the record holds a measured friction force
-    smoothing_window, smoothing_order : Savitzky-Golay window [s] (``None``: :data:`DEFAULT_WINDOW`, longer
-        on a coarse record; module docstring) and order (2..4)
-    dwell_fraction, reversal_fraction : speed thresholds of rest and of a new direction (fractions of
-        the record's speed scale)
-    transition_tolerance, stiffness_fraction : a transition ends within this fraction of the stroke's
-        reference level, once the tangent stiffness has fallen below this fraction of the secant stiffness
-        (``None``: chosen from the sampling, module docstring)
-    speed_tolerance : speed spread allowed within a steady piece (fraction); also the width of a speed level
-        of the static maps
-    sliding_blocks : blocks (bootstrap units) of each sliding segment, each at least one window
-    band_quantile : the SMC's sliding band edges are these quantiles of ``|F|`` per segment
-    v1_statistic : how the branch values of ``v1`` are reduced ("median", "mean", "max")
-    stribeck_min_speed_ratio, stribeck_min_levels, stribeck_min_points : what a Stribeck map needs
-        (fastest/slowest speed level, distinct speed levels and sliding points per group); stribeck_delta :
+    Parameters
+    ----------
+    mass
+        moving mass [kg] ([kg m^2] for a rotary record); ``None``: estimated (needs a drive force), ignored when
+        the record holds a measured friction force
+    smoothing_window, smoothing_order
+        Savitzky-Golay window [s] (``None``: :data:`DEFAULT_WINDOW`, longer on a coarse record; module
+        docstring) and order (2..4)
+    dwell_fraction, reversal_fraction
+        speed thresholds of rest and of a new direction (fractions of the record's speed scale)
+    transition_tolerance, stiffness_fraction
+        a transition ends within this fraction of the stroke's reference level, once the tangent stiffness has
+        fallen below this fraction of the secant stiffness (``None``: chosen from the sampling, module
+        docstring)
+    speed_tolerance
+        speed spread allowed within a steady piece (fraction); also the width of a speed level of the static
+        maps
+    sliding_blocks
+        blocks (bootstrap units) of each sliding segment, each at least one window
+    band_quantile
+        the SMC's sliding band edges are these quantiles of ``|F|`` per segment
+    v1_statistic
+        how the branch values of ``v1`` are reduced ("median", "mean", "max")
+    stribeck_min_speed_ratio, stribeck_min_levels, stribeck_min_points
+        what a Stribeck map needs (fastest/slowest speed level, distinct speed levels and sliding points per
+        group)
+    stribeck_delta
         its fixed exponent
-    selection_level : significance level of the F-tests that choose the maps (Stribeck against Coulomb +
-        viscous, the direction models; :mod:`~frictionlib.identification.map_selection`)
-    min_presliding_samples : a presliding distance shorter than this many samples of travel is not resolved
-    n_elements : GMS elements of the fit
-    fit_offset : fit a constant force offset with GMS and LuGre (sensor zero, a gravity load)
-    fit_models : fit GMS and LuGre in :func:`~frictionlib.identification.record_smc.identify_record`
-    n_bootstrap : replicates of the bootstrap intervals (maps, mass, SMC variables)
-    n_model_bootstrap : replicates of the residual block bootstrap of the GMS and LuGre fits (0: none)
-    bootstrap_seed : seed of every bootstrap (from the caller's configuration)
-    confidence : level of the percentile intervals
+    selection_level
+        significance level of the F-tests that choose the maps (Stribeck against Coulomb + viscous, the
+        direction models; :mod:`~frictionlib.identification.map_selection`)
+    min_presliding_samples
+        a presliding distance shorter than this many samples of travel is not resolved
+    n_elements
+        GMS elements of the fit
+    fit_offset
+        fit a constant force offset with GMS and LuGre (sensor zero, a gravity load)
+    fit_models
+        fit GMS and LuGre in :func:`~frictionlib.identification.record_smc.identify_record`
+    n_bootstrap
+        replicates of the bootstrap intervals (maps, mass, SMC variables)
+    n_model_bootstrap
+        replicates of the residual block bootstrap of the GMS and LuGre fits (0: none)
+    bootstrap_seed
+        seed of every bootstrap (from the caller's configuration)
+    confidence
+        level of the percentile intervals
     """
 
     mass: float | None = None
@@ -273,13 +295,24 @@ class Strokes:
 class Segmentation:
     """The regimes of a record (definitions in the module docstring).
 
-    velocity, acceleration, friction : the smoothed estimates (n,)
-    mass : the mass used for the friction (``None`` when the friction was measured)
-    window : smoothing window [samples]; speed_scale : the 95th percentile of ``|v|``
-    direction : (n,) the hysteresis direction (0 before the first motion)
-    strokes : :class:`Strokes`
-    sliding : DataFrame ``start``, ``stop`` (exclusive), ``stroke``, ``direction``, ``speed``
-    dwells : DataFrame ``start``, ``stop`` (exclusive), ``duration_s``
+    Parameters
+    ----------
+    velocity, acceleration, friction
+        the smoothed estimates (n,)
+    mass
+        the mass used for the friction (``None`` when the friction was measured)
+    window
+        smoothing window [samples]
+    speed_scale
+        the 95th percentile of ``|v|``
+    direction
+        (n,) the hysteresis direction (0 before the first motion)
+    strokes
+        :class:`Strokes`
+    sliding
+        DataFrame ``start``, ``stop`` (exclusive), ``stroke``, ``direction``, ``speed``
+    dwells
+        DataFrame ``start``, ``stop`` (exclusive), ``duration_s``
     """
 
     velocity: np.ndarray
@@ -462,7 +495,7 @@ def segment_record(record: MotionRecord, settings: RecordSettings | None = None,
     """The friction estimate and the regimes of ``record`` (definitions in the module docstring).
 
     ``mass`` (or ``settings.mass``) is used for a record with a drive force; ``None`` there means
-    inertia neglected (the first pass of :func:`estimate_mass`).
+    inertia neglected (the first pass of :func:`~frictionlib.identification.inverse_dynamics.estimate_mass`).
     """
     settings = check_settings(settings)
     w = check_record(record, settings)

@@ -42,7 +42,8 @@ class SlidingRuns:
 
     @property
     def slowest(self) -> float:
-        """The speed from which both directions (if run) have data: max over directions of the slowest run."""
+        """The speed from which both directions (if run) have data, the largest over the directions of the slowest
+        run [m/s]."""
         mags = np.abs(self.speed)
         return float(max(mags[np.sign(self.speed) == s].min() for s in np.unique(np.sign(self.speed))))
 
@@ -218,8 +219,8 @@ def _sliding_runs(groups: list, settings: IdentificationSettings, rng) -> Slidin
 
 @dataclass(frozen=True, eq=False)
 class BreakAwayRuns:
-    """Per ramp: ``direction`` (+-1), ``peak`` break-away friction |F| before the threshold [N],
-    ``peak_displacement`` from the start at the peak [m], ``applied_force`` |u| (smoothed) when the
+    """Per ramp: ``direction`` (+-1), ``peak`` break-away friction ``|F|`` before the threshold [N],
+    ``peak_displacement`` from the start at the peak [m], ``applied_force`` ``|u|`` (smoothed) when the
     threshold is crossed [N]; ``boot_fs`` (n_bootstrap,) replicates of ``f_s``; ``displacement`` and
     ``friction``: per ramp, the record up to the crossing [m], [N] (friction signed by the direction)."""
 

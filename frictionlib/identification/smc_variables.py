@@ -5,11 +5,11 @@ The SMC of the seed paper needs four friction numbers: the friction estimate
 uncertainty ``f_s`` and the band ``v1`` where the controller switches between
 them (a law ``v1(A, f)`` designed for each reference). This module estimates
 all of them from records a user can take on a real stage, with bootstrap
-uncertainty {cite}`efron1979bootstrap`, through :func:`identify_smc_variables`.
+uncertainty :cite:p:`efron1979bootstrap`, through :func:`identify_smc_variables`.
 
 Inputs
 ------
-Each experiment is a :class:`MeasuredRuns`: ``position`` [m] and ``force`` [N]
+Each experiment is a :class:`~frictionlib.identification.designed_runs.MeasuredRuns`: ``position`` [m] and ``force`` [N]
 as arrays of shape ``(n,)`` (one run) or ``(R, n)`` (R runs of one length,
 e.g. several speeds or repeats), sampled every ``period`` seconds; or a list
 of them when the runs have different lengths or periods. ``force``
@@ -44,7 +44,8 @@ polynomial fit at the record ends). The same smoother is applied to ``u``, so
 the estimate is the friction seen through one linear filter; the velocity is
 ``S1[x]``. For white position noise of standard deviation ``sigma`` the
 acceleration noise of the quadratic smoother over ``N`` samples is
-``sigma/T^2 * sqrt(720/(N (N^2-1) (N^2-4)))`` (:func:`acceleration_noise_std`);
+``sigma/T^2 * sqrt(720/(N (N^2-1) (N^2-4)))``
+(:func:`~frictionlib.identification.designed_runs.acceleration_noise_std`);
 a longer window lowers the noise and smears fast friction changes after reversals.
 
 Definitions (what is estimated)
@@ -132,7 +133,8 @@ class SMCIdentification:
         return self.settings.confidence
 
     def sliding_estimates(self, speed_min: float | None = None, speed_max: float | None = None):
-        """``(F_s, f_p)`` as :class:`Estimate` over the sliding speed range (default: the runs' range)."""
+        """``(F_s, f_p)`` as :class:`~frictionlib.identification.bootstrap.Estimate` over the sliding speed range
+        (default: the runs' range)."""
         return self.sliding.estimates(self._conf(), speed_min, speed_max)
 
     @property
@@ -141,7 +143,8 @@ class SMCIdentification:
         return Estimate.from_replicates(self.break_away.peak.max(), self.break_away.boot_fs, self._conf())
 
     def law_estimates(self) -> dict:
-        """The law's coefficients as :class:`Estimate` (kappa; the exponents for the power form)."""
+        """The law's coefficients as :class:`~frictionlib.identification.bootstrap.Estimate` (kappa; the exponents for
+        the power form)."""
         return {name: Estimate.from_replicates(getattr(self.law, name), reps, self._conf())
                 for name, reps in self.law_replicates.items()}
 
@@ -181,8 +184,8 @@ class SMCIdentification:
     def sinusoid_check(self, static_friction: float, sliding_uncertainty: float) -> pd.DataFrame:
         """Do the sinusoids keep to the controller's assumptions? Per run (after the first reversal):
 
-        ``presliding_max_N``: largest |F| at |v| < the run's v1 (should be <= f_s);
-        ``band_excess_N``: largest ``|F - F_s sign(v)| - f_p`` at |v| >= v1 (<= 0 inside the band);
+        ``presliding_max_N``: largest ``|F|`` at ``|v|`` < the run's v1 (should be <= f_s);
+        ``band_excess_N``: largest ``|F - F_s sign(v)| - f_p`` at ``|v| >= v1`` (<= 0 inside the band);
         ``outside_fraction``: share of those samples outside the band.
         """
         s = self.sinusoids
@@ -223,7 +226,7 @@ class ReferenceVariables:
     presliding_uncertainty: Estimate
 
     def sliding_mode_params(self, template, per_run_v1: bool = True):
-        """``template`` (a :class:`~frictionlib.controllers.SlidingModeParams`) with the identified
+        """``template`` (a :class:`~frictionlib.controllers.sliding_mode.SlidingModeParams`) with the identified
         ``F_s, f_s, f_p`` and ``v1`` (one per reference run, or their median if ``per_run_v1`` is False)."""
         v1 = self.v1 if per_run_v1 else float(np.median(self.v1))
         return dataclasses.replace(template, static_friction=self.static_friction.value,
@@ -244,12 +247,18 @@ def identify_smc_variables(sliding, break_away, sinusoids, settings: Identificat
                            amplitude=None, frequency=None) -> SMCIdentification:
     """Estimate ``F_s``, ``f_p``, ``f_s`` and the law ``v1(A, f)`` from measured records, with bootstrap uncertainty.
 
-    sliding, break_away, sinusoids : the three experiments, each a :class:`MeasuredRuns` (position [m],
-        drive force [N], sampling period [s]) or a list of them (groups of runs with their own
-        length or period); what each must contain is in the module docstring
-    settings : :class:`IdentificationSettings` (mass, smoothing, definitions, bootstrap)
-    amplitude, frequency : of the sinusoid runs ([m], [Hz], one per run in group order); estimated
-        from the measured position if not given
+    Parameters
+    ----------
+    sliding, break_away, sinusoids
+        the three experiments, each a :class:`~frictionlib.identification.designed_runs.MeasuredRuns` (position [m],
+        drive force [N], sampling period [s]) or a list of them (groups of runs with their own length or
+        period); what each must contain is in the module docstring
+    settings
+        :class:`~frictionlib.identification.designed_runs.IdentificationSettings` (mass, smoothing, definitions,
+        bootstrap)
+    amplitude, frequency
+        of the sinusoid runs ([m], [Hz], one per run in group order); estimated from the measured position if
+        not given
 
     ``F_s`` and ``f_p`` depend on the sliding speed range: use
     :meth:`SMCIdentification.for_reference` for a reference (range from its

@@ -143,13 +143,26 @@ def _check_summaries(what: str, speed, force, spread) -> None:
 class StaticMaps:
     """Fitted static maps (module docstring). Per group ``"+"``, ``"-"`` and ``"pooled"``:
 
-    coulomb_viscous : group -> {"Fc": Estimate, "sigma2": Estimate}
-    stribeck : group -> {name: Estimate} for the groups where the Stribeck map was fitted
-    stribeck_reasons : group -> why the Stribeck map was or was not taken
-    asymmetric : the chosen direction model is not "symmetric"; asymmetry : {"dFc": Estimate[, "dsigma2"]}
-    direction_model : "symmetric", "offset" or "slopes"; selection : the candidates' F-tests (DataFrame);
-    direction_reason : why that model
-    points : the :class:`SlidingPoints`
+    Parameters
+    ----------
+    coulomb_viscous
+        group -> {"Fc": Estimate, "sigma2": Estimate}
+    stribeck
+        group -> {name: Estimate} for the groups where the Stribeck map was fitted
+    stribeck_reasons
+        group -> why the Stribeck map was or was not taken
+    asymmetric
+        the chosen direction model is not "symmetric"
+    asymmetry
+        {"dFc": Estimate[, "dsigma2"]}
+    direction_model
+        "symmetric", "offset" or "slopes"
+    selection
+        the candidates' F-tests (DataFrame)
+    direction_reason
+        why that model
+    points
+        the :class:`SlidingPoints`
     """
 
     coulomb_viscous: dict

@@ -46,6 +46,9 @@ from .. import validation
 from ..validation import nonnegative, positive, positive_int
 from .records import MotionRecord
 
+__all__ = ["ReciprocatingMotion", "reciprocating_motion", "StrokeMotion", "stroke_motion", "simulate_record",
+           "PROFILES", "SYNTHETIC_FILE"]
+
 #: the parameter file of the book's simulated tribometer records
 SYNTHETIC_FILE = "synthetic_tribometer.json"
 
@@ -54,10 +57,26 @@ SYNTHETIC_FILE = "synthetic_tribometer.json"
 class ReciprocatingMotion(ParameterSet):
     """A tribometer-like motion (SI; module docstring).
 
-    period : sampling period of the record [s]; substeps : simulation steps per sample
-    stroke : stroke length [m]; dwell : rest at each end [s]; n_strokes : strokes (alternating, first one +)
-    speeds : the two speeds of each stroke [m/s]; switch_fraction : share of the stroke at ``speeds[0]``
-    ramp_time : duration of every speed change [s]; lead_in : rest before the first stroke [s]
+    Parameters
+    ----------
+    period
+        sampling period of the record [s]
+    substeps
+        simulation steps per sample
+    stroke
+        stroke length [m]
+    dwell
+        rest at each end [s]
+    n_strokes
+        strokes (alternating, first one +)
+    speeds
+        the two speeds of each stroke [m/s]
+    switch_fraction
+        share of the stroke at ``speeds[0]``
+    ramp_time
+        duration of every speed change [s]
+    lead_in
+        rest before the first stroke [s]
     """
 
     period: float = 0.005
@@ -132,11 +151,27 @@ def reciprocating_motion(motion: ReciprocatingMotion) -> tuple[np.ndarray, np.nd
 class StrokeMotion(ParameterSet):
     """A servo axis' motion (SI; module docstring).
 
-    period : sampling period [s]; substeps : simulation steps per sample
-    plateaus : per stroke, the speeds [m/s] of its plateaus in order (a tuple of tuples; the strokes
-        repeat it cyclically); plateau_time : duration of each plateau [s]
-    ramp_time : duration of every speed change [s]; dwell : rest between strokes [s]; lead_in : rest
-        before the first stroke [s]; n_strokes : strokes; directions : their directions, repeated
+    Parameters
+    ----------
+    period
+        sampling period [s]
+    substeps
+        simulation steps per sample
+    plateaus
+        per stroke, the speeds [m/s] of its plateaus in order (a tuple of tuples; the strokes repeat it
+        cyclically)
+    plateau_time
+        duration of each plateau [s]
+    ramp_time
+        duration of every speed change [s]
+    dwell
+        rest between strokes [s]
+    lead_in
+        rest before the first stroke [s]
+    n_strokes
+        strokes
+    directions
+        their directions, repeated
     """
 
     period: float = 0.005
@@ -195,7 +230,7 @@ def stroke_motion(motion: StrokeMotion) -> tuple[np.ndarray, np.ndarray]:
     return h * np.arange(position.size), position
 
 
-#: stroke profiles of an ordinary servo log (module docstring): plateaus inside a stroke at 200 Hz, one speed
+#: stroke profiles of an ordinary servo log (module docstring), plateaus inside a stroke at 200 Hz, one speed
 #: per stroke at several speeds, start-stop moves, slow (25 Hz) and fast (2 kHz) sampling
 PROFILES = {
     "plateaus in a stroke": StrokeMotion(period=0.005, plateaus=((0.02, 0.05, 0.1),), n_strokes=6),

@@ -1,5 +1,7 @@
-"""How ``v1`` is measured: from a friction-velocity record (:func:`measure_v1`), and as the presliding range of a
-friction model (:func:`presliding_range`). The definitions are in :mod:`frictionlib.uncertainty_band`."""
+"""How ``v1`` is measured: from a friction-velocity record
+(:func:`~frictionlib.uncertainty_band.measure_v1`), and as the presliding range of a friction model
+(:func:`~frictionlib.uncertainty_band.presliding_range`). The definitions are in
+:mod:`frictionlib.uncertainty_band`."""
 from __future__ import annotations
 
 from dataclasses import dataclass
