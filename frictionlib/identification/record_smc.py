@@ -110,12 +110,27 @@ class RecordSMCVariables:
     Parameters
     ----------
     sliding
-        the band's per-segment statistics; static_friction ``F_s``, sliding_uncertainty ``f_p``,
-    presliding_uncertainty ``f_s``, v1 (measured), presliding_distance ``d``, kappa : Estimates, or
-    :class:`~frictionlib.identification.outcomes.NotIdentified` with the reason
-    law : the :class:`~frictionlib.uncertainty_band.V1Law` of ``d`` (``None`` without ``d``);
-    kappa_replicates : its bootstrap values
-    v1_branches : per-branch v1; transitions : DataFrame per transition
+        the band's per-segment statistics
+    static_friction, sliding_uncertainty, presliding_uncertainty
+        ``F_s``, ``f_p`` and ``f_s`` [N]
+    v1
+        ``v1`` measured on the record [m/s]
+    presliding_distance, kappa
+        the presliding distance ``d`` [m] and the law's coefficient it implies [m^0.5]
+    law
+        the :class:`~frictionlib.uncertainty_band.V1Law` of ``d`` (``None`` without ``d``)
+    kappa_replicates
+        the bootstrap values of ``kappa``
+    v1_branches
+        ``v1`` per branch [m/s]
+    transitions
+        DataFrame, one row per transition
+    speed_unit, force_unit, position_unit
+        the record's units (labels of the tables)
+
+    Each variable is a :class:`~frictionlib.identification.bootstrap.Estimate`, or a
+    :class:`~frictionlib.identification.outcomes.NotIdentified` with the reason when the record does not
+    identify it.
     """
 
     sliding: SlidingRuns
