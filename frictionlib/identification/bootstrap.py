@@ -6,7 +6,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-__all__ = ["Estimate", "estimate_table"]
+__all__ = ["Estimate", "estimate_table", "resample_statistic"]
 
 
 @dataclass(frozen=True)
@@ -47,3 +47,29 @@ def estimate_table(rows) -> pd.DataFrame:
                           "ci high": e.ci_high, "unit": unit} for name, e, unit in rows]).astype(
         {"variable": object, "unit": object})
 
+
+def resample_statistic(values, statistic, rng, n_bootstrap: int) -> np.ndarray:
+    """A statistic of ``values`` resampled with replacement, once per bootstrap replicate.
+
+    Parameters
+    ----------
+    values : numpy.ndarray
+        The resampled units, shape ``(n,)``.
+    statistic : callable
+        Reduces the rows of an ``(n_bootstrap, n)`` array, called as ``statistic(resampled, axis=1)``
+        (for example ``numpy.max`` or ``numpy.median``).
+    rng : numpy.random.Generator
+        The bootstrap's generator; it draws ``(n_bootstrap, n)`` indices.
+    n_bootstrap : int
+        Number of replicates.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(n_bootstrap,)`` replicates; all NaN (no interval, and no draw) when fewer than two values can be
+        resampled.
+    """
+    values = np.asarray(values)
+    if values.size < 2:
+        return np.full(n_bootstrap, np.nan)
+    return statistic(values[rng.integers(0, values.size, (n_bootstrap, values.size))], axis=1)

@@ -15,12 +15,11 @@ import numpy as np
 import scipy.signal
 
 from ..params import ParameterSet
+from ..uncertainty_band import STATISTICS
 from ..validation import as_finite_array, fraction, nonnegative, one_of, positive, positive_int, seed
 
 __all__ = ["MeasuredRuns", "IdentificationSettings", "check_shared_settings", "FrictionEstimate",
            "estimate_friction", "acceleration_noise_std"]
-
-_STATISTICS = ("median", "mean", "max")
 
 # ---------------------------------------------------------------------------------------------
 # inputs
@@ -105,7 +104,7 @@ def check_shared_settings(settings) -> None:
     if q >= 0.5:
         raise ValueError(f"band_quantile must be in (0, 0.5), got {q}")
     put("band_quantile", q)
-    one_of("v1_statistic", settings.v1_statistic, _STATISTICS)
+    one_of("v1_statistic", settings.v1_statistic, STATISTICS)
     n_boot = positive_int("n_bootstrap", settings.n_bootstrap)
     if n_boot < 20:
         raise ValueError(f"n_bootstrap must be >= 20 for a percentile interval, got {n_boot}")

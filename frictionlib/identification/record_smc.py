@@ -68,7 +68,7 @@ from .model_fit import ModelFit, fit_gms, fit_lugre, validate
 from .inverse_dynamics import MassEstimate, MassNotIdentified, check_inertia, estimate_mass
 from .outcomes import IdentificationWarning, NotIdentified, identified, warn
 from .records import MotionRecord, RecordSettings, Segmentation, check_record, check_settings, segment_record
-from .bootstrap import Estimate, estimate_table
+from .bootstrap import Estimate, estimate_table, resample_statistic
 from .smc_estimation import SlidingRuns, block_statistics
 from .static_maps import SlidingPoints, StaticMaps, fit_static_maps
 
@@ -195,14 +195,6 @@ def _transitions(record: MotionRecord, seg: Segmentation, F_s: float, f_p: float
     return pd.DataFrame(rows)
 
 
-def _resample(values: np.ndarray, statistic, rng, n_bootstrap: int) -> np.ndarray:
-    """``statistic`` of ``values`` resampled with replacement, per replicate; NaN (no interval) when fewer than
-    two values can be resampled."""
-    if values.size < 2:
-        return np.full(n_bootstrap, np.nan)
-    return statistic(values[rng.integers(0, values.size, (n_bootstrap, values.size))], axis=1)
-
-
 def smc_variables(record: MotionRecord, seg: Segmentation, settings: RecordSettings | None = None,
                   transitions_known: str | None = None) -> RecordSMCVariables:
     """``F_s, f_p, f_s, v1``, the presliding distance and its law for a segmented record (module docstring).
@@ -236,7 +228,8 @@ def smc_variables(record: MotionRecord, seg: Segmentation, settings: RecordSetti
                                   **common)
     peaks = transitions.loc[transitions["enters_band"], "peak_abs_friction"].to_numpy()
     if peaks.size:
-        f_s = Estimate.from_replicates(peaks.max(), _resample(peaks, np.max, rng, settings.n_bootstrap), conf)
+        f_s = Estimate.from_replicates(peaks.max(), resample_statistic(peaks, np.max, rng, settings.n_bootstrap),
+                                       conf)
     else:
         f_s = NotIdentified("no transition enters the sliding band |F - F_s sign(v)| <= f_p")
     band = lambda v: F_s.value * np.sign(v)  # noqa: E731
@@ -245,7 +238,8 @@ def smc_variables(record: MotionRecord, seg: Segmentation, settings: RecordSetti
     branches = branches[0][np.isfinite(branches[0])]
     if np.isfinite(v1[0]) and branches.size:
         reduce = {"median": np.median, "mean": np.mean, "max": np.max}[settings.v1_statistic]
-        v1_estimate = Estimate.from_replicates(v1[0], _resample(branches, reduce, rng, settings.n_bootstrap), conf)
+        v1_estimate = Estimate.from_replicates(v1[0], resample_statistic(branches, reduce, rng, settings.n_bootstrap),
+                                               conf)
     else:
         v1_estimate = NotIdentified(f"no complete branch: v1 is measured between two velocity reversals, the record "
                                     f"has {seg.n_reversals} (a branch must enter the sliding band)")
@@ -277,7 +271,7 @@ def _presliding(record, seg, transitions, settings, rng):
         warn(f"record {record.name!r}: presliding distance {reason}")
         missing = NotIdentified(reason, bound=d)
         return missing, NotIdentified(f"needs the presliding distance, {reason}"), np.array([]), None
-    boot_d = _resample(reversals, np.median, rng, settings.n_bootstrap)
+    boot_d = resample_statistic(reversals, np.median, rng, settings.n_bootstrap)
     kappa_reps = np.full(boot_d.shape, np.nan)
     usable = np.isfinite(boot_d) & (boot_d > 0)
     if np.any(usable):

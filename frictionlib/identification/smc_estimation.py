@@ -17,7 +17,7 @@ import numpy as np
 
 from .. import uncertainty_band as ub
 from ..validation import per_run, positive
-from .bootstrap import Estimate
+from .bootstrap import Estimate, resample_statistic
 from .designed_runs import IdentificationSettings, MeasuredRuns, _estimate
 
 __all__ = ["SPEED_CONSTANCY", "RANGE_SLACK", "SlidingRuns", "block_statistics", "BreakAwayRuns", "SinusoidRuns"]
@@ -261,10 +261,10 @@ def _break_away_runs(groups: list, settings: IdentificationSettings, rng) -> Bre
     if j < 2:
         raise ValueError(f"break_away: need at least 2 ramps for the bootstrap, got {j}")
     peak = np.array(out["peak"])
-    pick = rng.integers(0, j, size=(settings.n_bootstrap, j))
     return BreakAwayRuns(direction=np.array(out["direction"]), peak=peak,
                          peak_displacement=np.array(out["peak_displacement"]),
-                         applied_force=np.array(out["applied_force"]), boot_fs=peak[pick].max(axis=1),
+                         applied_force=np.array(out["applied_force"]),
+                         boot_fs=resample_statistic(peak, np.max, rng, settings.n_bootstrap),
                          displacement=tuple(out["displacement"]), friction=tuple(out["friction"]))
 
 

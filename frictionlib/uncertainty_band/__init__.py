@@ -64,9 +64,9 @@ from .design import (DESIGN_METHODS, V1Calibration, design_v1, design_v1_replica
 from .laws import (V1Law, V1LineFit, fit_v1_amplitude, fit_v1_frequency, fit_v1_law,
                    law_coefficient_from_presliding_distance, presliding_distance_from_law,
                    speed_at_distance_from_reversal)
-from .measure import PreslidingRange, measure_v1, presliding_range
+from .measure import STATISTICS, PreslidingRange, measure_v1, presliding_range
 
 __all__ = ["measure_v1", "V1LineFit", "fit_v1_frequency", "fit_v1_amplitude", "V1Law", "fit_v1_law",
            "presliding_distance_from_law", "law_coefficient_from_presliding_distance",
            "speed_at_distance_from_reversal", "PreslidingRange", "presliding_range", "equivalent_sinusoid",
-           "design_v1", "design_v1_replicates", "v1_tolerance", "V1Calibration", "DESIGN_METHODS"]
+           "design_v1", "design_v1_replicates", "v1_tolerance", "V1Calibration", "DESIGN_METHODS", "STATISTICS"]

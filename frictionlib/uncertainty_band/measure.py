@@ -11,9 +11,10 @@ import numpy as np
 
 from ..validation import as_finite_array, nonnegative, positive, positive_int
 
-__all__ = ["measure_v1", "PreslidingRange", "presliding_range"]
+__all__ = ["measure_v1", "PreslidingRange", "presliding_range", "STATISTICS"]
 
-_STATISTICS = ("median", "mean", "max")
+#: how the branch values of a run are reduced to its ``v1`` (``statistic`` of :func:`~frictionlib.uncertainty_band.measure_v1`)
+STATISTICS = ("median", "mean", "max")
 _PARTS = ("accelerating", "whole")
 
 
@@ -81,8 +82,8 @@ def measure_v1(velocity, friction, sliding_curve, tolerance: float, relative: bo
         raise ValueError(f"friction must have the shape of velocity {v.shape}, got {force.shape}")
     tolerance = positive("tolerance", tolerance)
     hysteresis = nonnegative("hysteresis", hysteresis)
-    if statistic not in _STATISTICS:
-        raise ValueError(f"statistic must be one of {_STATISTICS}, got {statistic!r}")
+    if statistic not in STATISTICS:
+        raise ValueError(f"statistic must be one of {STATISTICS}, got {statistic!r}")
     if part not in _PARTS:
         raise ValueError(f"part must be one of {_PARTS}, got {part!r}")
     sliding = as_finite_array("sliding_curve", sliding_curve(v) if callable(sliding_curve) else sliding_curve)
