@@ -105,7 +105,7 @@ def _windowed_std(signal: np.ndarray, samples: np.ndarray) -> np.ndarray:
 def _windowed_reversal_acceleration(velocity, acceleration, samples, out):
     """Median |acceleration| at the reversals inside each window (NaN: window not full or no reversal).
 
-    Reversals as in ``uncertainty_band._reversal_acceleration``: a sign change
+    Reversals as in ``uncertainty_band.design._reversal_acceleration``: a sign change
     between samples j-1 and j (acceleration interpolated linearly at the zero
     of v) needs both samples in the window; an exact zero at j needs j-1 and
     j+1 (it must be interior).
