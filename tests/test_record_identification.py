@@ -338,3 +338,16 @@ def test_basic_bootstrap_interval_corrects_the_replicates_bias():
     at_bound = basic_interval(0.0, np.linspace(1e-3, 2e-3, 201), 0.9, "nonnegative")
     assert at_bound.ci_low == 0.0 and at_bound.ci_high == pytest.approx(np.quantile(np.linspace(1e-3, 2e-3, 201), 0.95))
     assert np.isnan(basic_interval(1.0, [], 0.9).std)      # no replicates: no interval
+
+
+def test_the_bootstrap_of_a_statistic_draws_with_replacement_and_needs_two_units():
+    from frictionlib.identification.bootstrap import resample_statistic
+
+    values = np.array([1.0, 2.0, 5.0])
+    reps = resample_statistic(values, np.max, np.random.default_rng(0), 500)
+    assert reps.shape == (500,) and set(np.unique(reps)) == {1.0, 2.0, 5.0}
+    # with replacement: P(max < 5) = (2/3)^3, so some replicates miss the largest value, not all
+    assert 0 < np.mean(reps < 5.0) < 1
+    rng = np.random.default_rng(0)
+    assert np.all(np.isnan(resample_statistic(np.array([3.0]), np.max, rng, 10)))
+    assert rng.integers(0, 1000) == np.random.default_rng(0).integers(0, 1000), "one unit must draw nothing"

@@ -372,3 +372,36 @@ def test_calibration_checks_and_switching_speed():
                          (dict(criterion=""), "criterion")]:
         with pytest.raises(ValueError, match=name):
             ub.V1Calibration(**{**cal.to_dict(), **change})
+
+
+def test_designed_v1_with_replicates_is_the_law_evaluated_with_each_replicate():
+    """design_v1_replicates: on the law it is design_v1; a replicate equal to the law reproduces it; a fixed law's
+    replicates scale with kappa alone; a power law's replicates use their own exponents."""
+    t = np.arange(0, 4.0, 1e-3)
+    x = np.stack([1e-3 * np.sin(2 * np.pi * 1.5 * t), 3e-3 * np.sin(2 * np.pi * 0.5 * t)])
+    A, f = ub.equivalent_sinusoid(x, 1e-3)
+    fixed = V1Law(kappa=0.02)
+    v1, reps = ub.design_v1_replicates(fixed, {"kappa": np.array([0.02, 0.04, np.nan])}, x, 1e-3)
+    np.testing.assert_array_equal(v1, ub.design_v1(fixed, x, 1e-3))
+    assert reps.shape == (3, 2)
+    np.testing.assert_allclose(reps[0], v1, rtol=1e-15)
+    np.testing.assert_allclose(reps[1], 2 * v1, rtol=1e-15)
+    assert np.all(np.isnan(reps[2]))
+    power = V1Law(kappa=0.03, frequency_exponent=0.8, amplitude_exponent=0.4, form="power")
+    replicates = {"kappa": np.array([0.03, 0.03]), "frequency_exponent": np.array([0.8, 1.2]),
+                  "amplitude_exponent": np.array([0.4, 0.6])}
+    v1, reps = ub.design_v1_replicates(power, replicates, x, 1e-3)
+    np.testing.assert_allclose(reps[0], v1, rtol=1e-14)
+    np.testing.assert_allclose(reps[1], 0.03 * f ** 1.2 * A ** 0.6, rtol=1e-14)
+
+
+@pytest.mark.parametrize("law, replicates, message", [
+    (lambda a, f: a * f, {"kappa": np.ones(3)}, "law must be a V1Law"),
+    (V1Law(kappa=0.02), {"frequency_exponent": np.ones(3)}, "'kappa'"),
+    (V1Law(kappa=0.02), {"kappa": np.ones((3, 2))}, "1-D"),
+    (V1Law(kappa=0.02), {"kappa": np.ones(3), "amplitude_exponent": np.ones(2)}, "amplitude_exponent"),
+])
+def test_designed_v1_with_replicates_refuses_bad_input(law, replicates, message):
+    x = 1e-3 * np.sin(2 * np.pi * np.arange(0, 2.0, 1e-3))
+    with pytest.raises(ValueError, match=message):
+        ub.design_v1_replicates(law, replicates, x, 1e-3)
