@@ -8,9 +8,9 @@ of to designed experiments:
 - ``F_s``, ``f_p``: the sliding band of chapter 7. Every sliding segment plays
   the part of a constant-velocity run: its samples are cut into
   ``sliding_blocks`` blocks and
-  :func:`~frictionlib.identification.smc_variables.block_statistics` gives the
+  :func:`~frictionlib.identification.smc_estimation.block_statistics` gives the
   ``band_quantile`` quantiles of ``|F|`` and their block-bootstrap replicates;
-  :meth:`~frictionlib.identification.smc_variables.SlidingRuns.band` gives the
+  :meth:`~frictionlib.identification.smc_estimation.SlidingRuns.band` gives the
   band edges over the segments' speed range, ``F_s`` its centre and ``f_p``
   its half width (unchanged definitions).
 - ``f_s``: chapter 7 takes the largest break-away friction of force ramps from
@@ -68,7 +68,8 @@ from .model_fit import ModelFit, fit_gms, fit_lugre, validate
 from .inverse_dynamics import MassEstimate, MassNotIdentified, check_inertia, estimate_mass
 from .outcomes import IdentificationWarning, NotIdentified, identified, warn
 from .records import MotionRecord, RecordSettings, Segmentation, check_record, check_settings, segment_record
-from .smc_variables import Estimate, SlidingRuns, block_statistics
+from .bootstrap import Estimate, estimate_table, resample_statistic
+from .smc_estimation import SlidingRuns, block_statistics
 from .static_maps import SlidingPoints, StaticMaps, fit_static_maps
 
 #: bootstrap stream id (with the caller's seed) of the SMC variables
@@ -77,14 +78,8 @@ SMC_STREAM = 3
 BAND_FLOOR = 1e-6
 
 
-def _estimate_table(rows) -> pd.DataFrame:
-    return pd.DataFrame([{"variable": name, "value": e.value, "bootstrap std": e.std, "ci low": e.ci_low,
-                          "ci high": e.ci_high, "unit": unit} for name, e, unit in rows]).astype(
-        {"variable": object, "unit": object})
-
-
 def sliding_runs(velocity_parts, friction_parts, settings: RecordSettings, rng, labels) -> SlidingRuns:
-    """Chapter 7's :class:`~frictionlib.identification.smc_variables.SlidingRuns` from steady stretches
+    """Chapter 7's :class:`~frictionlib.identification.smc_estimation.SlidingRuns` from steady stretches
     (lists of 1-D velocity and friction arrays), each cut into ``sliding_blocks`` blocks (a remainder at its
     end is dropped)."""
     K = settings.sliding_blocks
@@ -105,21 +100,37 @@ def sliding_runs(velocity_parts, friction_parts, settings: RecordSettings, rng, 
 def band_estimates(sliding: SlidingRuns, confidence: float, speed_min=None, speed_max=None):
     """``(F_s, f_p)``: centre and half width of the sliding band over ``[speed_min, speed_max]``, as
     chapter 7 defines them, with their bootstrap intervals."""
-    lower, upper, boot_lower, boot_upper = sliding.band(speed_min, speed_max)
-    return (Estimate.from_replicates(0.5 * (upper + lower), 0.5 * (boot_upper + boot_lower), confidence),
-            Estimate.from_replicates(0.5 * (upper - lower), 0.5 * (boot_upper - boot_lower), confidence))
+    return sliding.estimates(confidence, speed_min, speed_max)
 
 
 @dataclass(frozen=True, eq=False)
 class RecordSMCVariables:
     """The SMC variables of a record (module docstring).
 
-    sliding : the band's per-segment statistics; static_friction ``F_s``, sliding_uncertainty ``f_p``,
-    presliding_uncertainty ``f_s``, v1 (measured), presliding_distance ``d``, kappa : Estimates, or
-    :class:`~frictionlib.identification.outcomes.NotIdentified` with the reason
-    law : the :class:`~frictionlib.uncertainty_band.V1Law` of ``d`` (``None`` without ``d``);
-    kappa_replicates : its bootstrap values
-    v1_branches : per-branch v1; transitions : DataFrame per transition
+    Parameters
+    ----------
+    sliding
+        the band's per-segment statistics
+    static_friction, sliding_uncertainty, presliding_uncertainty
+        ``F_s``, ``f_p`` and ``f_s`` [N]
+    v1
+        ``v1`` measured on the record [m/s]
+    presliding_distance, kappa
+        the presliding distance ``d`` [m] and the law's coefficient it implies [m^0.5]
+    law
+        the :class:`~frictionlib.uncertainty_band.V1Law` of ``d`` (``None`` without ``d``)
+    kappa_replicates
+        the bootstrap values of ``kappa``
+    v1_branches
+        ``v1`` per branch [m/s]
+    transitions
+        DataFrame, one row per transition
+    speed_unit, force_unit, position_unit
+        the record's units (labels of the tables)
+
+    Each variable is a :class:`~frictionlib.identification.bootstrap.Estimate`, or a
+    :class:`~frictionlib.identification.outcomes.NotIdentified` with the reason when the record does not
+    identify it.
     """
 
     sliding: SlidingRuns
@@ -154,16 +165,15 @@ class RecordSMCVariables:
         from the law's bootstrap replicates."""
         if self.law is None:
             raise ValueError(f"the record gives no v1 law: {self.presliding_distance.reason}")
-        v1 = ub.design_v1(self.law, reference_position, period, velocity, acceleration, method)
-        amplitude, frequency = ub.equivalent_sinusoid(reference_position, period, velocity, acceleration, method)
-        reps = self.kappa_replicates[:, None] * frequency[None, :] * np.sqrt(amplitude)[None, :]
+        v1, reps = ub.design_v1_replicates(self.law, {"kappa": self.kappa_replicates}, reference_position, period,
+                                           velocity, acceleration, method)
         return v1, [Estimate.from_replicates(v, reps[:, i], confidence) for i, v in enumerate(v1)]
 
     def table(self) -> pd.DataFrame:
         """Every variable with its interval; NaN and the reason (column ``note``) for those not identified."""
         f, x, v = self.force_unit, self.position_unit, self.speed_unit
         units = dict(zip(self.quantities(), (f, f, f, v, x, f"{x}^0.5")))
-        table = _estimate_table([(name, q if identified(q) else NotIdentified(q.reason), units[name])
+        table = estimate_table([(name, q if identified(q) else NotIdentified(q.reason), units[name])
                                  for name, q in self.quantities().items()])
         table["note"] = [getattr(q, "reason", "") for q in self.quantities().values()]
         return table.astype({"note": object})
@@ -183,14 +193,6 @@ def _transitions(record: MotionRecord, seg: Segmentation, F_s: float, f_p: float
                      "distance": float(abs(x[entry] - x[a])) if entered else np.nan,
                      "peak_abs_friction": float(np.max(np.abs(F[start:entry]))) if entry > start else np.nan})
     return pd.DataFrame(rows)
-
-
-def _resample(values: np.ndarray, statistic, rng, n_bootstrap: int) -> np.ndarray:
-    """``statistic`` of ``values`` resampled with replacement, per replicate; NaN (no interval) when fewer than
-    two values can be resampled."""
-    if values.size < 2:
-        return np.full(n_bootstrap, np.nan)
-    return statistic(values[rng.integers(0, values.size, (n_bootstrap, values.size))], axis=1)
 
 
 def smc_variables(record: MotionRecord, seg: Segmentation, settings: RecordSettings | None = None,
@@ -226,7 +228,8 @@ def smc_variables(record: MotionRecord, seg: Segmentation, settings: RecordSetti
                                   **common)
     peaks = transitions.loc[transitions["enters_band"], "peak_abs_friction"].to_numpy()
     if peaks.size:
-        f_s = Estimate.from_replicates(peaks.max(), _resample(peaks, np.max, rng, settings.n_bootstrap), conf)
+        f_s = Estimate.from_replicates(peaks.max(), resample_statistic(peaks, np.max, rng, settings.n_bootstrap),
+                                       conf)
     else:
         f_s = NotIdentified("no transition enters the sliding band |F - F_s sign(v)| <= f_p")
     band = lambda v: F_s.value * np.sign(v)  # noqa: E731
@@ -235,7 +238,8 @@ def smc_variables(record: MotionRecord, seg: Segmentation, settings: RecordSetti
     branches = branches[0][np.isfinite(branches[0])]
     if np.isfinite(v1[0]) and branches.size:
         reduce = {"median": np.median, "mean": np.mean, "max": np.max}[settings.v1_statistic]
-        v1_estimate = Estimate.from_replicates(v1[0], _resample(branches, reduce, rng, settings.n_bootstrap), conf)
+        v1_estimate = Estimate.from_replicates(v1[0], resample_statistic(branches, reduce, rng, settings.n_bootstrap),
+                                               conf)
     else:
         v1_estimate = NotIdentified(f"no complete branch: v1 is measured between two velocity reversals, the record "
                                     f"has {seg.n_reversals} (a branch must enter the sliding band)")
@@ -267,7 +271,7 @@ def _presliding(record, seg, transitions, settings, rng):
         warn(f"record {record.name!r}: presliding distance {reason}")
         missing = NotIdentified(reason, bound=d)
         return missing, NotIdentified(f"needs the presliding distance, {reason}"), np.array([]), None
-    boot_d = _resample(reversals, np.median, rng, settings.n_bootstrap)
+    boot_d = resample_statistic(reversals, np.median, rng, settings.n_bootstrap)
     kappa_reps = np.full(boot_d.shape, np.nan)
     usable = np.isfinite(boot_d) & (boot_d > 0)
     if np.any(usable):
@@ -296,9 +300,15 @@ class RecordIdentification:
     identified), the static maps, the SMC variables and the GMS and LuGre fits (``None`` without
     ``fit_models``, ``None`` too when not identified: see ``not_identified``).
 
-    friction_basis : how the friction was obtained (measured; ``u - m a`` with the given or the estimated mass;
-        ``u`` with inertia neglected when the mass is not identified), one basis for every quantity
-    not_identified : quantity -> the reason it is not identified; warnings : what the caller should know
+    Parameters
+    ----------
+    friction_basis
+        how the friction was obtained (measured; ``u - m a`` with the given or the estimated mass; ``u`` with
+        inertia neglected when the mass is not identified), one basis for every quantity
+    not_identified
+        quantity -> the reason it is not identified
+    warnings
+        what the caller should know
     """
 
     record_name: str
@@ -465,12 +475,13 @@ class ConstantSpeedIdentification:
     force_unit: str = "N"
 
     def table(self) -> pd.DataFrame:
+        """``F_s`` and ``f_p`` of both directions, then of each direction, with their intervals."""
         f = self.force_unit
         rows = [("F_s (both directions)", self.static_friction, f),
                 ("f_p (both directions)", self.sliding_uncertainty, f)]
         for name, (F_s, f_p) in self.per_direction.items():
             rows += [(f"F_s ({name})", F_s, f), (f"f_p ({name})", f_p, f)]
-        return _estimate_table(rows)
+        return estimate_table(rows)
 
 
 def identify_constant_speed_runs(velocity_runs, friction_runs, settings: RecordSettings | None = None,
@@ -501,4 +512,4 @@ def identify_constant_speed_runs(velocity_runs, friction_runs, settings: RecordS
 
 __all__ = ["ConstantSpeedIdentification", "HoldoutValidation", "RecordIdentification", "RecordSMCVariables",
            "band_estimates", "holdout_validation", "identify_constant_speed_runs", "identify_record",
-           "sliding_runs", "smc_variables"]
+           "require_sliding", "sliding_runs", "smc_variables", "SMC_STREAM", "BAND_FLOOR"]
