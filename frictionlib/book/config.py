@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping
 
+from frictionlib.book.paper import validate_paper
 from frictionlib.book.plants import PlantKind, plant_kind
 from frictionlib.book.results import ResultStore
 from frictionlib.disturbances import NoiseParams
@@ -160,6 +161,9 @@ class BookConfig:
         external : folder of the real measured data sets (default: ``<inputs>/external``)
         study : folder of the study's store (chapter 10; default: ``<inputs>/study``)
         """
+        for name, folder in (("inputs", inputs), ("results", results), ("external", external), ("study", study)):
+            if folder is not None and not isinstance(folder, (str, Path)):
+                raise TypeError(f"{name} must be a folder (str or Path) or None, got {type(folder).__name__}")
         inputs = Path(PACKAGE_DATA if inputs is None else inputs).resolve()
         if not inputs.is_dir():
             raise FileNotFoundError(f"inputs folder {inputs} does not exist")
@@ -188,7 +192,7 @@ class BookConfig:
             plant=kind.params_type.from_dict(raw[stem], source=kind.params_file),
             reference=FilteredRandomParams.from_dict(raw["reference_random"], source="reference_random.json"),
             noise=NoiseParams.from_dict(raw["noise"], source="noise.json"),
-            paper=_frozen(raw["paper_results"]),
+            paper=validate_paper(raw["paper_results"]),
             sections=_frozen(sections),
             sources=_frozen({"setup": ("setup.json",), "plant": ("setup.json", kind.params_file),
                              "reference": ("reference_random.json",), "noise": ("noise.json",),

@@ -374,6 +374,9 @@ def record_current(config) -> dict[str, dict]:
 def compare(stored: str | Path, fresh: str | Path, steps: Sequence[str] | None = None) -> list[str]:
     """Differences between the products of ``steps`` (default: all) in two folders; empty if they agree
     (:func:`frictionlib.book.compare.compare_products`)."""
+    for name, folder in (("stored", stored), ("fresh", fresh)):
+        if not Path(folder).is_dir():
+            raise FileNotFoundError(f"{name} folder {folder} does not exist (compare needs two results folders)")
     collect()
     return compare_products(stored, fresh, [p for n in order(steps) for p in STEPS[n].products])
 
@@ -417,6 +420,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"{n}{needs}: {', '.join(p.name for p in s.products)}")
         return 0
     if args.compare:
+        if not Path(args.compare).is_dir():
+            parser.error(f"--compare: no such folder {args.compare}")
         problems = compare(folder, args.compare)
         print("\n".join(problems) if problems else "the two folders agree")
         return 1 if problems else 0

@@ -36,6 +36,8 @@ class ResultStore:
     """Read and write the derived results in ``folder`` (see the module docstring)."""
 
     def __init__(self, folder: str | Path):
+        if not isinstance(folder, (str, Path)) or (isinstance(folder, str) and not folder):
+            raise TypeError(f"folder must be a folder path (str or Path), got {folder!r}")
         self.folder = Path(folder)
 
     def __repr__(self) -> str:

@@ -9,7 +9,7 @@ from frictionlib.identification.smc_variables import Estimate
 from frictionlib.params import ParameterSet
 from frictionlib.validation import fraction, instance, one_of, positive, positive_int
 
-__all__ = ["SECTION", "RealDataSettings", "load_settings", "estimate_row"]
+__all__ = ["SECTION", "RECORD_SETTINGS", "RealDataSettings", "load_settings", "estimate_row"]
 
 SECTION = "real_friction"
 
@@ -53,12 +53,16 @@ class RealDataSettings(ParameterSet):
             raise ValueError(f"curve_points must be >= 2, got {self.curve_points}")
 
 
+#: the identification settings of each use of the real records (keys of ``real_friction.json``)
+RECORD_SETTINGS = {"tribometer": "tribometer_identification", "drive": "drive_identification",
+                   "start_stop": "start_stop_identification"}
+
+
 def load_settings(config) -> tuple[RealDataSettings, dict]:
     """``(data settings, {use: RecordSettings})`` from the configuration's ``real_friction`` section;
     the uses are ``tribometer``, ``drive`` and ``start_stop``."""
     data = config.section(SECTION, RealDataSettings, key="data")
-    records = {use: config.section(SECTION, RecordSettings, key=f"{use}_identification")
-               for use in ("tribometer", "drive", "start_stop")}
+    records = {use: config.section(SECTION, RecordSettings, key=key) for use, key in RECORD_SETTINGS.items()}
     if data.element_counts and records["tribometer"].n_elements not in data.element_counts:
         raise ValueError(f"{SECTION}.json: tribometer_identification.n_elements "
                          f"({records['tribometer'].n_elements}) must be one of data.element_counts "

@@ -15,6 +15,7 @@ Nothing here reads the clock: the products depend only on the inputs.
 """
 from __future__ import annotations
 
+import hashlib
 import json
 from pathlib import Path
 
@@ -32,10 +33,56 @@ from frictionlib.book.ch10_study.space import sample, space_from_config
 from frictionlib.book.ch10_study.store import MANIFEST, StudyStore, read_manifest, setup_key
 from frictionlib.book.ch10_study.validation import run_validation
 
-__all__ = ["run_study", "live_check", "StoredStudy", "HEADLINE", "chapter_numbers"]
+__all__ = ["tables", "inputs_digest", "rebuild_tables", "run_study", "live_check", "StoredStudy", "HEADLINE",
+           "chapter_numbers"]
 
 def _write_json(path: Path, d) -> None:
     path.write_text(json.dumps(d, indent=1, sort_keys=True) + "\n")
+
+
+def tables(config, space, setups, records: list, book_record: dict) -> tuple[dict, object]:
+    """The study's tables from its records (nothing is simulated): ``({file name: DataFrame}, claims)``.
+
+    ``records``: the records of ``setups`` in order; ``book_record``: the book setup's. The verdicts and the
+    objective read the scorecard's claims and the paper's numbers of ``config``, so a changed
+    ``paper_results.json`` or ``scorecard.json`` changes these tables (and :func:`inputs_digest`).
+    """
+    claims = study_claims(config, records[0])
+    targets = paper_targets(config.paper)
+    table = setup_table(setups, records, claims, space, targets)
+    share = shares(table, claims)
+    out = {"study.csv": table,
+           "book.csv": setup_table([space.book_setup()], [book_record], claims, space, targets),
+           "shares.csv": share,
+           "scorecard_study.csv": scorecard.quantity_table([(f"share.{r.claim}", r.share, r.low, r.high)
+                                                            for r in share.itertuples()]),
+           "sensitivity.csv": sensitivity(table, claims, space)}
+    return out, claims
+
+
+def inputs_digest(config) -> str:
+    """The sha256 of what the study's tables read besides the records: the paper's numbers and the
+    scorecard's claims and tolerance (the records themselves are keyed by their setup and the code)."""
+    spec = config.section("scorecard")
+    text = json.dumps({"paper": json.loads(json.dumps(dict(config.paper))), "claims": spec["claims"],
+                       "tolerance": spec["tolerance"]}, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def rebuild_tables(config, folder) -> dict:
+    """The tables of the stored study in ``folder`` rebuilt from its records with ``config`` (for the check
+    that the stored tables are what the records and the current inputs give)."""
+    space = space_from_config(config)
+    base = base_from_config(config, space)
+    manifest = read_manifest(Path(folder))
+    setups = sample(space, manifest["n_setups"])
+    keys = [setup_key(s, base) for s in setups]
+    if keys != manifest["keys"] or setup_key(space.book_setup(), base) != manifest["book_key"]:
+        raise ValueError(f"{folder}: the stored study's setups are not those of the current space and code "
+                         "(run `make study`)")
+    store = StudyStore(folder)
+    built, _ = tables(config, space, setups, [store.read(k) for k in keys], store.read(manifest["book_key"]))
+    return built
 
 
 def run_study(config, folder, scheduler=None, workers: int = 2, progress: bool = False, n_setups=None,
@@ -55,10 +102,9 @@ def run_study(config, folder, scheduler=None, workers: int = 2, progress: bool =
                               client=client)
 
         records = evaluate_many(setups + [book])
-        claims = study_claims(config, records[0])
+        built, claims = tables(config, space, setups, records[:-1], records[-1])
+        table = built["study.csv"]
         targets = paper_targets(config.paper)
-        table = setup_table(setups, records[:-1], claims, space, targets)
-        book_row = setup_table([book], records[-1:], claims, space, targets)
         inverse_products = {}
         if inverse:
             inv = space.settings["inverse"]
@@ -69,17 +115,13 @@ def run_study(config, folder, scheduler=None, workers: int = 2, progress: bool =
             result, tried = inverse_search(space, evaluate_many, targets, start, inv)
             inverse_products = _inverse_products(space, base, store, targets, result, tried, table, inv)
     folder = Path(folder)
-    table.to_csv(folder / "study.csv", index=False)
-    book_row.to_csv(folder / "book.csv", index=False)
-    share = shares(table, claims)
-    share.to_csv(folder / "shares.csv", index=False)
-    scorecard.quantity_table([(f"share.{r.claim}", r.share, r.low, r.high) for r in share.itertuples()]).to_csv(
-        folder / "scorecard_study.csv", index=False)
-    sensitivity(table, claims, space).to_csv(folder / "sensitivity.csv", index=False)
+    for name, frame in built.items():
+        frame.to_csv(folder / name, index=False)
     if inverse:
         _write_json(folder / "inverse.json", inverse_products)
     manifest = {"code_version": CODE_VERSION, "n_setups": len(setups), "claims": list(claims.ids),
-                "keys": [setup_key(s, base) for s in setups], "book_key": setup_key(book, base)}
+                "keys": [setup_key(s, base) for s in setups], "book_key": setup_key(book, base),
+                "inputs": inputs_digest(config)}
     _write_json(folder / MANIFEST, manifest)
     if validation:          # after the study's products, so a failed validation loses none of them
         with (LazyClient(scheduler, workers) if scheduler != SERIAL else _no_client()) as client:
