@@ -92,8 +92,12 @@ class Product:
     """A file a step writes, and how a regenerated copy is held against the stored one.
 
     rtol, atol : numeric tolerance for CSV cells and JSON numbers (``numpy.isclose``);
-        the default is what a rerun of deterministic code on the same platform gives
-        (bit-identical numbers printed with 10 significant figures)
+        the default is what a rerun of deterministic code gives (bit-identical numbers printed
+        with 10 significant figures). Every product of the book holds it: with the Makefile's
+        pins of NumPy's and OpenBLAS's CPU paths a from-scratch run reproduced every stored
+        product bit for bit on another machine of the project's kind, the switching laws'
+        Monte Carlo included (issue 23; the products once declared 1e-3 and 1e-6 "for a
+        last-bit sign flip", which would have let a 2e-4 change of a Table 3 ratio pass)
     why : the reason for a looser tolerance (required when ``rtol > 1e-9``)
     """
 

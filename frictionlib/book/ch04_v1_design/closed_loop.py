@@ -169,8 +169,8 @@ def tuned_smc(config, key: str) -> SlidingModeParams:
 
 
 @pipeline.step("v1_closed_loop", needs=["v1_law", "tuning"], produces=[
-    pipeline.Product(SWEEP, rtol=1e-6, why="switching law: a last-bit sign flip can move a run's error"),
-    pipeline.Product(CALIBRATION, rtol=1e-6, why="ratios of the switching law's errors (see v1_sweep.csv)")])
+    SWEEP,
+    CALIBRATION])
 def produce_v1_closed_loop(config) -> None:
     """The tuned SMC over switching speeds around the designed v1, and the calibration factor."""
     design = settings(config)

@@ -23,10 +23,8 @@ import pandas as pd
 
 from frictionlib.book import pipeline
 from frictionlib.estimators import BackwardDifference, KalmanVelocity, StateEstimator
-from frictionlib.book.pipeline import Product
 from frictionlib.units import UM
 from frictionlib.book.ch05_noise_robustness.common import SCHEMES, WHITE, NoiseLoop, RunBlock, interval_text, labels, noise_loop, paired_ratios, run_blocks, summarise, switching_gains
-from frictionlib.book.ch05_noise_robustness.table3 import SWITCHING
 
 __all__ = ["ESTIMATORS_FILE", "TRUE_STATE", "BACKWARD", "KALMAN_2", "KALMAN_3", "VELOCITY_SOURCES",
            "MEASURES", "RECORD", "make_estimator", "scaled_sensor", "estimator_runs", "estimator_comparison",
@@ -174,7 +172,7 @@ def velocity_traces(loop: NoiseLoop) -> VelocityTraces:
 # ---------------------------------------------------------------------------------------------
 # the pipeline step
 
-@pipeline.step("noise_estimators", produces=[Product(ESTIMATORS_FILE, rtol=1e-3, why=SWITCHING)],
+@pipeline.step("noise_estimators", produces=[ESTIMATORS_FILE],
                needs=["gms_identified", "tuning"])
 def produce_estimator_comparison(config) -> None:
     """Velocity estimators under measurement noise (chapter 5); needs the tuned sets of chapter 3 too."""

@@ -20,9 +20,7 @@ import numpy as np
 import pandas as pd
 
 from frictionlib.book import pipeline
-from frictionlib.book.pipeline import Product
 from frictionlib.book.ch05_noise_robustness.common import SCHEMES, WHITE, NoiseLoop, RunBlock, disturbance_cells, interval_text, noise_loop, paired_ratios, run_blocks, scaled_smc_parameters, summarise, switching_gains
-from frictionlib.book.ch05_noise_robustness.table3 import SWITCHING
 
 __all__ = ["SWEEP_FILE", "GAIN_MARGIN_FILE", "RATIO_MEASURES", "YES", "NO", "UNDECIDED", "sweep_cells",
            "disturbance_sweep", "bandwidth_label", "claim_cells", "claim_table", "gain_margin_sweep",
@@ -179,13 +177,13 @@ def _sweep_loop(config) -> NoiseLoop:
     return noise_loop(config, config.results.tuned_controllers(), config.results.identified_gms()).sweep_loop()
 
 
-@pipeline.step("noise_sweeps", produces=[Product(SWEEP_FILE, rtol=1e-3, why=SWITCHING)], needs=["gms_identified", "tuning"])
+@pipeline.step("noise_sweeps", produces=[SWEEP_FILE], needs=["gms_identified", "tuning"])
 def produce_disturbance_sweep(config) -> None:
     """Both schemes over the disturbance levels and bandwidths (chapter 5); needs the tuned sets of chapter 3 too."""
     config.results.write_csv(SWEEP_FILE, disturbance_sweep(_sweep_loop(config)))
 
 
-@pipeline.step("noise_gain_margin", produces=[Product(GAIN_MARGIN_FILE, rtol=1e-3, why=SWITCHING)],
+@pipeline.step("noise_gain_margin", produces=[GAIN_MARGIN_FILE],
                needs=["gms_identified", "tuning"])
 def produce_gain_margin(config) -> None:
     """The SMC's switching gain against the disturbance (chapter 5); needs the tuned sets of chapter 3 too."""

@@ -22,7 +22,6 @@ import pandas as pd
 from frictionlib.book import pipeline
 from frictionlib import stats
 from frictionlib.metrics import rms_error
-from frictionlib.book.pipeline import Product
 from frictionlib.book.scorecard import quantity_table
 from frictionlib.units import UM
 from frictionlib.book.ch05_noise_robustness.common import SCHEMES, WHITE, NoiseLoop, RunBlock, disturbance_cells, interval_text, noise_loop, nominal_control_force, paired_ratios, run_blocks, switching_gains
@@ -30,7 +29,7 @@ from frictionlib.book.ch05_noise_robustness.common import SCHEMES, WHITE, NoiseL
 __all__ = ["MEASURES", "SUMMARY_FILE", "READINGS_FILE", "SCORECARD_FILE", "scheme_runs", "table3_runs",
            "table3_summary", "scheme_ratio", "example_ratios", "scorecard_rows", "READINGS",
            "disturbance_readings", "readings_table", "paper_table3", "table3_display", "Figure8Runs",
-           "figure8_runs", "Table3Result", "SWITCHING", "SCHEME_RUNS", "produce_pff_runs",
+           "figure8_runs", "Table3Result", "SCHEME_RUNS", "produce_pff_runs",
            "produce_smc_runs", "read_runs", "produce_table3", "setup_facts", "table3_facts", "figure8_facts"]
 
 #: the error measures of the table: column prefix -> what the reader reads
@@ -285,11 +284,6 @@ class Table3Result:
 # ---------------------------------------------------------------------------------------------
 # the pipeline step
 
-#: why the Monte Carlo products are compared with a tolerance
-SWITCHING = ("switching SMC: a last-bit difference in one sign decision near s = 0 (another CPU or numba "
-             "version) moves a run's errors; the compiled and the Python loop agree to three figures")
-
-
 #: the per-scheme runs: scheme -> (pipeline step, product); two steps, so the pipeline runs them in parallel
 SCHEME_RUNS = {"P+FF": ("table3_runs_pff", "table3_runs_pff.csv"), "SMC": ("table3_runs_smc", "table3_runs_smc.csv")}
 
@@ -302,14 +296,14 @@ def _write_scheme_runs(config, scheme: str) -> None:
     config.results.write_csv(SCHEME_RUNS[scheme][1], scheme_runs(_loop(config), scheme))
 
 
-@pipeline.step("table3_runs_pff", produces=[Product("table3_runs_pff.csv", rtol=1e-3, why=SWITCHING)],
+@pipeline.step("table3_runs_pff", produces=["table3_runs_pff.csv"],
                needs=["gms_identified", "tuning"])
 def produce_pff_runs(config) -> None:
     """The P+FF runs of the paper's Table 3 on every Monte Carlo pair (chapter 5; needs chapter 3's tuned sets too)."""
     _write_scheme_runs(config, "P+FF")
 
 
-@pipeline.step("table3_runs_smc", produces=[Product("table3_runs_smc.csv", rtol=1e-3, why=SWITCHING)],
+@pipeline.step("table3_runs_smc", produces=["table3_runs_smc.csv"],
                needs=["gms_identified", "tuning"])
 def produce_smc_runs(config) -> None:
     """The SMC runs of the paper's Table 3 on every Monte Carlo pair (chapter 5; needs chapter 3's tuned sets too)."""
@@ -321,8 +315,8 @@ def read_runs(store) -> pd.DataFrame:
     return pd.concat([store.read_csv(product) for _, product in SCHEME_RUNS.values()], ignore_index=True)
 
 
-@pipeline.step("table3", produces=[Product(SUMMARY_FILE, rtol=1e-3, why=SWITCHING), READINGS_FILE,
-                                   Product(SCORECARD_FILE, rtol=1e-3, why=SWITCHING)],
+@pipeline.step("table3", produces=[SUMMARY_FILE, READINGS_FILE,
+                                   SCORECARD_FILE],
                needs=[step for step, _ in SCHEME_RUNS.values()])
 def produce_table3(config) -> None:
     """The paper's Table 3 from the runs of both schemes, our reading of "5 %", the scorecard's quantities."""

@@ -378,13 +378,12 @@ def scorecard_rows(comparison: pd.DataFrame) -> list[tuple]:
                                                   sw["control_tv_N_per_s"].to_numpy()))]
 
 
-_WHY = "switching law: a last-bit sign flip can move a run's error and chattering measures"
 
 
 @pipeline.step("boundary_layer", produces=[
-    pipeline.Product(SWEEP, rtol=1e-6, why=_WHY), pipeline.Product(COMPARISON, rtol=1e-6, why=_WHY),
-    pipeline.Product(BOUND, rtol=1e-6, why="sampled layers below delta/2 chatter like the switching law"),
-    pipeline.Product(SCORECARD, rtol=1e-6, why=_WHY)], needs=["tuning"])
+    SWEEP, COMPARISON,
+    BOUND,
+    SCORECARD], needs=["tuning"])
 def produce_boundary_layer(config) -> None:
     """The width sweep (true state, noisy + Kalman), the comparison at the paper's width, the error bound."""
 

@@ -38,18 +38,16 @@ from frictionlib.book.ch07_identification import study as st
 from frictionlib.book.ch07_identification.protocol import load_settings
 from frictionlib.controllers import SlidingModeParams
 
-__all__ = ["SWITCHING", "CSV_PRODUCTS", "PRODUCTS", "paired_ratios", "produce_identification",
+__all__ = ["CSV_PRODUCTS", "PRODUCTS", "paired_ratios", "produce_identification",
            "IdentificationResults", "load_results"]
 
-SWITCHING = ("the closed loop is a switching law: a last-bit difference can flip one sign decision and move a "
-             "run's maximum error")
 CSV_PRODUCTS = ("identification.csv", "identification_uncertainty.csv", "identification_speed_range.csv",
                 "identification_break_away.csv", "identification_premise.csv", "identification_premise_profile.csv",
                 "identification_protocol.csv", "identification_sliding_runs.csv", "identification_ramps.csv",
                 "identification_loop.csv", "identification_sliding_curve.csv", "identification_v1_points.csv")
 PRODUCTS = ("smc_identified.json",) + CSV_PRODUCTS + (
-    pipeline.Product("identification_smc_runs.csv", rtol=1e-6, why=SWITCHING),
-    pipeline.Product("scorecard_identification.csv", rtol=1e-6, why=SWITCHING))
+    "identification_smc_runs.csv",
+    "scorecard_identification.csv")
 
 
 def _estimate_dict(e, confidence: float) -> dict:

@@ -44,14 +44,12 @@ from frictionlib.simulate import simulate
 from frictionlib.book.ch08_adaptive_smc.settings import ADAPTATION_PAIRS, CONDITIONS, CONTROLLERS, AdaptiveSMCSettings, load_settings
 from frictionlib.book.ch08_adaptive_smc.setup import ControllerSetup, controller_inputs, controller_setup, family_references, whole_record_v1
 
-__all__ = ["RUNS", "FAMILIES", "RATIOS", "SWITCHING", "BASELINE", "nominal_control_force", "held_out_runs",
+__all__ = ["RUNS", "FAMILIES", "RATIOS", "BASELINE", "nominal_control_force", "held_out_runs",
            "geometric_ratio", "family_table", "ratio_table", "scorecard_rows", "produce_adaptive_smc",
            "HeldOutResults", "load_results"]
 
 #: the per-run table and the statistics the chapter shows
 RUNS, FAMILIES, RATIOS = "adaptive_smc.csv", "adaptive_smc_families.csv", "adaptive_smc_ratios.csv"
-SWITCHING = ("switching laws: a last-bit difference can flip one sign decision and move a run's maximum error; "
-             "the statistics follow")
 #: the baseline of the level ratios
 BASELINE = "fixed SMC"
 
@@ -223,9 +221,9 @@ def scorecard_rows(ratios: pd.DataFrame) -> list:
 
 
 @pipeline.step("adaptive_smc", needs=["gms_identified", "identification", "tuning", "v1_law", "v1_closed_loop"], produces=[
-    pipeline.Product(RUNS, rtol=1e-6, why=SWITCHING), pipeline.Product(FAMILIES, rtol=1e-6, why=SWITCHING),
-    pipeline.Product(RATIOS, rtol=1e-6, why=SWITCHING),
-    pipeline.Product("scorecard_adaptive.csv", rtol=1e-6, why=SWITCHING)])
+    RUNS, FAMILIES,
+    RATIOS,
+    "scorecard_adaptive.csv"])
 def produce_adaptive_smc(config) -> None:
     """Chapter 8: every controller on the held-out references, both conditions, and the paired statistics."""
     settings = load_settings(config)
