@@ -161,3 +161,31 @@ def test_compare_with_a_missing_folder_says_so(tmp_path, capsys):
     assert "no such folder" in capsys.readouterr().err
     with pytest.raises(FileNotFoundError, match="does not exist"):
         pipeline.compare(tmp_path / "nonexistent", tmp_path)
+
+
+def _stale(study_folder) -> list[str]:
+    config = BookConfig.load(study=study_folder)
+    problems = []
+    for name, frame in report.rebuild_tables(config, study_folder).items():
+        problems += _frames_equal(pd.read_csv(study_folder / name), pd.read_csv(_roundtrip(frame)), name)
+    return problems
+
+
+@pytest.mark.parametrize("mutation", ["record x10", "tuned gain x3 in study.csv", "mass x1.5 in study.csv"])
+def test_the_study_check_fails_on_an_edited_store(tmp_path, mutation):
+    import shutil
+
+    folder = tmp_path / "study"
+    shutil.copytree(CONFIG.study, folder, ignore=shutil.ignore_patterns("validation"))
+    if mutation == "record x10":
+        key = read_manifest(folder)["keys"][3]
+        path = folder / "records" / f"{key}.json"
+        d = json.loads(path.read_text())
+        d["record"]["runs"]["SMC"]["rms"][0] *= 10
+        path.write_text(json.dumps(d))
+    else:
+        table = pd.read_csv(folder / "study.csv")
+        column = "tuned_P+FF" if "tuned" in mutation else "mass"
+        table.loc[5, column] *= 3 if "tuned" in mutation else 1.5
+        table.to_csv(folder / "study.csv", index=False)
+    assert _stale(folder)
