@@ -55,6 +55,14 @@ from .validation import (as_finite_array, nonnegative, nonnegative_array, positi
 
 #: control period of the shared physical setup [s] (1 kHz)
 CONTROL_PERIOD = 1e-3
+#: most values (runs x samples) one signal of a reference may hold, checked before anything is allocated
+#: (8e8 bytes per signal; the book's largest batch, the study's chunk, holds 8e6)
+MAX_VALUES = 10 ** 8
+#: largest RMS mismatch of the trapezoidal rule (``x[n] - x[n-1]`` against ``T*(v[n] + v[n-1])/2``, and the
+#: same for ``v`` and ``a``), relative to the RMS step, that a trajectory may show. A consistent reference sampled
+#: well below the Nyquist frequency is far below it (a sinusoid of frequency f: about (2 pi f T)^2/12, 0.25 at
+#: f = 0.29/T); a velocity of the wrong sign, zero, or 1.4 times too large or small is above it.
+CONSISTENCY_TOLERANCE = 0.25
 
 
 @dataclass(frozen=True, eq=False)
@@ -65,14 +73,44 @@ class Reference:
     ----------
     t : (n,) sample times [s], ``t[k] = k*T``
     position, velocity, acceleration : (B, n) arrays [m, m/s, m/s^2]
+    trajectory : True (default): each run is one trajectory, so velocity and acceleration must be the
+        derivatives of position and velocity (checked with the trapezoidal rule to
+        :data:`CONSISTENCY_TOLERANCE`, a ``ValueError`` otherwise); False: the samples are independent desired
+        states (e.g. a grid of operating points), not checked
+
+    Raises
+    ------
+    ValueError
+        a non-uniform time axis, mismatched shapes, NaN or inf, or (``trajectory=True``) position, velocity
+        and acceleration that contradict each other
     """
 
     t: np.ndarray
     position: np.ndarray
     velocity: np.ndarray
     acceleration: np.ndarray
+    trajectory: bool = True
 
     def __post_init__(self):
+        self._normalise()
+        if self.trajectory:
+            period = self.period
+            _check_derivative("velocity", "position", self.position, self.velocity, period)
+            _check_derivative("acceleration", "velocity", self.velocity, self.acceleration, period)
+
+    @classmethod
+    def _exact(cls, t, position, velocity, acceleration, trajectory: bool = True) -> "Reference":
+        """A Reference whose derivatives are exact by construction (this module's constructors, the runs of a
+        checked Reference): validated like any other, but the sampled derivative check is skipped (it would
+        refuse a correct trajectory that changes within a few periods)."""
+        obj = object.__new__(cls)
+        for name, value in zip(("t", "position", "velocity", "acceleration", "trajectory"),
+                               (t, position, velocity, acceleration, trajectory)):
+            object.__setattr__(obj, name, value)
+        obj._normalise()
+        return obj
+
+    def _normalise(self) -> None:
         t = as_finite_array("t", self.t, ndim=1)
         if t.shape[0] < 2:
             raise ValueError(f"t must hold at least 2 samples, got {t.shape[0]}")
@@ -88,6 +126,7 @@ class Reference:
         shapes = {name: a.shape for name, a in arrays.items()}
         if len(set(shapes.values())) > 1:
             raise ValueError(f"position, velocity and acceleration shapes disagree: {shapes}")
+        object.__setattr__(self, "trajectory", validation.boolean("trajectory", self.trajectory))
         for name, a in {"t": t, **arrays}.items():
             a = np.ascontiguousarray(a)
             a.setflags(write=False)
@@ -108,9 +147,10 @@ class Reference:
         return self.t.shape[0]
 
     def take(self, runs) -> "Reference":
-        """The runs with the given indices (an int or a sequence), as a new Reference."""
-        idx = np.atleast_1d(np.asarray(runs, dtype=int))
-        return Reference(self.t, self.position[idx], self.velocity[idx], self.acceleration[idx])
+        """The runs with the given indices (an int or a sequence of ints in ``[-batch, batch)``), as a new Reference."""
+        idx = run_indices("runs", runs, self.batch)
+        return Reference._exact(self.t, self.position[idx], self.velocity[idx], self.acceleration[idx],
+                                self.trajectory)
 
     def broadcast(self, batch: int) -> "Reference":
         """This reference for ``batch`` runs (a single run is repeated; B == batch is returned as is)."""
@@ -120,7 +160,44 @@ class Reference:
         if self.batch != 1:
             raise ValueError(f"reference holds {self.batch} runs; cannot broadcast to batch {batch}")
         rep = lambda a: np.repeat(a, batch, axis=0)  # noqa: E731
-        return Reference(self.t, rep(self.position), rep(self.velocity), rep(self.acceleration))
+        return Reference._exact(self.t, rep(self.position), rep(self.velocity), rep(self.acceleration),
+                                self.trajectory)
+
+
+def run_indices(name: str, runs, batch: int) -> np.ndarray:
+    """``runs`` (an int or a non-empty 1-D sequence of ints) as an index array, each in ``[-batch, batch)``."""
+    items = np.atleast_1d(np.asarray(runs, dtype=object))
+    if items.ndim != 1 or items.size == 0:
+        raise ValueError(f"{name} must be an index or a non-empty 1-D sequence of indices, got {runs!r}")
+    idx = np.array([validation.integer(f"{name}[{i}]", r) for i, r in enumerate(items)], dtype=int)
+    bad = (idx < -batch) | (idx >= batch)
+    if bad.any():
+        raise ValueError(f"{name} must index the {batch} run(s) (in [{-batch}, {batch})), got {int(idx[bad][0])}")
+    return idx
+
+
+def _check_derivative(name: str, of: str, x: np.ndarray, v: np.ndarray, period: float) -> None:
+    """``v`` must be the derivative of ``x``: trapezoidal-rule mismatch per run within :data:`CONSISTENCY_TOLERANCE`."""
+    step = np.diff(x, axis=1)
+    trapezoid = 0.5 * period * (v[:, 1:] + v[:, :-1])
+    rms = lambda a: np.sqrt(np.mean(a ** 2, axis=1))  # noqa: E731
+    scale = np.maximum(rms(step), rms(trapezoid))
+    mismatch = rms(step - trapezoid)
+    bad = np.flatnonzero(mismatch > CONSISTENCY_TOLERANCE * scale)
+    if bad.size:
+        b = int(bad[0])
+        raise ValueError(f"{name} is not the derivative of {of} (run {b}: the trapezoidal rule misses the {of} "
+                         f"steps by {mismatch[b] / scale[b]:.0%} RMS, more than {CONSISTENCY_TOLERANCE:.0%}); "
+                         "if it is correct, the trajectory changes too fast for the period (sample it finer); "
+                         "for independent desired states, not a trajectory, pass trajectory=False")
+
+
+def _check_size(batch: int, n: float, duration: float, period: float) -> None:
+    """Refuse, before allocating, a reference of more than :data:`MAX_VALUES` values per signal."""
+    if not batch * n <= MAX_VALUES:
+        raise ValueError(f"duration {duration:g} s at period {period:g} s is {n:.3g} samples per run, x {batch} "
+                         f"run(s) = {batch * n:.3g} values per signal; a reference holds at most {MAX_VALUES:.0e} "
+                         "(shorten duration or lengthen period)")
 
 
 @dataclass(frozen=True, eq=False)
@@ -153,6 +230,8 @@ class FilteredRandomParams(ParameterSet):
         if self.transient >= self.duration:
             raise ValueError(f"transient must be < duration ({self.duration}), got {self.transient}")
         object.__setattr__(self, "ramp_duration", nonnegative("ramp_duration", self.ramp_duration))
+        if self.ramp_duration >= self.duration:
+            raise ValueError(f"ramp_duration must be < duration ({self.duration} s), got {self.ramp_duration}")
         object.__setattr__(self, "seeds", _check_seeds(self.seeds))
 
 
@@ -160,8 +239,10 @@ def _check_seeds(seeds) -> tuple:
     return validation.seeds("seeds", np.atleast_1d(np.asarray(seeds, dtype=object)).tolist(), distinct=False)
 
 
-def _sample_times(duration: float, period: float) -> np.ndarray:
-    n = int(round(duration / period)) + 1
+def _sample_times(duration: float, period: float, batch: int = 1) -> np.ndarray:
+    ratio = duration / period                   # may overflow to inf: checked before round()
+    _check_size(batch, ratio + 1, duration, period)
+    n = int(round(ratio)) + 1
     if n < 2:
         raise ValueError(f"duration ({duration}) must hold at least one period ({period})")
     return np.arange(n) * period
@@ -224,13 +305,13 @@ def filtered_random(params: FilteredRandomParams, seeds=None, duration: float | 
             raise ValueError(f"duration ({duration} s) must exceed the transient ({params.transient} s) and the "
                              f"start ramp ({params.ramp_duration} s) of the reference")
     period = positive("period", period)
-    t = _sample_times(duration, period)
+    t = _sample_times(duration, period, len(seeds))
     sos = butterworth_derivative_sos(params.order, params.cutoff_frequency, period)
     ramp = _raised_cosine_ramp(t, params.ramp_duration)
     noise = np.stack([np.random.default_rng(s).standard_normal(t.shape[0]) for s in seeds]) * ramp
     x, v, a = (scipy.signal.sosfilt(s, noise, axis=-1) for s in sos)
     scale = params.rms_amplitude / np.sqrt(np.mean(x ** 2, axis=-1, keepdims=True))
-    return Reference(t, x * scale, v * scale, a * scale)
+    return Reference._exact(t, x * scale, v * scale, a * scale)
 
 
 def _quintic_smoothstep(t: np.ndarray, ramp_duration: float):
@@ -267,13 +348,16 @@ def sinusoid(amplitude, frequency, duration: float, period: float = CONTROL_PERI
     if np.any(frequency >= 0.5 / period):
         raise ValueError(f"frequency must be below the Nyquist frequency {0.5 / period} Hz")
     ramp_duration = nonnegative("ramp_duration", ramp_duration)
-    t = _sample_times(duration, period)
+    if ramp_duration > duration:
+        raise ValueError(f"ramp_duration ({ramp_duration} s) must not exceed duration ({duration} s): the "
+                         "sinusoid would never reach its amplitude")
+    t = _sample_times(duration, period, amplitude.shape[0])
     A = amplitude[:, None]
     omega = 2 * np.pi * frequency[:, None]
     phase = omega * t
     s, ds, dds = A * np.sin(phase), A * omega * np.cos(phase), -A * omega ** 2 * np.sin(phase)
     w, dw, ddw = _quintic_smoothstep(t, ramp_duration)
-    return Reference(t, w * s, dw * s + w * ds, ddw * s + 2 * dw * ds + w * dds)
+    return Reference._exact(t, w * s, dw * s + w * ds, ddw * s + 2 * dw * ds + w * dds)
 
 
 def point_to_point(distance, move_duration, dwell_duration, duration: float,
@@ -307,11 +391,16 @@ def point_to_point(distance, move_duration, dwell_duration, duration: float,
                          f"{dwell_duration.shape} do not broadcast") from exc
     duration = positive("duration", duration)
     period = positive("period", period)
-    t = _sample_times(duration, period)
+    first_stop = dwell_duration + move_duration
+    if np.any(first_stop > duration):
+        b = int(np.argmax(first_stop > duration))
+        raise ValueError(f"dwell_duration + move_duration ({first_stop[b]:g} s, run {b}) must not exceed duration "
+                         f"({duration:g} s): the first move would stop half way")
+    t = _sample_times(duration, period, distance.shape[0])
     x, v, a = (np.empty((distance.shape[0], t.shape[0])) for _ in range(3))
     for b, (D, move, dwell) in enumerate(zip(distance, move_duration, dwell_duration)):
         phase = np.mod(t, 2.0 * (move + dwell))
         w_out, dw_out, ddw_out = _quintic_smoothstep(phase - dwell, move)
         w_back, dw_back, ddw_back = _quintic_smoothstep(phase - (2.0 * dwell + move), move)
         x[b], v[b], a[b] = D * (w_out - w_back), D * (dw_out - dw_back), D * (ddw_out - ddw_back)
-    return Reference(t, x, v, a)
+    return Reference._exact(t, x, v, a)

@@ -69,7 +69,8 @@ import scipy.stats
 
 from .params import ParameterSet
 from .stats import CONFIDENCE
-from .validation import as_finite_array, fraction, nonnegative, one_of, positive, positive_int
+from .validation import (as_array, as_finite_array, boolean, fraction, nonnegative, nonnegative_int, one_of, positive,
+                         positive_int)
 
 #: the methods of :func:`equivalent_sinusoid` / :func:`design_v1`
 DESIGN_METHODS = ("rms", "reversal")
@@ -194,8 +195,8 @@ def _r_squared(y: np.ndarray, predicted: np.ndarray) -> float:
 
 
 def _check_r_squared(value) -> float:
-    r2 = float(np.asarray(value, dtype=float))
-    if np.isinf(r2) or r2 > 1.0:
+    r2 = float(as_array("r_squared", value, ndim=0, allow_nan=True))
+    if r2 > 1.0:
         raise ValueError(f"r_squared must be <= 1 (or NaN when v1 does not vary), got {value!r}")
     return r2
 
@@ -226,10 +227,8 @@ class V1LineFit(ParameterSet):
         object.__setattr__(self, "r_squared", _check_r_squared(self.r_squared))
         for name in ("slope_se", "intercept_se"):
             object.__setattr__(self, name, nonnegative(name, getattr(self, name)))
-        if isinstance(self.n_points, bool) or int(self.n_points) != self.n_points or self.n_points < 0:
-            raise ValueError(f"n_points must be a non-negative integer, got {self.n_points!r}")
-        object.__setattr__(self, "n_points", int(self.n_points))
-        object.__setattr__(self, "with_intercept", bool(self.with_intercept))
+        object.__setattr__(self, "n_points", nonnegative_int("n_points", self.n_points))
+        object.__setattr__(self, "with_intercept", boolean("with_intercept", self.with_intercept))
         if not self.with_intercept and self.intercept != 0.0:
             raise ValueError("intercept must be 0 when with_intercept is False")
 
@@ -315,9 +314,7 @@ class V1Law(ParameterSet):
         object.__setattr__(self, "r_squared", _check_r_squared(self.r_squared))
         for name in ("kappa_se", "frequency_exponent_se", "amplitude_exponent_se"):
             object.__setattr__(self, name, nonnegative(name, getattr(self, name)))
-        if isinstance(self.n_points, bool) or int(self.n_points) != self.n_points or self.n_points < 0:
-            raise ValueError(f"n_points must be a non-negative integer, got {self.n_points!r}")
-        object.__setattr__(self, "n_points", int(self.n_points))
+        object.__setattr__(self, "n_points", nonnegative_int("n_points", self.n_points))
         if self.form not in ("fixed", "power"):
             raise ValueError(f"form must be 'fixed' or 'power', got {self.form!r}")
         if self.form == "fixed" and (self.frequency_exponent, self.amplitude_exponent) != (1.0, 0.5):

@@ -17,19 +17,38 @@ def _describe(value) -> str:
     return text if len(text) <= 80 else text[:77] + "..."
 
 
-def as_array(name: str, value, ndim: int | None = None, allow_inf: bool = False) -> np.ndarray:
-    """``value`` as a float64 array; refuses non-numbers (TypeError), NaN, inf (unless ``allow_inf``) and wrong rank."""
+def _holds_bool(value) -> bool:
+    """True if ``value`` is a boolean or a (nested) list/tuple/array holding one."""
+    if isinstance(value, (bool, np.bool_)):
+        return True
+    if isinstance(value, np.ndarray):
+        return value.dtype == np.bool_ or (value.dtype == object and any(_holds_bool(v) for v in value.flat))
+    if isinstance(value, (list, tuple)):
+        return any(_holds_bool(v) for v in value)
+    return False
+
+
+def as_array(name: str, value, ndim: int | None = None, allow_inf: bool = False,
+             allow_nan: bool = False) -> np.ndarray:
+    """``value`` as a float64 array; refuses non-numbers (TypeError), NaN and inf (unless ``allow_nan`` /
+    ``allow_inf``) and a wrong rank.
+
+    Booleans are not numbers here (``True`` would silently become 1.0, e.g. a
+    JSON ``true`` in a parameter file): a ``TypeError``.
+    """
     if value is None or isinstance(value, (str, bytes, dict)):
         raise TypeError(f"{name} must be numeric, got {_describe(value)}")
+    if _holds_bool(value):
+        raise TypeError(f"{name} must be numeric, not a boolean, got {_describe(value)}")
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
         raise TypeError(f"{name} must be numeric, got {_describe(value)}") from exc
     if ndim is not None and arr.ndim != ndim:
         raise ValueError(f"{name} must have {ndim} dimension(s), got shape {arr.shape}")
-    if np.any(np.isnan(arr)):
+    if not allow_nan and np.any(np.isnan(arr)):
         raise ValueError(f"{name} must be finite (no NaN{'' if allow_inf else ' or inf'}), got {_describe(value)}")
-    if not allow_inf and not np.all(np.isfinite(arr)):
+    if not allow_inf and np.any(np.isinf(arr)):
         raise ValueError(f"{name} must be finite (no NaN or inf), got {_describe(value)}")
     return arr
 
@@ -139,6 +158,13 @@ def seeds(name: str, values, distinct: bool = True) -> tuple[int, ...]:
     if distinct and len(set(out)) != len(out):
         raise ValueError(f"{name} must hold distinct seeds, got {list(out)}")
     return out
+
+
+def boolean(name: str, value) -> bool:
+    """A flag: ``True`` or ``False`` (a numpy bool too); anything else (``1``, ``"no"``, None) is a TypeError."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} must be True or False, got {_describe(value)}")
+    return bool(value)
 
 
 def one_of(name: str, value, choices) -> str:
