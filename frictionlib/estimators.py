@@ -33,7 +33,8 @@ import numba
 import numpy as np
 from filterpy.common import Q_discrete_white_noise
 
-from .validation import as_finite_array, nonnegative, positive, positive_int
+from .disturbances import NoiseParams
+from .validation import as_finite_array, boolean, instance, nonnegative, positive, positive_int
 
 
 TRUE_STATE = 0
@@ -320,15 +321,14 @@ class KalmanVelocity(_Started, StateEstimator):
         self.resolution = nonnegative("resolution", resolution)
         self.unmodelled_force_std = positive("unmodelled_force_std", unmodelled_force_std)
         self.initial_velocity_std = nonnegative("initial_velocity_std", initial_velocity_std)
-        if not isinstance(unmodelled_force_state, (bool, np.bool_)):
-            raise ValueError(f"unmodelled_force_state must be True or False, got {unmodelled_force_state!r}")
-        self.unmodelled_force_state = bool(unmodelled_force_state)
+        self.unmodelled_force_state = boolean("unmodelled_force_state", unmodelled_force_state)
         self.force_correlation_time = positive("force_correlation_time", force_correlation_time)
         self.dim_x = 3 if self.unmodelled_force_state else 2
 
     @classmethod
     def from_noise(cls, noise, mass, unmodelled_force_state: bool = False) -> "KalmanVelocity":
         """Build from a :class:`frictionlib.disturbances.NoiseParams` (the stored levels and rule constants)."""
+        instance("noise", noise, NoiseParams)
         return cls(mass, noise.position_noise_std, noise.encoder_resolution, noise.kalman_unmodelled_force_std,
                    noise.kalman_initial_velocity_std, unmodelled_force_state,
                    noise.kalman_force_correlation_time)
@@ -428,13 +428,14 @@ def estimate_record(estimator: StateEstimator, measured_position, applied_force,
     update ``k`` receives ``applied_force[:, k-1]`` (0 before the first sample).
     ``x0`` defaults to the first measurement.
     """
+    instance("estimator", estimator, StateEstimator)
     y = as_finite_array("measured_position", measured_position)
     u = as_finite_array("applied_force", applied_force)
     if y.ndim == 1:
         y, u = y[None, :], np.atleast_2d(u)
-    if y.ndim != 2 or u.shape != y.shape:
+    if y.ndim != 2 or u.shape != y.shape or y.shape[1] == 0:
         raise ValueError(f"measured_position {np.shape(measured_position)} and applied_force "
-                         f"{np.shape(applied_force)} must have one shape (B, n)")
+                         f"{np.shape(applied_force)} must have one shape (B, n) with n >= 1")
     batch, n = y.shape
     estimator.reset(batch, period, y[:, 0] if x0 is None else x0)
     position = np.empty((batch, n))

@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 import scipy.signal
 
-from .validation import as_finite_array, nonnegative, positive, positive_int
+from .validation import as_finite_array, instance, nonnegative, positive, positive_int
 
 #: default frequency above which control power counts as chattering [Hz]
 #: (25 times the 2 Hz reference bandwidth, a tenth of the 500 Hz Nyquist frequency at 1 kHz)
@@ -93,7 +93,15 @@ def summary(result, transient: float, chatter_frequency: float = CHATTER_FREQUEN
 
     Columns: ``rms_error_m``, ``max_error_m``, ``control_rms_N``,
     ``control_tv_N_per_s``, ``control_hf_power_N2`` (above ``chatter_frequency``).
+
+    Raises
+    ------
+    TypeError
+        ``result`` not a :class:`~frictionlib.simulate.SimulationResult`
     """
+    from .simulate import SimulationResult
+
+    instance("result", result, SimulationResult)
     T = result.period
     e, u = result.error, result.control
     return pd.DataFrame({

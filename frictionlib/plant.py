@@ -26,7 +26,7 @@ import numba
 import numpy as np
 
 from .friction.base import FrictionModel, specialise
-from .validation import as_finite_array, nonnegative, positive, positive_int
+from .validation import allocation, as_finite_array, finite, instance, nonnegative, positive, positive_int
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,12 +75,21 @@ def check_step(friction: FrictionModel, mass, h: float, extra_stiffness: float =
     """Raise unless ``h*sqrt(k/m) < 2`` (``k`` = the friction's presliding stiffness + ``extra_stiffness``).
 
     Returns ``h*sqrt(k/m)`` (the largest over the runs); 0 if the model does not state its stiffness.
+
+    Raises
+    ------
+    TypeError, ValueError
+        ``friction`` not a FrictionModel; ``mass`` or ``h`` not > 0 (a negative step would pass the
+        inequality); ``extra_stiffness`` negative; or the step beyond the limit
     """
+    instance("friction", friction, FrictionModel)
+    mass = _mass(mass)
+    h = positive("h", h)
+    extra_stiffness = nonnegative("extra_stiffness", extra_stiffness)
     k = friction.presliding_stiffness()
     if k is None and extra_stiffness == 0.0:
         return 0.0
     k = (np.zeros(1) if k is None else np.atleast_1d(np.asarray(k, dtype=float))) + extra_stiffness
-    mass = np.atleast_1d(np.asarray(mass, dtype=float))
     ratio = float(np.max(h * np.sqrt(k[:, None] / mass[None, :] if k.size != mass.size else k / mass)))
     if not ratio < STABILITY_LIMIT:
         raise ValueError(f"plant step h = {h:g} s is beyond the stability limit of the integrator: "
@@ -169,7 +178,9 @@ def advance(model: FrictionModel, state: tuple, x, v, force, u, mass, h: float, 
 
 def _mass(mass) -> np.ndarray:
     mass = np.atleast_1d(as_finite_array("mass", mass))
-    if mass.ndim != 1 or np.any(mass <= 0):
+    if mass.ndim != 1 or mass.size == 0:
+        raise ValueError(f"mass must be a scalar or a 1-D array of one value per run, got shape {mass.shape}")
+    if np.any(mass <= 0):
         raise ValueError(f"mass must be > 0 (a scalar or one value per run), got {mass}")
     return np.ascontiguousarray(mass)
 
@@ -180,7 +191,10 @@ def simulate_open_loop(model: FrictionModel, u, mass, h: float, x0=0.0, v0=0.0) 
     Returns a dict of arrays ``x``, ``v``, ``f`` with the shape of ``u``.
     Used by the friction experiments (break-away under a force ramp).
     """
+    instance("model", model, FrictionModel)
     u = as_finite_array("u", u)
+    if u.ndim not in (1, 2) or u.shape[-1] == 0:
+        raise ValueError(f"u must have shape (n,) or (B, n) with n >= 1, got {u.shape}")
     squeeze = u.ndim == 1
     u2 = np.atleast_2d(u)
     batch, n = u2.shape
@@ -189,8 +203,8 @@ def simulate_open_loop(model: FrictionModel, u, mass, h: float, x0=0.0, v0=0.0) 
     mass = _mass(mass)
     check_step(model, mass, h)
     state = model.initial_state(batch)
-    x = np.full(batch, float(x0))
-    v = np.full(batch, float(v0))
+    x = np.full(batch, finite("x0", x0))
+    v = np.full(batch, finite("v0", v0))
     f = np.zeros(batch)
     xs, vs, fs = compiled(_open_loop, model)(model.params_tuple(), state, x, v, f, np.ascontiguousarray(u2),
                                              mass, h)
@@ -239,18 +253,30 @@ def simulate_spring_drive(model: FrictionModel, drive_speed, spring_stiffness: f
     force. Returns ``t`` and arrays ``(B, n_rec)`` ``x, v, friction, spring``
     (the pulling force) sampled every ``record_every`` steps.
     """
+    instance("model", model, FrictionModel)
     speeds = as_finite_array("drive_speed", drive_speed, ndim=1)
+    if speeds.size == 0:
+        raise ValueError("drive_speed must hold at least one speed")
     k_s, duration = positive("spring_stiffness", spring_stiffness), positive("duration", duration)
     mass, h = positive("mass", mass), positive("h", h)
-    damping = np.broadcast_to(as_finite_array("damping", damping), speeds.shape).astype(float)
+    preload = finite("preload", preload)
+    damping = as_finite_array("damping", damping)
+    if damping.shape not in ((), speeds.shape):
+        raise ValueError(f"damping must be a scalar or one value per drive speed {speeds.shape}, got {damping.shape}")
+    damping = np.broadcast_to(damping, speeds.shape).astype(float)
     if np.any(damping < 0):
         raise ValueError(f"damping must be >= 0, got {damping}")
     every = positive_int("record_every", record_every)
+    steps = duration / h
+    allocation(f"a spring-driven run of duration {duration:g} s at h = {h:g} s ({steps:.3g} steps, "
+               f"{speeds.size} run(s))", speeds.size * steps / every, "shorten duration, or a larger h or record_every")
+    if steps < every:
+        raise ValueError(f"duration ({duration:g} s) must hold at least record_every = {every} steps of h = {h:g} s")
     model.check_batch(speeds.size)
     check_step(model, mass, h, extra_stiffness=k_s)
     n = int(round(duration / h))
     state = model.initial_state(speeds.size)
     xs, vs, fs, ss = compiled(_spring_drive, model)(model.params_tuple(), state, speeds, k_s, damping,
-                                                    float(preload), mass, h, n, every)
+                                                    preload, mass, h, n, every)
     t = (np.arange(xs.shape[1]) + 1) * every * h
     return {"t": t, "x": xs, "v": vs, "friction": fs, "spring": ss}

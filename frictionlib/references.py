@@ -55,9 +55,6 @@ from .validation import (as_finite_array, nonnegative, nonnegative_array, positi
 
 #: control period of the shared physical setup [s] (1 kHz)
 CONTROL_PERIOD = 1e-3
-#: most values (runs x samples) one signal of a reference may hold, checked before anything is allocated
-#: (8e8 bytes per signal; the book's largest batch, the study's chunk, holds 8e6)
-MAX_VALUES = 10 ** 8
 #: largest RMS mismatch of the trapezoidal rule (``x[n] - x[n-1]`` against ``T*(v[n] + v[n-1])/2``, and the
 #: same for ``v`` and ``a``), relative to the RMS step, that a trajectory may show. A consistent reference sampled
 #: well below the Nyquist frequency is far below it (a sinusoid of frequency f: about (2 pi f T)^2/12, 0.25 at
@@ -193,11 +190,9 @@ def _check_derivative(name: str, of: str, x: np.ndarray, v: np.ndarray, period: 
 
 
 def _check_size(batch: int, n: float, duration: float, period: float) -> None:
-    """Refuse, before allocating, a reference of more than :data:`MAX_VALUES` values per signal."""
-    if not batch * n <= MAX_VALUES:
-        raise ValueError(f"duration {duration:g} s at period {period:g} s is {n:.3g} samples per run, x {batch} "
-                         f"run(s) = {batch * n:.3g} values per signal; a reference holds at most {MAX_VALUES:.0e} "
-                         "(shorten duration or lengthen period)")
+    """Refuse, before allocating, a reference of more than ``validation.MAX_VALUES`` values per signal."""
+    validation.allocation(f"a reference of duration {duration:g} s at period {period:g} s ({n:.3g} samples per "
+                          f"run, {batch} run(s))", batch * n, "shorten duration or lengthen period")
 
 
 @dataclass(frozen=True, eq=False)

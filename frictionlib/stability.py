@@ -32,7 +32,7 @@ import numpy as np
 
 from .plant import period_map
 from .references import CONTROL_PERIOD
-from .validation import as_finite_array, nonnegative, positive, positive_int
+from .validation import as_finite_array, finite, nonnegative, positive, positive_int
 
 LOOP_ARGUMENTS = ("mass", "viscous", "period", "substeps")
 
@@ -56,8 +56,8 @@ def sampled_plant(mass: float, viscous: float, period: float, substeps: int) -> 
 
 def loop_gain(proportional_gain: float, derivative_gain: float = 0.0, **loop) -> control.StateSpace:
     """``L(z) = [Kp, Kd, 0] (zI - A)^-1 B`` of the PD loop on :func:`sampled_plant` (``loop``: mass, viscous, ...)."""
+    K = np.array([[finite("proportional_gain", proportional_gain), finite("derivative_gain", derivative_gain), 0.0]])
     plant = sampled_plant(**loop)
-    K = np.array([[float(proportional_gain), float(derivative_gain), 0.0]])
     return control.ss(plant.A, plant.B, K, np.zeros((1, 1)), plant.dt)
 
 
@@ -107,7 +107,16 @@ def margins(proportional_gain: float, derivative_gain: float = 0.0, **loop) -> d
 
     The plant's pole at ``z = 1`` (the free mass) puts a spurious phase
     crossover at ``w = 0``; the smallest margins over the crossovers above 0 are returned (inf if none).
+    Margins are those of a P/PD loop: ``proportional_gain`` must be > 0 and ``derivative_gain`` >= 0 (with a
+    gain <= 0 the loop on the free mass is unstable and has no margin to state).
+
+    Raises
+    ------
+    TypeError, ValueError
+        a gain not a finite number or out of these ranges; a loop argument out of range
     """
+    positive("proportional_gain", proportional_gain)
+    nonnegative("derivative_gain", derivative_gain)
     gm, pm, sm, wpc, wgc, wms = control.stability_margins(loop_gain(proportional_gain, derivative_gain, **loop),
                                                           returnall=True)
     gm, wpc = np.atleast_1d(gm), np.atleast_1d(wpc)
@@ -115,7 +124,7 @@ def margins(proportional_gain: float, derivative_gain: float = 0.0, **loop) -> d
     keep_g, keep_p = wpc > 0, wgc > 0
     gain = float(np.min(gm[keep_g])) if keep_g.any() else float("inf")
     phase = float(np.min(pm[keep_p])) if keep_p.any() else float("inf")
-    return {"gain_margin": gain, "phase_margin_deg": phase, "stability_margin": float(np.min(sm)),
+    return {"gain_margin": gain, "phase_margin_deg": phase, "stability_margin": float(np.min(sm)) if np.size(sm) else float("inf"),
             "phase_crossover_rad_s": float(wpc[keep_g][np.argmin(gm[keep_g])]) if keep_g.any() else float("nan"),
             "gain_crossover_rad_s": float(wgc[keep_p][np.argmin(pm[keep_p])]) if keep_p.any() else float("nan")}
 

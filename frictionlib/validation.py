@@ -12,6 +12,11 @@ import numbers
 import numpy as np
 
 
+#: most values (e.g. runs x samples) one array sized by the caller's arguments may hold, checked before it is
+#: allocated (8e8 bytes of float64; the book's largest batch, a chunk of the study, holds 8e6)
+MAX_VALUES = 10 ** 8
+
+
 def _describe(value) -> str:
     text = repr(value)
     return text if len(text) <= 80 else text[:77] + "..."
@@ -182,6 +187,12 @@ def instance(name: str, value, cls, allow_none: bool = False):
         names = " or ".join(c.__name__ for c in (cls if isinstance(cls, tuple) else (cls,)))
         raise TypeError(f"{name} must be a {names}{' or None' if allow_none else ''}, got {type(value).__name__}")
     return value
+
+
+def allocation(what: str, values: float, advice: str) -> None:
+    """Refuse, before allocating, an array of more than :data:`MAX_VALUES` values (``values`` may be inf)."""
+    if not values <= MAX_VALUES:
+        raise ValueError(f"{what} would hold {values:.3g} values, more than the {MAX_VALUES:.0e} allowed ({advice})")
 
 
 def same_length(**arrays) -> int:

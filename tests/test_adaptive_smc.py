@@ -123,7 +123,7 @@ def test_schedule_is_causal(random_ref, method):
     pos[:, tail] *= 3.0
     vel[:, tail] *= 3.0
     acc[:, tail] *= 3.0
-    changed = Reference(ref.t, pos, vel, acc)
+    changed = Reference(ref.t, pos, vel, acc, trajectory=False)          # a jump at k0: not one trajectory
     a = adaptive_presliding_velocity(params, ref).presliding_velocity
     b = adaptive_presliding_velocity(params, changed).presliding_velocity
     np.testing.assert_array_equal(a[:, :k0 + 1], b[:, :k0 + 1])

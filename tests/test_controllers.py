@@ -27,7 +27,7 @@ def smc_params(**over):
 def constant_reference(batch, n=5, x=0.0, v=0.0, a=0.0):
     t = np.arange(n) * T
     full = lambda val: np.broadcast_to(np.asarray(val, dtype=float).reshape(-1, 1), (batch, n)).copy()  # noqa
-    return Reference(t, full(x), full(v), full(a))
+    return Reference(t, full(x), full(v), full(a), trajectory=False)      # desired states, not a trajectory
 
 
 @pytest.fixture(scope="module")

@@ -190,7 +190,7 @@ def test_backward_difference_low_pass_gain_and_noise_reduction():
     (lambda: BackwardDifference(cutoff=-5.0), "cutoff"),
 ])
 def test_constructor_checks(make, name):
-    with pytest.raises(ValueError, match=name):
+    with pytest.raises((ValueError, TypeError), match=name):     # TypeError: a flag that is not a bool
         make()
 
 

@@ -365,8 +365,7 @@ class AsperityModel(FrictionModel):
         return (self._rows,)
 
     def initial_state(self, batch: int = 1):
-        batch = positive_int("batch", batch)
-        self.check_batch(batch)
+        batch = self.check_batch(batch)
         return _virgin_state(self._rows, batch, self.n_junctions)
 
     def state_dict(self, state) -> dict:

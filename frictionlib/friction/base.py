@@ -30,7 +30,7 @@ import types
 import numba
 import numpy as np
 
-from ..validation import as_finite_array, positive
+from ..validation import allocation, as_finite_array, positive, positive_int
 
 
 def batch_rows(arr, batch: int, name: str) -> np.ndarray:
@@ -83,15 +83,20 @@ class FrictionModel(abc.ABC):
         """
         return None
 
-    def check_batch(self, batch: int) -> None:
+    def check_batch(self, batch: int) -> int:
+        """``batch`` as an int: a positive integer, and 1 or the number of parameter rows (else an error)."""
+        batch = positive_int("batch", batch)
+        allocation(f"a state of batch {batch}", batch, "a smaller batch")
         if self.n_param_rows not in (1, batch):
             raise ValueError(
                 f"{type(self).__name__} holds {self.n_param_rows} parameter rows; batch must be "
                 f"1 or {self.n_param_rows}, got {batch}"
             )
+        return batch
 
     def step(self, state: tuple, dx, v, h: float) -> np.ndarray:
         """Advance every run by one step; return the friction force (N) per run."""
+        _check_state(state)
         dx = as_finite_array("dx", dx, ndim=1)
         v = as_finite_array("v", v, ndim=1)
         if dx.shape != v.shape or dx.shape[0] != state[0].shape[0]:
@@ -118,8 +123,16 @@ class FrictionModel(abc.ABC):
         self.check_batch(x2.shape[0])
         if state is None:
             state = self.initial_state(x2.shape[0])
+        _check_state(state)
+        if state[0].shape[0] != x2.shape[0]:
+            raise ValueError(f"state holds {state[0].shape[0]} runs, x {x2.shape[0]}")
         out = _driver(type(self).kernel)(self.params_tuple(), state, x2, h)
         return out[0] if squeeze else out
+
+
+def _check_state(state) -> None:
+    if not (isinstance(state, tuple) and state and all(isinstance(a, np.ndarray) and a.ndim >= 1 for a in state)):
+        raise TypeError(f"state must be the tuple of arrays of the model's initial_state, got {type(state).__name__}")
 
 
 _SPECIALISED: dict = {}

@@ -235,6 +235,6 @@ class GMS(FrictionModel):
         return self._params[0].sum(axis=1)
 
     def initial_state(self, batch: int = 1):
-        self.check_batch(batch)
+        batch = self.check_batch(batch)
         return (np.zeros((batch, self.n_elements)), np.zeros((batch, self.n_elements), dtype=np.bool_),
                 np.zeros(batch))

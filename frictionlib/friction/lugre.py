@@ -104,5 +104,5 @@ class LuGre(FrictionModel):
         return self._params[0][:, 0].copy()
 
     def initial_state(self, batch: int = 1):
-        self.check_batch(batch)
+        batch = self.check_batch(batch)
         return (np.zeros(batch),)

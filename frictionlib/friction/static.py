@@ -95,6 +95,7 @@ class _Memoryless(FrictionModel):
         return np.zeros(1)
 
     def initial_state(self, batch: int = 1):
+        batch = self.check_batch(batch)
         return (np.zeros(batch),)
 
 
