@@ -74,6 +74,9 @@ from .smc_variables import MeasuredRuns, check_shared_settings, estimate_frictio
 TIME_STEP_TOLERANCE = 1e-3
 #: a record must span at least this many smoothing windows
 MIN_WINDOWS = 20
+#: the units a record may be in: position unit -> its force unit (SI, linear or rotary; the tables label the
+#: mass from them)
+RECORD_UNITS = {"m": "N", "rad": "N m"}
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,6 +140,12 @@ class MotionRecord:
         for name in ("position_unit", "force_unit", "name"):
             if not isinstance(getattr(self, name), str):
                 raise TypeError(f"{name} must be a str, got {type(getattr(self, name)).__name__}")
+        if self.position_unit not in RECORD_UNITS:
+            raise ValueError(f"position_unit must be one of {sorted(RECORD_UNITS)} (SI, linear or rotary; convert the "
+                             f"record), got {self.position_unit!r}")
+        if self.force_unit != RECORD_UNITS[self.position_unit]:
+            raise ValueError(f"force_unit must be {RECORD_UNITS[self.position_unit]!r} for a record in "
+                             f"{self.position_unit!r}, got {self.force_unit!r}")
         if self.position_resolution is not None:
             object.__setattr__(self, "position_resolution", nonnegative("position_resolution",
                                                                         self.position_resolution))
