@@ -7,6 +7,8 @@ file is located at once.
 """
 from __future__ import annotations
 
+import hashlib
+import json
 import os
 from pathlib import Path
 
@@ -48,6 +50,33 @@ def read_lines(path: Path) -> list[str]:
     except UnicodeDecodeError as exc:
         raise DataFileError(path, None, f"not a UTF-8 text file ({exc.reason} at byte {exc.start})") from exc
     return text.splitlines()
+
+
+#: the file beside the data that states each file's sample count and checksum (its provenance)
+MANIFEST = "manifest.json"
+
+
+def manifest_entry(path: Path) -> dict | None:
+    """The entry of ``path`` in the :data:`MANIFEST` of its folder (``samples``, ``sha256``); ``None`` if the folder
+    has no manifest or it does not list the file. A malformed manifest is a DataFileError naming it."""
+    manifest = path.parent / MANIFEST
+    if not manifest.is_file():
+        return None
+    try:
+        files = json.loads(manifest.read_text(encoding="utf-8"))["files"]
+        entry = files.get(path.name)
+        if entry is not None and not (isinstance(entry.get("samples"), int) and isinstance(entry.get("sha256"), str)):
+            raise ValueError(f"entry {path.name!r} needs an integer 'samples' and a string 'sha256'")
+    except (ValueError, KeyError, TypeError, AttributeError) as exc:
+        raise DataFileError(manifest, None, f"not a valid manifest ({exc})") from None
+    return entry
+
+
+def check_manifest(path: Path, entry: dict | None) -> None:
+    """The file's bytes must have the SHA-256 of its manifest entry (after the content checks, which say more)."""
+    if entry is not None and hashlib.sha256(path.read_bytes()).hexdigest() != entry["sha256"]:
+        raise DataFileError(path, None, f"the file differs from the one its {MANIFEST} describes (SHA-256 "
+                                        f"mismatch): an edited or corrupted copy")
 
 
 def unit_factor(path, line: int, column: str, quantity: str, unit: str) -> float:

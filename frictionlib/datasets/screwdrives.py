@@ -69,6 +69,11 @@ ANNOTATION_ACTIONS = ("drop", "restore", "raise")
 SIGN_CONVENTION = ("source repository's convention (both recorded channels negated): positive velocity is the "
                    "direction of the runs whose file name has no 'n'; torque has the sign of the velocity in "
                    "steady motion")
+#: a run "moves" in a direction on the samples faster than this fraction of its peak speed, that way ...
+MOVING_FRACTION = 0.5
+#: ... and a start-stop run moves both ways on at least this share of its samples each (14 % to 25 % in the
+#: six exports), while a steady-state run moves against its commanded direction on none (0 in all 108 runs)
+DIRECTION_SHARE = 0.05
 _NOTE_VALUE = re.compile(r"^\s*was\s+(-?\d+(?:\.\d+)?)\s*$")
 _RUN_NAME = re.compile(r"^(n?)(\d+)\.csv$")
 
@@ -311,11 +316,21 @@ def _run_speed(path: Path) -> float:
     return (-1.0 if match.group(1) else 1.0) * float(match.group(2))
 
 
+def _direction_shares(data: pd.DataFrame) -> tuple[float, float]:
+    """Shares of the samples moving forward / backward faster than ``MOVING_FRACTION`` of the peak speed."""
+    v = data["motor_velocity_rad_s"].to_numpy()
+    peak = float(np.max(np.abs(v)))
+    if peak == 0:
+        return 0.0, 0.0
+    return float(np.mean(v > MOVING_FRACTION * peak)), float(np.mean(v < -MOVING_FRACTION * peak))
+
+
 def load_steady_state_run(path, drive, annotated_rows: str = "drop") -> DriveRun:
     """One constant-speed run (``steady_state/<load>/<rpm>.csv``) of ``drive`` (a :class:`ScrewDrive` or its name).
 
     Beyond the file checks of :func:`read_epos`, the mean recorded velocity
-    must have the sign of the speed in the file name (after the sign convention).
+    must have the sign of the speed in the file name (after the sign convention), and the run must not
+    move against it on more than ``DIRECTION_SHARE`` of its samples (a start-stop run does).
     """
     path, drive = as_path("path", path), screw_drive(drive)
     _check_drive_path(path, drive)
@@ -326,13 +341,20 @@ def load_steady_state_run(path, drive, annotated_rows: str = "drop") -> DriveRun
     if mean_rpm * commanded <= 0:
         raise DataFileError(path, None, f"mean velocity {mean_rpm:.3g} rpm does not have the sign of the commanded "
                                         f"{commanded:g} rpm of the file name")
+    forward, backward = _direction_shares(data)
+    against = backward if commanded > 0 else forward
+    if against > DIRECTION_SHARE:
+        raise DataFileError(path, None, f"the run moves against its commanded direction on {against:.0%} of its "
+                                        f"samples (a steady-state run: at most {DIRECTION_SHARE:.0%}); a start-stop "
+                                        "run? (load_start_stop_run)")
     return DriveRun(drive=drive, kind="steady_state", commanded_speed_rpm=commanded, data=data, record=record)
 
 
 def load_start_stop_run(path, drive, annotated_rows: str = "drop") -> DriveRun:
     """One start-stop run (``start_stop/<rpm>.csv``) of ``drive``; adds the motor angle [rad] (and the nut
     position [m] of a lead screw) integrated from the averaged velocity (trapezoidal rule, 0 at the start):
-    the recorder logs no position."""
+    the recorder logs no position. The run must move both ways, each on at least ``DIRECTION_SHARE`` of its
+    samples (a steady-state run moves one way only)."""
     path, drive = as_path("path", path), screw_drive(drive)
     _check_drive_path(path, drive)
     speed = _run_speed(path)
@@ -340,6 +362,11 @@ def load_start_stop_run(path, drive, annotated_rows: str = "drop") -> DriveRun:
         raise ValueError(f"{path}: start-stop runs are named by their speed magnitude, got {path.name!r}")
     record = read_epos(path, annotated_rows)
     data = _si_table(record, drive)
+    shares = _direction_shares(data)
+    if min(shares) < DIRECTION_SHARE:
+        raise DataFileError(path, None, f"a start-stop run moves both ways, this one on {shares[0]:.0%} of its samples "
+                                        f"forward and {shares[1]:.0%} backward (at least {DIRECTION_SHARE:.0%} each "
+                                        "expected); a steady-state run? (load_steady_state_run)")
     data["motor_angle_rad"] = cumulative_trapezoid(data["motor_velocity_rad_s"], data["time_s"], initial=0.0)
     if drive.lead is not None:
         data["nut_position_m"] = data["motor_angle_rad"] * drive.lead / (2.0 * np.pi)
