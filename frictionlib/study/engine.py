@@ -12,6 +12,10 @@ is one dask task. Where it runs:
 - neither: a :class:`dask.distributed.LocalCluster` on this machine with
   ``workers`` single-threaded worker processes (nothing to install or start).
 
+Before using an address, :func:`check_scheduler` asks it who it is and gives up after
+``CONNECT_TIMEOUT`` seconds (dask's own connect can wait for ever on a listener that never answers):
+an address with no dask scheduler behind it raises :class:`SchedulerUnreachable`, one line naming it.
+
 The client writes each chunk's records as it completes, so a run stopped at
 any point (or a worker killed: its chunk is retried on another worker) keeps
 every finished record, and the rerun computes only what is missing. The
@@ -21,8 +25,11 @@ any split of the work gives the same store.
 """
 from __future__ import annotations
 
+import asyncio
+import concurrent.futures
 import contextlib
 import os
+import socket
 
 from .evaluate import RUNS, StudyBase, evaluate_chunk, gain_grid
 from .store import StudyStore, setup_key
@@ -30,6 +37,39 @@ from .store import StudyStore, setup_key
 #: the environment variable naming a dask scheduler address
 SCHEDULER_ENV = "FRICTIONLIB_DASK_SCHEDULER"
 SERIAL = "serial"
+#: seconds to wait for a dask scheduler to answer before giving up
+CONNECT_TIMEOUT = 10.0
+
+
+class SchedulerUnreachable(ConnectionError):
+    """No dask scheduler answered at the address (the message is one line naming it)."""
+
+
+def check_scheduler(address: str, timeout: float = CONNECT_TIMEOUT) -> None:
+    """Raise :class:`SchedulerUnreachable` unless a dask scheduler at ``address`` answers within ``timeout`` s."""
+    from distributed.comm import connect, parse_address, parse_host_port
+
+    async def identity():
+        comm = await connect(address, timeout=timeout)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    expected = f"a dask scheduler at {address}"
+    try:                            # own thread and event loop: works under a running loop (a notebook) too
+        scheme, location = parse_address(address)
+        if scheme == "tcp":         # a refused port fails at once (dask would retry until the timeout)
+            socket.create_connection(parse_host_port(location), timeout=timeout).close()
+        with concurrent.futures.ThreadPoolExecutor(1) as pool:
+            reply = pool.submit(asyncio.run, asyncio.wait_for(identity(), timeout)).result()
+    except Exception as exc:        # whatever the other end does (refuses, never answers, speaks another protocol)
+        reason = f"no answer within {timeout:g} s" if isinstance(exc, (asyncio.TimeoutError, socket.timeout)) else (
+            (str(exc).splitlines() or [type(exc).__name__])[0])
+        raise SchedulerUnreachable(f"expected {expected}, but: {reason}") from None
+    if not (isinstance(reply, dict) and reply.get("type") == "Scheduler"):
+        raise SchedulerUnreachable(f"expected {expected}, but what answered is not a dask scheduler")
 
 
 def _samples(setup: dict, base: StudyBase) -> int:
@@ -57,16 +97,20 @@ def _evaluate(chunk, base):
 
 
 @contextlib.contextmanager
-def client_for(scheduler: str | None = None, workers: int = 2):
-    """A dask client: on ``scheduler`` (or ``$FRICTIONLIB_DASK_SCHEDULER``), else on a new LocalCluster."""
+def client_for(scheduler: str | None = None, workers: int = 2, timeout: float = CONNECT_TIMEOUT):
+    """A dask client: on ``scheduler`` (or ``$FRICTIONLIB_DASK_SCHEDULER``; checked by :func:`check_scheduler`
+    within ``timeout`` s), else on a new LocalCluster of ``workers`` (>= 1) processes."""
     import dask
     from dask.distributed import Client, LocalCluster
 
     address = scheduler or os.environ.get(SCHEDULER_ENV)
     if address:
-        with Client(address) as client:
+        check_scheduler(address, timeout)
+        with Client(address, timeout=timeout) as client:
             yield client
         return
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers must be a positive integer, got {workers!r}")
     # dask sets MALLOC_TRIM_THRESHOLD_ in its workers, which turns off glibc's adaptive mmap threshold: every
     # large array of a batched run is then a fresh mmap, and the workers spend a third of their time in
     # page faults. The study's workers keep glibc's defaults (results are the same either way).
