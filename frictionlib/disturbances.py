@@ -24,8 +24,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.signal
 
+from . import validation
 from .params import ParameterSet
-from .validation import as_finite_array, nonnegative, per_run, positive, positive_int
+from .validation import allocation, as_finite_array, nonnegative, per_run, positive, positive_int
 from .validation import seeds as validate_seeds
 
 #: order of the Butterworth low-pass used for band-limited disturbances
@@ -37,14 +38,23 @@ def seed_list(name: str, seeds) -> list[int]:
     return list(validate_seeds(name, seeds))
 
 
+#: the highest Butterworth order the filters accept
+MAX_FILTER_ORDER = 24
+
+
 def butterworth_lowpass(bandwidth: float, period: float, order: int = DEFAULT_FILTER_ORDER) -> np.ndarray:
     """Second-order sections of the digital Butterworth low-pass (cutoff ``bandwidth`` Hz, -3 dB)."""
     bandwidth = positive("bandwidth", bandwidth)
     period = positive("period", period)
     order = positive_int("order", order)
+    if order > MAX_FILTER_ORDER:
+        raise ValueError(f"order must be at most {MAX_FILTER_ORDER} (a Butterworth filter beyond it is numerically "
+                         f"meaningless), got {order}")
+    if not (bandwidth * period > np.finfo(float).tiny and period > np.finfo(float).tiny):
+        raise ValueError(f"bandwidth ({bandwidth:g} Hz) times period ({period:g} s) underflows")
     nyquist = 0.5 / period
     if bandwidth >= nyquist:
-        raise ValueError(f"bandwidth must be below the Nyquist frequency {nyquist} Hz, got {bandwidth}")
+        raise ValueError(f"bandwidth must be below the Nyquist frequency {nyquist} Hz (period {period} s), got {bandwidth}")
     return scipy.signal.butter(order, bandwidth, btype="low", fs=1.0 / period, output="sos")
 
 
@@ -80,10 +90,14 @@ def gaussian_input_disturbance(std, n: int, period: float, seeds, bandwidth: flo
     n = positive_int("n", n)
     seeds = seed_list("seeds", seeds)
     std = per_run("std", std, len(seeds), what="seed")
+    allocation(f"a disturbance of n = {n} samples for {len(seeds)} seed(s)", n * len(seeds), "a smaller n")
     if bandwidth is None:
         white = np.stack([np.random.default_rng(s).standard_normal(n) for s in seeds])
         return white * std[:, None]
     sos = butterworth_lowpass(bandwidth, period, order)
+    warm = 20.0 / (bandwidth * period)
+    allocation(f"the filter's start-up of 20 cutoff periods at bandwidth {bandwidth:g} Hz (period {period:g} s)",
+               (warm + n) * len(seeds), "a higher bandwidth")
     warm = _settling_samples(bandwidth, period)
     white = np.stack([np.random.default_rng(s).standard_normal(warm + n) for s in seeds])
     filtered = scipy.signal.sosfilt(sos, white, axis=1)[:, warm:]
@@ -132,10 +146,10 @@ class Measurement(ParameterSet):
         object.__setattr__(self, "noise_std", nonnegative("noise_std", self.noise_std))
         object.__setattr__(self, "resolution", nonnegative("resolution", self.resolution))
         seed = self.seed
-        seeds = np.atleast_1d(np.asarray(seed)).tolist()
-        if len(seeds) == 0 or any(isinstance(s, bool) or not isinstance(s, int) or s < 0 for s in seeds):
-            raise ValueError(f"seed must be a non-negative int or a list of them, got {seed!r}")
-        object.__setattr__(self, "seed", seeds[0] if np.ndim(seed) == 0 else tuple(seeds))
+        if isinstance(seed, (list, tuple, np.ndarray)):
+            object.__setattr__(self, "seed", validate_seeds("seed", seed, distinct=False))
+        else:
+            object.__setattr__(self, "seed", validation.seed("seed", seed))
 
     @property
     def n_param_rows(self) -> int:
@@ -160,7 +174,11 @@ class Measurement(ParameterSet):
 def quantize(x, resolution) -> np.ndarray:
     """Round positions to the nearest multiple of the encoder ``resolution`` [m] (0 = none): :meth:`Measurement.quantise`."""
     sensor = Measurement(resolution=resolution)
-    return sensor.quantise(as_finite_array("x", x)).copy()
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = sensor.quantise(as_finite_array("x", x)).copy()
+    if not np.all(np.isfinite(out)):
+        raise ValueError(f"resolution {sensor.resolution:g} m is too fine for x (x/resolution overflows)")
+    return out
 
 
 def position_noise(std, n: int, seeds) -> np.ndarray:
@@ -171,6 +189,7 @@ def position_noise(std, n: int, seeds) -> np.ndarray:
     n = positive_int("n", n)
     seeds = seed_list("seeds", seeds)
     std = per_run("std", std, len(seeds), what="seed")
+    allocation(f"position noise of n = {n} samples for {len(seeds)} seed(s)", n * len(seeds), "a smaller n")
     return Measurement(noise_std=1.0, seed=seeds).noise(len(seeds), n) * std[:, None]
 
 

@@ -167,7 +167,8 @@ class BackwardDifference(_Started, StateEstimator):
         self.batch = positive_int("batch", batch)
         self.period = positive("period", period)
         if self.cutoff is not None and self.cutoff >= 0.5 / self.period:
-            raise ValueError(f"cutoff must be below the Nyquist frequency {0.5 / self.period} Hz, got {self.cutoff}")
+            raise ValueError(f"cutoff must be below the Nyquist frequency {0.5 / self.period} Hz (period "
+                             f"{self.period} s), got {self.cutoff}")
         self.smoothing = 0.0 if self.cutoff is None else float(np.exp(-2.0 * np.pi * self.cutoff * self.period))
         _batch_vector("x0", x0, self.batch)
         self._previous = None

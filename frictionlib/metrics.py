@@ -31,6 +31,8 @@ from .validation import as_finite_array, instance, nonnegative, positive, positi
 CHATTER_FREQUENCY = 50.0
 #: default Welch segment length [samples]
 SEGMENT_LENGTH = 1024
+#: the largest magnitude a signal may hold here (its square, in an RMS or a PSD, must not overflow)
+LARGEST_VALUE = 1e150
 
 
 def _window(name: str, signal, period: float, transient: float) -> tuple[np.ndarray, float]:
@@ -39,10 +41,14 @@ def _window(name: str, signal, period: float, transient: float) -> tuple[np.ndar
         raise ValueError(f"{name} must have shape (n,) or (B, n), got {x.shape}")
     if x.shape[-1] < 2 or (x.ndim == 2 and x.shape[0] == 0):
         raise ValueError(f"{name} must hold at least 2 samples per run, got shape {x.shape}")
+    if np.max(np.abs(x)) > LARGEST_VALUE:
+        raise ValueError(f"{name} holds {np.max(np.abs(x)):.3g}, beyond the {LARGEST_VALUE:.0e} these measures "
+                         "can square without overflow")
     period = positive("period", period)
     transient = nonnegative("transient", transient)
     n = x.shape[-1]
-    start = int(np.ceil(transient / period - 1e-9))
+    skipped = transient / period                 # inf for a period that underflows: refused below
+    start = int(np.ceil(skipped - 1e-9)) if skipped < n else n
     if n - start < 2:
         raise ValueError(f"transient ({transient} s) must leave at least 2 of the {n} samples "
                          f"(record length {(n - 1) * period} s)")
@@ -78,8 +84,10 @@ def high_frequency_power(control, period: float, frequency: float = CHATTER_FREQ
     """Mean-square of the control above ``frequency`` [N^2] (Welch PSD integrated over f > frequency)."""
     u, T = _window("control", control, period, transient)
     frequency = positive("frequency", frequency)
+    if not frequency * T > np.finfo(float).tiny:
+        raise ValueError(f"frequency ({frequency:g} Hz) times period ({T:g} s) underflows")
     if frequency >= 0.5 / T:
-        raise ValueError(f"frequency must be below the Nyquist frequency {0.5 / T} Hz, got {frequency}")
+        raise ValueError(f"frequency must be below the Nyquist frequency {0.5 / T} Hz (period {T} s), got {frequency}")
     segment_length = positive_int("segment_length", segment_length)
     nperseg = min(segment_length, u.shape[-1])
     f, psd = scipy.signal.welch(u, fs=1.0 / T, window="hann", nperseg=nperseg, noverlap=nperseg // 2,

@@ -26,7 +26,7 @@ import numba
 import numpy as np
 
 from .friction.base import FrictionModel, specialise
-from .validation import allocation, as_finite_array, finite, instance, nonnegative, positive, positive_int
+from .validation import allocation, as_finite_array, finite, instance, nonnegative, positive, positive_int, steps
 
 
 @dataclass(frozen=True, eq=False)
@@ -90,11 +90,13 @@ def check_step(friction: FrictionModel, mass, h: float, extra_stiffness: float =
     if k is None and extra_stiffness == 0.0:
         return 0.0
     k = (np.zeros(1) if k is None else np.atleast_1d(np.asarray(k, dtype=float))) + extra_stiffness
-    ratio = float(np.max(h * np.sqrt(k[:, None] / mass[None, :] if k.size != mass.size else k / mass)))
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):     # inf: refused below
+        ratio = float(np.max(h * np.sqrt(k[:, None] / mass[None, :] if k.size != mass.size else k / mass)))
     if not ratio < STABILITY_LIMIT:
+        extra = f" (extra_stiffness {extra_stiffness:.4g} N/m included)" if extra_stiffness else ""
         raise ValueError(f"plant step h = {h:g} s is beyond the stability limit of the integrator: "
                          f"h*sqrt(k/m) = {ratio:.3g} >= {STABILITY_LIMIT:g} with the presliding stiffness "
-                         f"k = {float(np.max(k)):.4g} N/m and mass m = {float(np.min(mass)):.4g} kg "
+                         f"k = {float(np.max(k)):.4g} N/m{extra} and mass m = {float(np.min(mass)):.4g} kg "
                          "(use a smaller h, i.e. more substeps)")
     return ratio
 
@@ -112,8 +114,13 @@ def step_map(mass: float, viscous: float, h: float) -> tuple[np.ndarray, np.ndar
         x_new, v_new, _ = plant_step(x, v, force, w, mass, h)
         return np.array([x_new, v_new, viscous * v_new])
 
-    A = np.column_stack([step(*unit, 0.0) for unit in np.eye(3)])
-    return A, step(0.0, 0.0, 0.0, 1.0)
+    with np.errstate(over="ignore", invalid="ignore"):     # a non-finite map is refused below
+        A = np.column_stack([step(*unit, 0.0) for unit in np.eye(3)])
+        B = step(0.0, 0.0, 0.0, 1.0)
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
+        raise ValueError(f"the plant step overflows for mass = {mass:g} kg, viscous = {viscous:g} N s/m and "
+                         f"h = {h:g} s (h/mass = {h / mass:.3g}): out of any physical range")
+    return A, B
 
 
 def period_map(mass: float, viscous: float, period: float, substeps: int) -> tuple[np.ndarray, np.ndarray]:
@@ -123,10 +130,17 @@ def period_map(mass: float, viscous: float, period: float, substeps: int) -> tup
     plant the linear loop analysis (:mod:`frictionlib.stability`) uses.
     """
     period, substeps = positive("period", period), positive_int("substeps", substeps)
+    steps(f"period_map with substeps = {substeps}", substeps, "fewer substeps")
+    if not period / substeps > 0:
+        raise ValueError(f"period = {period:g} s over substeps = {substeps} underflows to a zero plant step")
     A_sub, B_sub = step_map(mass, viscous, period / substeps)
     A, B = np.eye(3), np.zeros(3)
-    for _ in range(substeps):
-        A, B = A_sub @ A, A_sub @ B + B_sub
+    with np.errstate(over="ignore", invalid="ignore"):     # a non-finite map is refused below
+        for _ in range(substeps):
+            A, B = A_sub @ A, A_sub @ B + B_sub
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
+        raise ValueError(f"the plant map over period = {period:g} s overflows for mass = {mass:g} kg, "
+                         f"viscous = {viscous:g} N s/m and substeps = {substeps}: out of any physical range")
     return A, B
 
 
@@ -273,7 +287,13 @@ def simulate_spring_drive(model: FrictionModel, drive_speed, spring_stiffness: f
     if steps < every:
         raise ValueError(f"duration ({duration:g} s) must hold at least record_every = {every} steps of h = {h:g} s")
     model.check_batch(speeds.size)
-    check_step(model, mass, h, extra_stiffness=k_s)
+    try:
+        check_step(model, mass, h, extra_stiffness=k_s)
+    except ValueError as exc:
+        raise ValueError(f"spring_stiffness {k_s:g} N/m with h = {h:g} s: {exc}") from None
+    if np.any(damping * h / mass >= STABILITY_LIMIT):
+        raise ValueError(f"damping {float(np.max(damping)):g} N s/m with h = {h:g} s and mass {mass:g} kg is beyond "
+                         f"the integrator's limit c*h/m < {STABILITY_LIMIT:g} (use a smaller h)")
     n = int(round(duration / h))
     state = model.initial_state(speeds.size)
     xs, vs, fs, ss = compiled(_spring_drive, model)(model.params_tuple(), state, speeds, k_s, damping,

@@ -49,6 +49,7 @@ import numpy as np
 import scipy.signal
 
 from . import validation
+from .disturbances import MAX_FILTER_ORDER
 from .params import ParameterSet
 from .validation import (as_finite_array, nonnegative, nonnegative_array, positive, positive_array,
                          positive_int)
@@ -156,6 +157,8 @@ class Reference:
             return self
         if self.batch != 1:
             raise ValueError(f"reference holds {self.batch} runs; cannot broadcast to batch {batch}")
+        validation.allocation(f"a reference of {self.n_samples} samples broadcast to batch {batch}",
+                              batch * self.n_samples, "a smaller batch")
         rep = lambda a: np.repeat(a, batch, axis=0)  # noqa: E731
         return Reference._exact(self.t, rep(self.position), rep(self.velocity), rep(self.acceleration),
                                 self.trajectory)
@@ -253,13 +256,15 @@ def butterworth_derivative_sos(order: int, cutoff_frequency: float, period: floa
     cancelled by a zero of ``H``.
     """
     order = positive_int("order", order)
+    if order > MAX_FILTER_ORDER:
+        raise ValueError(f"order must be at most {MAX_FILTER_ORDER}, got {order}")
     if order < 2:
         raise ValueError(f"order must be >= 2 so that the acceleration filter is proper, got {order}")
     period = positive("period", period)
     nyquist = 0.5 / period
     cutoff_frequency = positive("cutoff_frequency", cutoff_frequency)
     if cutoff_frequency >= nyquist:
-        raise ValueError(f"cutoff_frequency must be below the Nyquist frequency {nyquist} Hz, "
+        raise ValueError(f"cutoff_frequency must be below the Nyquist frequency {nyquist} Hz (period {period} s), "
                          f"got {cutoff_frequency}")
     z, p, k = scipy.signal.butter(order, cutoff_frequency, fs=1.0 / period, output="zpk")
     if not np.all(z == -1.0):
@@ -341,8 +346,10 @@ def sinusoid(amplitude, frequency, duration: float, period: float = CONTROL_PERI
     duration = positive("duration", duration)
     period = positive("period", period)
     if np.any(frequency >= 0.5 / period):
-        raise ValueError(f"frequency must be below the Nyquist frequency {0.5 / period} Hz")
+        raise ValueError(f"frequency must be below the Nyquist frequency {0.5 / period} Hz (period {period} s)")
     ramp_duration = nonnegative("ramp_duration", ramp_duration)
+    if 0 < ramp_duration < period:
+        raise ValueError(f"ramp_duration must be 0 or at least one period ({period} s), got {ramp_duration}")
     if ramp_duration > duration:
         raise ValueError(f"ramp_duration ({ramp_duration} s) must not exceed duration ({duration} s): the "
                          "sinusoid would never reach its amplitude")
@@ -386,6 +393,8 @@ def point_to_point(distance, move_duration, dwell_duration, duration: float,
                          f"{dwell_duration.shape} do not broadcast") from exc
     duration = positive("duration", duration)
     period = positive("period", period)
+    if np.any(move_duration < period):
+        raise ValueError(f"move_duration must be at least one period ({period} s), got {move_duration.min()}")
     first_stop = dwell_duration + move_duration
     if np.any(first_stop > duration):
         b = int(np.argmax(first_stop > duration))

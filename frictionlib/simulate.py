@@ -39,7 +39,7 @@ from .estimators import EstimatorTable, StateEstimator
 from .loop import LOOP_RECORDS, compiled_loop
 from .plant import Plant, advance, check_step
 from .references import Reference
-from .validation import as_finite_array, positive_int
+from .validation import as_finite_array, positive_int, steps
 
 __all__ = ["Plant", "Measurement", "SimulationResult", "simulate", "RECORDS", "ENGINES"]
 
@@ -176,6 +176,8 @@ def simulate(plant: Plant, controller: Controller, reference: Reference, substep
     substeps = positive_int("substeps", substeps)
     threads = positive_int("threads", threads)
     n = reference.n_samples
+    steps(f"a run of {n} control periods with substeps = {substeps}", float(n) * substeps * reference.batch,
+          "fewer substeps or a shorter reference")
     sizes = dict(reference=reference.batch, plant_mass=plant.mass.shape[0],
                  plant_friction=plant.friction.n_param_rows, controller=controller.n_param_rows)
     if input_disturbance is not None:

@@ -32,7 +32,7 @@ import numpy as np
 
 from .plant import period_map
 from .references import CONTROL_PERIOD
-from .validation import as_finite_array, finite, nonnegative, positive, positive_int
+from .validation import allocation, as_finite_array, finite, nonnegative, positive, positive_int
 
 LOOP_ARGUMENTS = ("mass", "viscous", "period", "substeps")
 
@@ -42,7 +42,12 @@ def zoh_model(mass: float = 1.0, viscous: float = 0.4, period: float = CONTROL_P
     mass, period = positive("mass", mass), positive("period", period)
     viscous = nonnegative("viscous", viscous)
     continuous = control.ss([[0.0, 1.0], [0.0, -viscous / mass]], [[0.0], [1.0 / mass]], np.eye(2), np.zeros((2, 1)))
-    return control.c2d(continuous, period, "zoh")
+    with np.errstate(over="ignore", invalid="ignore"):
+        discrete = control.c2d(continuous, period, "zoh")
+    if not (np.all(np.isfinite(discrete.A)) and np.all(np.isfinite(discrete.B))):
+        raise ValueError(f"the ZOH model overflows for mass = {mass:g} kg, viscous = {viscous:g} N s/m and "
+                         f"period = {period:g} s: out of any physical range")
+    return discrete
 
 
 def sampled_plant(mass: float, viscous: float, period: float, substeps: int) -> control.StateSpace:
@@ -94,7 +99,9 @@ def sensitivity_peak(proportional_gain, derivative_gain=0.0, frequency_points: i
     """
     plant = sampled_plant(**loop)
     period = plant.dt
-    w = np.geomspace(1e-3 / period, np.pi / period, positive_int("frequency_points", frequency_points))
+    frequency_points = positive_int("frequency_points", frequency_points)
+    allocation(f"a frequency response on frequency_points = {frequency_points}", frequency_points, "fewer points")
+    w = np.geomspace(1e-3 / period, np.pi / period, frequency_points)
     response = plant(np.exp(1j * w * period))                 # (2 outputs, 1 input, nw): x and v per unit force
     G = response[:, 0, :]
     kp, kd = _gains(proportional_gain, derivative_gain)
@@ -117,8 +124,12 @@ def margins(proportional_gain: float, derivative_gain: float = 0.0, **loop) -> d
     """
     positive("proportional_gain", proportional_gain)
     nonnegative("derivative_gain", derivative_gain)
-    gm, pm, sm, wpc, wgc, wms = control.stability_margins(loop_gain(proportional_gain, derivative_gain, **loop),
-                                                          returnall=True)
+    try:
+        gm, pm, sm, wpc, wgc, wms = control.stability_margins(loop_gain(proportional_gain, derivative_gain, **loop),
+                                                              returnall=True)
+    except np.linalg.LinAlgError as exc:
+        raise ValueError(f"no margins for proportional_gain = {proportional_gain:g} and derivative_gain = "
+                         f"{derivative_gain:g} on this loop ({exc}): out of any physical range") from None
     gm, wpc = np.atleast_1d(gm), np.atleast_1d(wpc)
     pm, wgc = np.atleast_1d(pm), np.atleast_1d(wgc)
     keep_g, keep_p = wpc > 0, wgc > 0

@@ -22,15 +22,22 @@ def _describe(value) -> str:
     return text if len(text) <= 80 else text[:77] + "..."
 
 
-def _holds_bool(value) -> bool:
-    """True if ``value`` is a boolean or a (nested) list/tuple/array holding one."""
+def _not_a_number(value) -> str | None:
+    """"a boolean" or "a string" if ``value`` is one or a (nested) list/tuple/array holds one (numpy would
+    silently turn ``True`` into 1.0 and ``"2"`` into 2.0), else None."""
     if isinstance(value, (bool, np.bool_)):
-        return True
+        return "a boolean"
+    if isinstance(value, (str, bytes)):
+        return "a string"
     if isinstance(value, np.ndarray):
-        return value.dtype == np.bool_ or (value.dtype == object and any(_holds_bool(v) for v in value.flat))
+        if value.dtype == np.bool_:
+            return "a boolean"
+        if value.dtype.kind in "USO":
+            return next(filter(None, (_not_a_number(v) for v in value.flat)), None)
+        return None
     if isinstance(value, (list, tuple)):
-        return any(_holds_bool(v) for v in value)
-    return False
+        return next(filter(None, (_not_a_number(v) for v in value)), None)
+    return None
 
 
 def as_array(name: str, value, ndim: int | None = None, allow_inf: bool = False,
@@ -43,12 +50,14 @@ def as_array(name: str, value, ndim: int | None = None, allow_inf: bool = False,
     """
     if value is None or isinstance(value, (str, bytes, dict)):
         raise TypeError(f"{name} must be numeric, got {_describe(value)}")
-    if _holds_bool(value):
-        raise TypeError(f"{name} must be numeric, not a boolean, got {_describe(value)}")
+    what = _not_a_number(value)
+    if what:
+        raise TypeError(f"{name} must be numeric, not {what}, got {_describe(value)}")
     try:
         arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be numeric, got {_describe(value)}") from exc
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise TypeError(f"{name} must be numeric (a number or a rectangular array of numbers), "
+                        f"got {_describe(value)}") from exc
     if ndim is not None and arr.ndim != ndim:
         raise ValueError(f"{name} must have {ndim} dimension(s), got shape {arr.shape}")
     if not allow_nan and np.any(np.isnan(arr)):
@@ -114,11 +123,13 @@ def integer(name: str, value) -> int:
     """An integral number (int, numpy integer, or a float with no fractional part); bool is refused."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Integral, numbers.Real)):
         raise TypeError(f"{name} must be an integer, got {_describe(value)}")
-    if isinstance(value, numbers.Integral):
-        return int(value)
-    if not np.isfinite(value) or float(value) != int(value):
-        raise ValueError(f"{name} must be an integer, got {_describe(value)}")
-    return int(value)
+    if isinstance(value, numbers.Real) and not isinstance(value, numbers.Integral):
+        if not np.isfinite(value) or float(value) != int(value):
+            raise ValueError(f"{name} must be an integer, got {_describe(value)}")
+    n = int(value)
+    if abs(n) >= 2 ** 63:
+        raise ValueError(f"{name} must be an integer below 2**63 in magnitude, got {_describe(value)}")
+    return n
 
 
 def positive_int(name: str, value) -> int:
@@ -174,7 +185,11 @@ def boolean(name: str, value) -> bool:
 
 def one_of(name: str, value, choices) -> str:
     """``value`` must be one of ``choices`` (compared with ``==``)."""
-    if value not in tuple(choices):
+    try:
+        known = isinstance(value, (str, numbers.Number)) and value in tuple(choices)
+    except TypeError:
+        known = False
+    if not known:
         raise ValueError(f"{name} must be one of {tuple(choices)}, got {_describe(value)}")
     return value
 
@@ -193,6 +208,12 @@ def allocation(what: str, values: float, advice: str) -> None:
     """Refuse, before allocating, an array of more than :data:`MAX_VALUES` values (``values`` may be inf)."""
     if not values <= MAX_VALUES:
         raise ValueError(f"{what} would hold {values:.3g} values, more than the {MAX_VALUES:.0e} allowed ({advice})")
+
+
+def steps(what: str, count: float, advice: str) -> None:
+    """Refuse, before starting, a loop of more than :data:`MAX_VALUES` steps (``count`` may be inf)."""
+    if not count <= MAX_VALUES:
+        raise ValueError(f"{what} would take {count:.3g} steps, more than the {MAX_VALUES:.0e} allowed ({advice})")
 
 
 def same_length(**arrays) -> int:

@@ -50,6 +50,9 @@ def parameter_rows(params, cls, size_attr: str):
     ``size_attr`` (number of elements or junctions), which every row must share
     so the kernel's state arrays are rectangular.
     """
+    if not isinstance(params, (cls, list, tuple)):
+        raise TypeError(f"params must be a {cls.__name__} or a non-empty sequence of {cls.__name__}, "
+                        f"got {type(params).__name__}")
     rows = [params] if isinstance(params, cls) else list(params)
     if not rows or not all(isinstance(p, cls) for p in rows):
         raise ValueError(f"params must be a {cls.__name__} or a non-empty sequence of {cls.__name__}")

@@ -87,6 +87,9 @@ class LuGre(FrictionModel):
     kernel = _lugre_kernel
 
     def __init__(self, params: LuGreParams | list[LuGreParams] | tuple[LuGreParams, ...]):
+        if not isinstance(params, (LuGreParams, list, tuple)):
+            raise TypeError(f"params must be a LuGreParams or a non-empty sequence of LuGreParams, "
+                            f"got {type(params).__name__}")
         rows = [params] if isinstance(params, LuGreParams) else list(params)
         if not rows or not all(isinstance(p, LuGreParams) for p in rows):
             raise ValueError("params must be a LuGreParams or a non-empty sequence of LuGreParams")

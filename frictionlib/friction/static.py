@@ -13,7 +13,7 @@ import numba
 import numpy as np
 
 from ..params import ParameterSet
-from ..validation import nonnegative, positive
+from ..validation import instance, nonnegative, positive
 from .base import FrictionModel
 from .stribeck import stribeck, stribeck_magnitude
 
@@ -105,7 +105,7 @@ class CoulombViscous(_Memoryless):
     kernel = _coulomb_viscous_kernel
 
     def __init__(self, params: CoulombViscousParams):
-        self.params = params
+        self.params = instance("params", params, CoulombViscousParams)
         self._params_tuple = (_column(params.Fc), _column(params.sigma2))
 
 
@@ -115,7 +115,7 @@ class StaticStribeck(_Memoryless):
     kernel = _stribeck_kernel
 
     def __init__(self, params: StribeckParams):
-        self.params = params
+        self.params = instance("params", params, StribeckParams)
         self._params_tuple = tuple(_column(x) for x in (params.Fc, params.Fs, params.Vs, params.delta,
                                                          params.sigma2))
 
