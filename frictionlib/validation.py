@@ -16,24 +16,57 @@ __all__ = ["as_array", "as_finite_array", "finite", "positive", "nonnegative", "
            "same_length", "per_run", "SEED_LIMIT"]
 
 
+#: most values (e.g. runs x samples) one array sized by the caller's arguments may hold, checked before it is
+#: allocated (8e8 bytes of float64; the book's largest batch, a chunk of the study, holds 8e6)
+MAX_VALUES = 10 ** 8
+
+
 def _describe(value) -> str:
     text = repr(value)
     return text if len(text) <= 80 else text[:77] + "..."
 
 
-def as_array(name: str, value, ndim: int | None = None, allow_inf: bool = False) -> np.ndarray:
-    """``value`` as a float64 array; refuses non-numbers (TypeError), NaN, inf (unless ``allow_inf``) and wrong rank."""
+def _not_a_number(value) -> str | None:
+    """"a boolean" or "a string" if ``value`` is one or a (nested) list/tuple/array holds one (numpy would
+    silently turn ``True`` into 1.0 and ``"2"`` into 2.0), else None."""
+    if isinstance(value, (bool, np.bool_)):
+        return "a boolean"
+    if isinstance(value, (str, bytes)):
+        return "a string"
+    if isinstance(value, np.ndarray):
+        if value.dtype == np.bool_:
+            return "a boolean"
+        if value.dtype.kind in "USO":
+            return next(filter(None, (_not_a_number(v) for v in value.flat)), None)
+        return None
+    if isinstance(value, (list, tuple)):
+        return next(filter(None, (_not_a_number(v) for v in value)), None)
+    return None
+
+
+def as_array(name: str, value, ndim: int | None = None, allow_inf: bool = False,
+             allow_nan: bool = False) -> np.ndarray:
+    """``value`` as a float64 array; refuses non-numbers (TypeError), NaN and inf (unless ``allow_nan`` /
+    ``allow_inf``) and a wrong rank.
+
+    Booleans are not numbers here (``True`` would silently become 1.0, e.g. a
+    JSON ``true`` in a parameter file): a ``TypeError``.
+    """
     if value is None or isinstance(value, (str, bytes, dict)):
         raise TypeError(f"{name} must be numeric, got {_describe(value)}")
+    what = _not_a_number(value)
+    if what:
+        raise TypeError(f"{name} must be numeric, not {what}, got {_describe(value)}")
     try:
         arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be numeric, got {_describe(value)}") from exc
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise TypeError(f"{name} must be numeric (a number or a rectangular array of numbers), "
+                        f"got {_describe(value)}") from exc
     if ndim is not None and arr.ndim != ndim:
         raise ValueError(f"{name} must have {ndim} dimension(s), got shape {arr.shape}")
-    if np.any(np.isnan(arr)):
+    if not allow_nan and np.any(np.isnan(arr)):
         raise ValueError(f"{name} must be finite (no NaN{'' if allow_inf else ' or inf'}), got {_describe(value)}")
-    if not allow_inf and not np.all(np.isfinite(arr)):
+    if not allow_inf and np.any(np.isinf(arr)):
         raise ValueError(f"{name} must be finite (no NaN or inf), got {_describe(value)}")
     return arr
 
@@ -96,11 +129,13 @@ def integer(name: str, value) -> int:
     """An integral number (int, numpy integer, or a float with no fractional part); bool is refused."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Integral, numbers.Real)):
         raise TypeError(f"{name} must be an integer, got {_describe(value)}")
-    if isinstance(value, numbers.Integral):
-        return int(value)
-    if not np.isfinite(value) or float(value) != int(value):
-        raise ValueError(f"{name} must be an integer, got {_describe(value)}")
-    return int(value)
+    if isinstance(value, numbers.Real) and not isinstance(value, numbers.Integral):
+        if not np.isfinite(value) or float(value) != int(value):
+            raise ValueError(f"{name} must be an integer, got {_describe(value)}")
+    n = int(value)
+    if abs(n) >= 2 ** 63:
+        raise ValueError(f"{name} must be an integer below 2**63 in magnitude, got {_describe(value)}")
+    return n
 
 
 def positive_int(name: str, value) -> int:
@@ -147,9 +182,20 @@ def seeds(name: str, values, distinct: bool = True) -> tuple[int, ...]:
     return out
 
 
+def boolean(name: str, value) -> bool:
+    """A flag: ``True`` or ``False`` (a numpy bool too); anything else (``1``, ``"no"``, None) is a TypeError."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} must be True or False, got {_describe(value)}")
+    return bool(value)
+
+
 def one_of(name: str, value, choices) -> str:
     """``value`` must be one of ``choices`` (compared with ``==``)."""
-    if value not in tuple(choices):
+    try:
+        known = isinstance(value, (str, numbers.Number)) and value in tuple(choices)
+    except TypeError:
+        known = False
+    if not known:
         raise ValueError(f"{name} must be one of {tuple(choices)}, got {_describe(value)}")
     return value
 
@@ -162,6 +208,18 @@ def instance(name: str, value, cls, allow_none: bool = False):
         names = " or ".join(c.__name__ for c in (cls if isinstance(cls, tuple) else (cls,)))
         raise TypeError(f"{name} must be a {names}{' or None' if allow_none else ''}, got {type(value).__name__}")
     return value
+
+
+def allocation(what: str, values: float, advice: str) -> None:
+    """Refuse, before allocating, an array of more than :data:`MAX_VALUES` values (``values`` may be inf)."""
+    if not values <= MAX_VALUES:
+        raise ValueError(f"{what} would hold {values:.3g} values, more than the {MAX_VALUES:.0e} allowed ({advice})")
+
+
+def steps(what: str, count: float, advice: str) -> None:
+    """Refuse, before starting, a loop of more than :data:`MAX_VALUES` steps (``count`` may be inf)."""
+    if not count <= MAX_VALUES:
+        raise ValueError(f"{what} would take {count:.3g} steps, more than the {MAX_VALUES:.0e} allowed ({advice})")
 
 
 def same_length(**arrays) -> int:

@@ -57,7 +57,7 @@ def _reaching_margin(params: SlidingModeParams, plant_mass: float, points: int, 
     batch = e.size
     t = np.array([0.0, _PERIOD])
     two = lambda a: np.repeat(a[:, None], 2, axis=1)  # noqa: E731
-    reference = Reference(t, two(np.zeros(batch)), two(velocity - edot), two(acceleration))
+    reference = Reference(t, two(np.zeros(batch)), two(velocity - edot), two(acceleration), trajectory=False)
     controller = SlidingMode(params)
     controller.reset(batch, reference)
     u = controller(0, e, velocity, reference)

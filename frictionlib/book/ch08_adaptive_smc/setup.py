@@ -184,8 +184,9 @@ def step_change_reference(step: StepChange, period: float) -> Reference:
     tau = np.where(after, t - step.step_time, t)
     amp = np.where(after, a2, a1)
     omega = 2 * np.pi * np.where(after, f2, f1)
+    # a step of amplitude and frequency: the position jumps at the change, so the samples are desired states
     return Reference(t, (amp * np.sin(omega * tau))[None], (amp * omega * np.cos(omega * tau))[None],
-                     (-amp * omega ** 2 * np.sin(omega * tau))[None])
+                     (-amp * omega ** 2 * np.sin(omega * tau))[None], trajectory=False)
 
 
 def settling_time(t, value, target: float, tolerance: float, after: float) -> float:
