@@ -55,7 +55,7 @@ from .validation import (as_finite_array, nonnegative, nonnegative_array, positi
                          positive_int)
 
 __all__ = ["Reference", "FilteredRandomParams", "filtered_random", "sinusoid", "point_to_point",
-           "butterworth_derivative_sos", "CONSISTENCY_TOLERANCE"]
+           "butterworth_derivative_sos", "CONSISTENCY_TOLERANCE", "run_indices"]
 
 #: largest RMS mismatch of the trapezoidal rule (``x[n] - x[n-1]`` against ``T*(v[n] + v[n-1])/2``, and the
 #: same for ``v`` and ``a``), relative to the RMS step, that a trajectory may show. A consistent reference sampled

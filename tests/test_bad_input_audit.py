@@ -13,6 +13,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from frictionlib.params import read_json
+from frictionlib.book.config import BookConfig as _BookConfig
 from frictionlib import estimators as E
 from frictionlib import metrics as M
 from frictionlib import references as R
@@ -24,6 +26,9 @@ from frictionlib.friction import (GMS, AsperityModel, AsperityParams, CoulombVis
 from frictionlib.identification.records import MotionRecord
 from frictionlib.params import PACKAGE_DATA
 from frictionlib.plant import check_step
+
+#: the book's plant parameters (every field required: no defaults repeat the file)
+_PLANT = _BookConfig.load().plant
 
 ROOT = Path(__file__).resolve().parents[1]
 TRIBOMETER = ROOT / "data" / "external" / "tribometer"
@@ -37,7 +42,7 @@ LOOP = dict(mass=1.0, viscous=0.4, period=1e-3, substeps=10)
 @pytest.mark.parametrize("make", [lambda: CoulombViscousParams(True), lambda: CoulombViscousParams(1.0, False),
                                   lambda: StribeckParams(Fc=1.0, Fs=np.True_, Vs=1e-3),
                                   lambda: GMSParams(**{**GMS_PARAMS.to_dict(), "sigma1": None, "k": [True, 3e4]}),
-                                  lambda: R.sinusoid(True, 1.0, 1.0)])
+                                  lambda: R.sinusoid(True, 1.0, 1.0, period=1e-3)])
 def test_a_boolean_is_not_a_number(make):
     with pytest.raises(TypeError, match="boolean"):
         make()
@@ -47,12 +52,12 @@ def test_a_boolean_in_a_parameter_file_is_refused_naming_file_and_field(tmp_path
     path = tmp_path / "coulomb.json"
     path.write_text(json.dumps({"Fc": True, "sigma2": 0.4}))
     with pytest.raises(TypeError, match=r"coulomb\.json.*Fc.*boolean"):
-        CoulombViscousParams.load(path)
+        CoulombViscousParams.from_dict(read_json(path), source=path.name)
 
 
 def test_numbers_in_strings_are_not_numbers():
     with pytest.raises(TypeError, match="amplitude.*string"):
-        R.sinusoid([1e-3, "2e-3"], 1.0, 1.0)
+        R.sinusoid([1e-3, "2e-3"], 1.0, 1.0, period=1e-3)
 
 
 # references -------------------------------------------------------------------------------------
@@ -77,35 +82,35 @@ def test_a_reference_that_contradicts_itself_is_refused(change, name):
 
 
 def test_the_library_references_are_consistent_up_to_the_nyquist_frequency():
-    for ref in (R.sinusoid(1e-3, 450.0, 0.1), R.point_to_point(1e-3, 2e-3, 1e-3, 0.1),
-                R.filtered_random(R.FilteredRandomParams.load(PACKAGE_DATA / "reference_random.json"))):
+    for ref in (R.sinusoid(1e-3, 450.0, 0.1, period=1e-3), R.point_to_point(1e-3, 2e-3, 1e-3, 0.1, period=1e-3),
+                R.filtered_random(R.FilteredRandomParams.from_dict(read_json(PACKAGE_DATA / "reference_random.json")), period=1e-3)):
         assert ref.trajectory and ref.take([0]).trajectory
 
 
 def test_a_ramp_or_move_longer_than_the_record_is_refused():
     with pytest.raises(ValueError, match="ramp_duration"):
-        R.sinusoid(1e-3, 1.0, 1.0, ramp_duration=2.0)
+        R.sinusoid(1e-3, 1.0, 1.0, ramp_duration=2.0, period=1e-3)
     with pytest.raises(ValueError, match="ramp_duration"):
         R.FilteredRandomParams(duration=1.0, transient=0.1, ramp_duration=1.5)
     with pytest.raises(ValueError, match="half way"):          # used to stop half way without a word
-        R.point_to_point(1e-3, move_duration=2.0, dwell_duration=0.5, duration=1.5)
-    assert R.point_to_point(1e-3, move_duration=1.0, dwell_duration=0.5, duration=1.5).position[0, -1] == 1e-3
+        R.point_to_point(1e-3, move_duration=2.0, dwell_duration=0.5, duration=1.5, period=1e-3)
+    assert R.point_to_point(1e-3, move_duration=1.0, dwell_duration=0.5, duration=1.5, period=1e-3).position[0, -1] == 1e-3
 
 
 def test_a_huge_reference_is_refused_before_allocating():
     start = time.monotonic()
     with pytest.raises(ValueError, match="duration"):
-        R.sinusoid(1e-3, 1, 1e9)                               # was "Unable to allocate 7.28 TiB"
+        R.sinusoid(1e-3, 1, 1e9, period=1e-3)                               # was "Unable to allocate 7.28 TiB"
     with pytest.raises(ValueError, match="duration"):
-        R.filtered_random(R.FilteredRandomParams(), seeds=[1], duration=1e9)
+        R.filtered_random(R.FilteredRandomParams(), seeds=[1], duration=1e9, period=1e-3)
     with pytest.raises(ValueError, match="batch"):
-        R.sinusoid(1e-3, 1, 1.0).broadcast(10 ** 9)
+        R.sinusoid(1e-3, 1, 1.0, period=1e-3).broadcast(10 ** 9)
     assert time.monotonic() - start < 1
 
 
 @pytest.mark.parametrize("runs", [[5], 5, [-6], [0, 9], [1.5], [True], [], "0"])
 def test_take_out_of_range_names_the_runs(runs):
-    ref = R.sinusoid([1e-3] * 5, 1.0, 0.1)
+    ref = R.sinusoid([1e-3] * 5, 1.0, 0.1, period=1e-3)
     with pytest.raises((ValueError, TypeError), match="runs"):
         ref.take(runs)
     assert ref.take([-1, 4]).batch == 2
@@ -121,7 +126,7 @@ def test_check_step_refuses_a_step_that_is_not_positive(h):
 
 
 @pytest.mark.parametrize("model", [GMS(GMS_PARAMS), LuGre(LuGreParams(1e5, 316.0, 0.4, 1.0, 1.5, 1e-3)),
-                                   AsperityModel(AsperityParams(seed=1, n_junctions=4)),
+                                   AsperityModel(AsperityParams(**{**_PLANT.to_dict(), "seed": 1, "n_junctions": 4})),
                                    CoulombViscous(CoulombViscousParams(1.0)),
                                    StaticStribeck(StribeckParams(Fc=1.0, Fs=1.4, Vs=1e-3))])
 @pytest.mark.parametrize("batch", [0, -2, 1.5, True])
@@ -160,7 +165,7 @@ def test_a_dict_or_none_where_an_object_is_expected(bad):
         GMS(bad)
     with pytest.raises(TypeError, match="params must be a"):
         CoulombViscous(bad)
-    E.KalmanVelocity.from_noise(NoiseParams.load(PACKAGE_DATA / "noise.json"), 1.0)
+    E.KalmanVelocity.from_noise(NoiseParams.from_dict(read_json(PACKAGE_DATA / "noise.json")), 1.0)
 
 
 # records --------------------------------------------------------------------------------------------

@@ -36,6 +36,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from frictionlib.params import read_json
+from frictionlib.book.config import BookConfig as _BookConfig
 from frictionlib import controllers as C
 from frictionlib import disturbances as D
 from frictionlib import estimators as E
@@ -51,6 +53,9 @@ from frictionlib.friction import (GMS, AsperityModel, AsperityParams, CoulombVis
 from frictionlib.identification.records import MotionRecord
 from frictionlib.params import PACKAGE_DATA
 from frictionlib.simulate import simulate
+
+#: the book's plant parameters (every field required: no defaults repeat the file)
+_PLANT = _BookConfig.load().plant
 
 #: the examples of each test (the sum is the number of generated bad inputs of a run: see test_enough_examples)
 EXAMPLES = {"argument": 2000, "parameter_file": 300, "tribometer_file": 150, "epos_file": 100}
@@ -126,7 +131,7 @@ LUGRE_VALID = dict(sigma0=1e5, sigma1=316.0, sigma2=0.4, Fc=1.0, Fs=1.5, vs=1e-3
 SMC_VALID = dict(mass=1.0, bandwidth=200.0, reaching_rate=0.1, static_friction=1.0, presliding_uncertainty=1.5,
                  sliding_uncertainty=0.2, presliding_velocity=1e-3)
 LOOP = dict(mass=1.0, viscous=0.4, period=1e-3, substeps=10)
-NOISE = D.NoiseParams.load(PACKAGE_DATA / "noise.json")
+NOISE = D.NoiseParams.from_dict(read_json(PACKAGE_DATA / "noise.json"))
 
 
 def _gms():
@@ -142,7 +147,7 @@ def _stribeck():
 
 
 def _short_reference(batch=1):
-    return R.sinusoid([1e-3] * batch, 2.0, 0.05, ramp_duration=0.01)
+    return R.sinusoid([1e-3] * batch, 2.0, 0.05, ramp_duration=0.01, period=1e-3)
 
 
 def _ramp_reference():
@@ -170,13 +175,13 @@ ENTRIES = [
     Entry("StribeckParams", StribeckParams, lambda: dict(Fc=1.0, Fs=1.4, Vs=1e-3),
           ("Fc", "Fs", "Vs", "delta", "sigma2")),
     Entry("CoulombViscousParams", CoulombViscousParams, lambda: dict(Fc=1.0, sigma2=0.4), ("Fc", "sigma2")),
-    Entry("AsperityParams", AsperityParams, lambda: dict(seed=3, n_junctions=8),
+    Entry("AsperityParams", AsperityParams, lambda: {**_PLANT.to_dict(), "seed": 3, "n_junctions": 8},
           ("seed", "n_junctions", "stiffness_total", "stiffness_cv", "yield_deflection_min", "yield_deflection_max",
            "contact_size", "gap_mean", "sigma2", "aging_time", "strength_gain", "initial_age")),
     Entry("GMS", GMS, lambda: dict(params=GMSParams(**GMS_VALID), against_motion="clamp"),
           ("params", "against_motion")),
     Entry("LuGre", LuGre, lambda: dict(params=LuGreParams(**LUGRE_VALID)), ("params",)),
-    Entry("AsperityModel", AsperityModel, lambda: dict(params=AsperityParams(seed=3, n_junctions=8)), ("params",)),
+    Entry("AsperityModel", AsperityModel, lambda: dict(params=AsperityParams(**{**_PLANT.to_dict(), "seed": 3, "n_junctions": 8})), ("params",)),
     Entry("CoulombViscous", CoulombViscous, lambda: dict(params=CoulombViscousParams(1.0)), ("params",)),
     Entry("initial_state", lambda batch: _gms().initial_state(batch), lambda: dict(batch=2), ("batch",)),
     Entry("initial_state (static)", lambda batch: _stribeck().initial_state(batch), lambda: dict(batch=2),
@@ -232,7 +237,7 @@ ENTRIES = [
     # controllers
     Entry("PDParams", C.PDParams, lambda: dict(proportional_gain=1e4, derivative_gain=10.0),
           ("proportional_gain", "derivative_gain")),
-    Entry("PFeedforwardParams", C.PFeedforwardParams, lambda: dict(proportional_gain=1e4),
+    Entry("PFeedforwardParams", C.PFeedforwardParams, lambda: dict(proportional_gain=1e4, mass=1.0),
           ("proportional_gain", "derivative_gain", "mass", "friction_substeps")),
     Entry("SlidingModeParams", C.SlidingModeParams, lambda: dict(SMC_VALID), tuple(SMC_VALID) + ("boundary_layer",)),
     Entry("controller call", _called, lambda: dict(k=0, position=np.zeros(2), velocity=np.zeros(2)),
@@ -385,7 +390,7 @@ PARAMETER_FILES = [(GMSParams, GMS_VALID), (LuGreParams, LUGRE_VALID), (Stribeck
                    (CoulombViscousParams, dict(Fc=1.0)), (C.SlidingModeParams, SMC_VALID),
                    (C.PDParams, dict(proportional_gain=1e4, derivative_gain=10.0)),
                    (R.FilteredRandomParams, dict(duration=0.1, transient=0.02, ramp_duration=0.01)),
-                   (AsperityParams, dict(seed=3, n_junctions=8)), (D.NoiseParams, NOISE.to_dict())]
+                   (AsperityParams, {**_PLANT.to_dict(), "seed": 3, "n_junctions": 8}), (D.NoiseParams, NOISE.to_dict())]
 
 
 @_settings("parameter_file")

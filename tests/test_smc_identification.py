@@ -391,7 +391,8 @@ def test_experiment_settings_are_checked():
 
 
 def test_missing_products_name_the_file_and_the_command(tmp_path):
-    config = _inputs(tmp_path, products=())
+    # the store's manifest (written by the pipeline) names the step that produces a missing file
+    config = _inputs(tmp_path, products=("manifest.json",))
     missing = r"identification[.]csv is missing.*step .identification.*make results"
     with pytest.raises(MissingResultError, match=missing):
         idn.load_results(config)

@@ -76,7 +76,7 @@ def test_a_shared_setting_reruns_its_readers_and_their_downstream(book, code):
 
 
 def test_real_data_reruns_the_steps_that_opened_it(book, code):
-    path = next(p for p in sorted((book.external / "tribometer").rglob("*")) if p.is_file() and p.suffix != ".md")
+    path = next(p for p in sorted((book.external / "tribometer").rglob("*.txt")) if p.is_file())   # the measurements
     path.write_bytes(path.read_bytes() + b"\n")
     name = path.relative_to(book.external).as_posix()
     stale = pipeline.plan(book, code)

@@ -13,8 +13,8 @@ import time
 
 import pytest
 
-from frictionlib.study import engine
-from frictionlib.study.__main__ import main
+from frictionlib.book.ch10_study import engine
+from frictionlib.book.ch10_study.__main__ import main
 
 TIMEOUT = 2.0           # the connect timeout the tests pass (--connect-timeout)
 
@@ -138,7 +138,7 @@ def test_client_for_refuses_a_bad_worker_count():
 def test_the_command_line_itself_ends_in_seconds(silent_listener, tmp_path):
     """The real command, in its own interpreter: one line on stderr, and the interpreter exits (no thread left)."""
     start = time.monotonic()
-    run = subprocess.run([sys.executable, "-m", "frictionlib.study", "--scheduler", silent_listener,
+    run = subprocess.run([sys.executable, "-m", "frictionlib.book.ch10_study", "--scheduler", silent_listener,
                           "--connect-timeout", str(TIMEOUT), "--out", str(tmp_path)],
                          capture_output=True, text=True, timeout=120)
     assert run.returncode != 0
