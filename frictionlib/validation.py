@@ -13,7 +13,7 @@ import numpy as np
 
 __all__ = ["as_array", "as_finite_array", "finite", "positive", "nonnegative", "fraction", "positive_array",
            "nonnegative_array", "integer", "positive_int", "nonnegative_int", "seed", "seeds", "one_of", "instance",
-           "same_length", "per_run", "SEED_LIMIT", "allocation", "boolean", "steps"]
+           "same_length", "per_run", "SEED_LIMIT", "MAX_VALUES", "allocation", "boolean", "steps"]
 
 
 #: most values (e.g. runs x samples) one array sized by the caller's arguments may hold, checked before it is

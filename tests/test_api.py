@@ -28,7 +28,7 @@ BOOK = "frictionlib.book"
 #: issue 18 own them (their docstrings still make the page's build warn, so api.md keeps their sections
 #: commented out). The lead empties this tuple once their branches are merged; every library module is
 #: then checked, and api.md must document them.
-PENDING = ("frictionlib.datasets",)
+PENDING = ()
 API_PAGE = ROOT / "api.md"
 
 

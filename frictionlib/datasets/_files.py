@@ -12,6 +12,9 @@ import json
 import os
 from pathlib import Path
 
+__all__ = ["UNIT_FACTORS", "DataFileError", "as_path", "read_lines", "MANIFEST", "manifest_entry",
+           "check_manifest", "unit_factor", "parse_float", "check_uniform_time"]
+
 #: factors to SI of the units the loaders accept, per physical quantity
 UNIT_FACTORS = {
     "time": {"s": 1.0, "ms": 1e-3},

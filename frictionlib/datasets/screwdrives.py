@@ -56,7 +56,12 @@ from scipy.integrate import cumulative_trapezoid
 from ..validation import one_of
 from ._files import DataFileError, as_path, check_uniform_time, parse_float, read_lines, unit_factor
 
-#: the recorder's percentage unit: 100 % is the motor's nominal torque [N m] (source repository)
+__all__ = ["NOMINAL_TORQUE", "RPM", "REQUIRED_KEYS", "OPTIONAL_KEYS", "COLUMN_NAMES", "UNITS",
+           "ANNOTATION_ACTIONS", "SIGN_CONVENTION", "MOVING_FRACTION", "DIRECTION_SHARE", "ScrewDrive",
+           "DRIVES", "screw_drive", "AnnotatedRow", "EposRecord", "read_epos", "DriveRun",
+           "load_steady_state_run", "load_start_stop_run", "SteadyStateFolder", "load_steady_state_folder"]
+
+#: the motor's nominal torque [N m], which the recorder's percentage unit refers to (100 %; source repository)
 NOMINAL_TORQUE = 9.84e-3
 RPM = 2.0 * np.pi / 60.0
 #: metadata keys of an EPOS recorder export; the first four must be present
@@ -265,13 +270,20 @@ def _si_table(record: EposRecord, drive: ScrewDrive) -> pd.DataFrame:
 class DriveRun:
     """One loaded run of a screw drive (SI, signs of the module docstring).
 
-    drive : the :class:`ScrewDrive`
-    kind : ``"steady_state"`` or ``"start_stop"``
-    commanded_speed_rpm : the motor speed in the file name (signed for steady-state runs: ``n`` = negative;
+    Attributes
+    ----------
+    drive
+        the :class:`ScrewDrive`
+    kind
+        ``"steady_state"`` or ``"start_stop"``
+    commanded_speed_rpm
+        the motor speed in the file name (signed for steady-state runs: ``n`` = negative;
         the magnitude for start-stop runs, which move both ways)
-    data : DataFrame ``time_s``, ``motor_velocity_rad_s``, ``motor_torque_Nm`` (+ ``nut_velocity_m_s``,
+    data
+        DataFrame ``time_s``, ``motor_velocity_rad_s``, ``motor_torque_Nm`` (+ ``nut_velocity_m_s``,
         ``nut_force_equivalent_N`` for a lead screw; + ``motor_angle_rad``, ``nut_position_m`` for start-stop runs)
-    record : the checked :class:`EposRecord` in the recorder's units
+    record
+        the checked :class:`EposRecord` in the recorder's units
     """
 
     drive: ScrewDrive
@@ -294,7 +306,7 @@ class DriveRun:
         return self.record.sampling_period_ms * 1e-3
 
     def motion_record(self, linear: bool = False, name: str | None = None):
-        """A start-stop run as a :class:`~frictionlib.identification.records.MotionRecord`: motor angle [rad] and
+        """A start-stop run as a :class:`~frictionlib.identification.motion_record.MotionRecord`: motor angle [rad] and
         torque [N m], or with ``linear`` the nut position [m] and equivalent force [N] (lead screws only)."""
         from ..identification.records import MotionRecord
 

@@ -21,7 +21,7 @@ The file is tab-separated with one header line, ``Time [s]``, ``Normal [uN]``,
 - time: strictly increasing; the sampling period is the median step, which
   must equal ``nominal_period`` (200 Hz for this record). Steps that differ
   from it by more than 1 % are kept, reported in
-  :attr:`TribometerRecord.irregular_steps` (line, time, step) and must not
+  ``TribometerRecord.irregular_steps`` (line, time, step) and must not
   exceed ``max_irregular_fraction`` of the steps; no step may exceed ``MAX_STEP_FACTOR`` periods (a gap:
   rows cut out of the middle). In ``test_data_2.txt``
   179 steps (0.4 %) between 2.0 s and 3.79 s, while the normal load is
@@ -47,6 +47,10 @@ from ..validation import fraction as check_fraction
 from ..validation import nonnegative, positive, positive_int
 from ._files import DataFileError, as_path, check_manifest, manifest_entry, parse_float, read_lines, unit_factor
 
+__all__ = ["COLUMNS", "SI_COLUMNS", "NOMINAL_PERIOD", "STEP_TOLERANCE", "MAX_STEP_FACTOR", "MAX_STROKE",
+           "MAX_NORMAL_FORCE", "MAX_FRICTION_COEFFICIENT", "SIGN_CONVENTION", "TribometerRecord",
+           "load_tribometer"]
+
 #: column names of the file (without their units) and the quantity each holds
 COLUMNS = (("Time", "time"), ("Normal", "force"), ("Position", "length"), ("Friction", "force"))
 #: the names of the returned columns (SI)
@@ -59,9 +63,10 @@ STEP_TOLERANCE = 0.01
 MAX_STEP_FACTOR = 4.0
 #: the longest stroke (position span) a reciprocating tribometer record may show [m]; the record's is 0.24 mm
 MAX_STROKE = 0.1
-#: the largest normal force [N] and friction coefficient (largest |friction| over largest normal force) that
-#: are plausible for a tribometer; the record's are 5 N and 0.51
+#: the largest normal force [N] plausible for a tribometer (the record's is 5 N)
 MAX_NORMAL_FORCE = 1e4
+#: the largest friction coefficient (largest ``|friction|`` over the largest normal force) plausible for a
+#: tribometer (the record's is 0.51)
 MAX_FRICTION_COEFFICIENT = 3.0
 SIGN_CONVENTION = ("friction_force_N: friction force on the specimen, positive when it resists positive motion "
                    "(the sign of the velocity in steady sliding); the file's Friction column negated")
@@ -71,13 +76,20 @@ SIGN_CONVENTION = ("friction_force_N: friction force on the specimen, positive w
 class TribometerRecord:
     """A loaded tribometer file (SI units).
 
-    data : DataFrame with columns ``time_s``, ``normal_force_N``, ``position_m``,
+    Attributes
+    ----------
+    data
+        DataFrame with columns ``time_s``, ``normal_force_N``, ``position_m``,
         ``friction_force_N`` (one row per sample, file order)
-    file_name : the file's name (the folder is not kept, so outputs do not depend on where it lies)
-    nominal_period : sampling period [s] the record was checked against
-    irregular_steps : DataFrame ``line``, ``time_s``, ``step_s`` of the steps off the nominal period
+    file_name
+        the file's name (the folder is not kept, so outputs do not depend on where it lies)
+    nominal_period
+        sampling period [s] the record was checked against
+    irregular_steps
+        DataFrame ``line``, ``time_s``, ``step_s`` of the steps off the nominal period
         (``line`` is the file line of the sample that ends the step)
-    sign_convention : how the force is signed (see the module docstring)
+    sign_convention
+        how the force is signed (see the module docstring)
     """
 
     data: pd.DataFrame
@@ -116,7 +128,7 @@ class TribometerRecord:
 
     def motion_record(self, start: float | None = None, stop: float | None = None, name: str | None = None):
         """The regular part between times ``start`` and ``stop`` [s] (default: :meth:`loaded_interval`) as a
-        :class:`~frictionlib.identification.records.MotionRecord` (position, measured friction; no drive force)."""
+        :class:`~frictionlib.identification.motion_record.MotionRecord` (position, measured friction; no drive force)."""
         from ..identification.records import MotionRecord
 
         part = self.regular_part()
