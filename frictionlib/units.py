@@ -1,9 +1,12 @@
-"""Display units: SI inside, these factors only where a table or an axis says mm or µm.
+"""Display units: SI inside, these factors only where a table, an axis or the prose says mm or µm.
 
 ``value_in_mm = value_in_m * MM``; the same factors turn m/s into mm/s or µm/s.
+:data:`DISPLAY_UNITS` names every unit the prose shows a number in, with the SI
+unit it converts from and the factor; :func:`to_display` applies it (what
+``frictionlib.book.display.glue(..., unit=...)`` calls).
 """
 
-__all__ = ["MM", "UM", "MM_LABEL", "UM_LABEL"]
+__all__ = ["MM", "UM", "MM_LABEL", "UM_LABEL", "DISPLAY_UNITS", "to_display"]
 
 #: metres -> millimetres (or m/s -> mm/s)
 MM = 1e3
@@ -12,3 +15,42 @@ UM = 1e6
 #: the unit labels that go with them (typeset with the micro sign, not "u")
 MM_LABEL = "mm"
 UM_LABEL = "µm"
+
+#: display unit -> (the SI unit or plain fraction it is converted from, the factor that multiplies it)
+DISPLAY_UNITS = {
+    UM_LABEL: ("m", UM),
+    MM_LABEL: ("m", MM),
+    "µm/s": ("m/s", UM),
+    "mm/s": ("m/s", MM),
+    "ms": ("s", 1e3),
+    "kHz": ("Hz", 1e-3),
+    "kN/m": ("N/m", 1e-3),
+    "mN m": ("N m", 1e3),
+    "%": ("a fraction", 100.0),
+}
+
+
+def to_display(value, unit: str):
+    """``value`` (in the SI unit :data:`DISPLAY_UNITS` gives for ``unit``) in the display unit ``unit``.
+
+    Parameters
+    ----------
+    value : float or array_like
+        The quantity in SI units (a plain fraction for ``"%"``).
+    unit : str
+        A key of :data:`DISPLAY_UNITS` (``"µm"``, ``"mm/s"``, ``"%"``, ...).
+
+    Returns
+    -------
+    float or ndarray
+        ``value * factor``: the same multiplication a cell would write, so
+        the result is the same float as ``value * UM`` or ``1e3 * value``.
+
+    Raises
+    ------
+    ValueError
+        If ``unit`` is not a key of :data:`DISPLAY_UNITS` (``"um"`` for ``"µm"``, say).
+    """
+    if unit not in DISPLAY_UNITS:
+        raise ValueError(f"unit must be one of {sorted(DISPLAY_UNITS)}, got {unit!r}")
+    return value * DISPLAY_UNITS[unit][1]

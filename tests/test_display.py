@@ -11,6 +11,7 @@ import pytest  # noqa: E402
 from IPython.core.interactiveshell import InteractiveShell  # noqa: E402
 from IPython.utils.capture import capture_output  # noqa: E402
 
+from frictionlib import units  # noqa: E402
 from frictionlib.book import display  # noqa: E402
 from frictionlib.book import plotting
 from frictionlib.book import style  # noqa: E402
@@ -141,3 +142,40 @@ def test_the_style_sets_fonts_of_at_least_the_minimum():
                     "axes.titlesize"):
             size = matplotlib.rcParams[key]
             assert not isinstance(size, str) and size >= style.MIN_FONT_PT, key
+
+
+def test_glue_with_a_unit_converts_from_si_before_rounding():
+    with capture_output() as cap:
+        display.glue("rms", 1.23456e-5, sig=3, unit="µm")
+        display.glue("v1", np.float64(0.0021), unit="mm/s")
+        display.glue("share", 0.377466, sig=2, unit="%")
+        display.glue("period", 1e-3, unit="ms")
+    assert cap.stdout.splitlines() == ["glue rms = 12.3", "glue v1 = 2.1", "glue share = 38",
+                                       "glue period = 1"]
+
+
+def test_glue_with_a_unit_prints_what_the_cell_arithmetic_printed():
+    # the unit multiplies exactly as a cell's literal factor did, so no check line moves
+    values = np.random.default_rng(1).lognormal(-9, 3, 500)
+    for unit, factor in (("µm", 1e6), ("mm", 1e3), ("ms", 1e3), ("kN/m", 1e-3), ("%", 100)):
+        for v in values:
+            assert units.to_display(v, unit) == factor * v
+            assert display.glue_value(units.to_display(v, unit), 3) == display.glue_value(factor * v, 3)
+
+
+@pytest.mark.parametrize("value, unit, error, match", [
+    (1e-6, "um", ValueError, "unit must be one of"),
+    (1e-6, "m", ValueError, "unit must be one of"),
+    ("text", "µm", TypeError, "value must be a number"),
+    (True, "%", TypeError, "value must be a number"),
+])
+def test_glue_rejects_an_unknown_unit_or_a_value_it_cannot_convert(value, unit, error, match):
+    with pytest.raises(error, match=match):
+        display.glue("ok", value, unit=unit)
+
+
+def test_every_display_unit_names_its_si_unit_and_a_positive_factor():
+    assert units.DISPLAY_UNITS[units.UM_LABEL][1] == units.UM
+    assert units.DISPLAY_UNITS[units.MM_LABEL][1] == units.MM
+    for unit, (si, factor) in units.DISPLAY_UNITS.items():
+        assert isinstance(si, str) and si and factor > 0, unit

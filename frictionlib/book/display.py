@@ -22,6 +22,8 @@ import sys
 
 import numpy as np
 
+from frictionlib import units
+
 #: significant figures used in fingerprints and tables
 SIG_FIGS = 4
 
@@ -253,10 +255,20 @@ def glue_value(value, sig: int = SIG_FIGS):
     return int(v) if v == int(v) and abs(v) < 1e15 else v
 
 
-def glue(name: str, value, sig: int = SIG_FIGS) -> None:
+def glue(name: str, value, sig: int = SIG_FIGS, *, unit: str | None = None) -> None:
     """Glue ``value`` (rounded to ``sig`` significant figures) for ``{glue:text}`name``` and print
     its check line ``glue name = value``, which nbval compares. Tag the cell ``remove-stdout``.
+
+    ``unit`` (a key of :data:`frictionlib.units.DISPLAY_UNITS`: ``"µm"``, ``"mm/s"``, ``"%"``, ...)
+    converts ``value`` from SI units (a fraction for ``"%"``) before rounding, so the chapter's
+    numbers stay in SI units and the cell names the unit its prose states:
+    ``glue("rms_p", q.rms_p, unit="µm")``. An unknown unit raises ValueError.
     """
+    if unit is not None:
+        if isinstance(value, (str, bool, np.bool_)) or not isinstance(
+                value, (int, float, np.integer, np.floating)):
+            raise TypeError(f"value must be a number when unit={unit!r} is given, got {value!r}")
+        value = units.to_display(value, unit)
     if not isinstance(name, str) or not _GLUE_NAME.match(name):
         raise ValueError(f"name must be letters, digits and '_' starting with a letter, got {name!r}")
     shown = glue_value(value, sig)
