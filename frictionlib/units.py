@@ -25,6 +25,7 @@ DISPLAY_UNITS = {
     "ms": ("s", 1e3),
     "kHz": ("Hz", 1e-3),
     "kN/m": ("N/m", 1e-3),
+    "N/mm": ("N/m", 1e-3),
     "mN m": ("N m", 1e3),
     "%": ("a fraction", 100.0),
 }
