@@ -7,8 +7,9 @@
   the window table, the band schedules);
 - :mod:`.held_out`: the held-out comparison, its paired statistics and the
   pipeline step ``adaptive_smc``;
-- :mod:`.report`: the chapter's tables and quoted numbers; the drawing is
-  :mod:`frictionlib.book.ch08_adaptive_smc.figures`.
+- :mod:`.report`: the chapter's tables; :mod:`.numbers`: the quantities its
+  prose quotes (SI units; the chapter names them and applies the display
+  units); the drawing is :mod:`frictionlib.book.ch08_adaptive_smc.figures`.
 """
 from frictionlib.book.ch08_adaptive_smc import report  # noqa: F401
 from frictionlib.book.ch08_adaptive_smc.held_out import BASELINE, HeldOutResults, family_table, geometric_ratio, held_out_runs, load_results, nominal_control_force, produce_adaptive_smc, ratio_table, scorecard_rows
