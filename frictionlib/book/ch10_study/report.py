@@ -1,5 +1,7 @@
 """The full study (``make study``) and the products the chapter reads; the chapter's live check.
 
+The numbers the chapter's prose quotes from these products are :mod:`.numbers`.
+
 :func:`run_study` samples the space, evaluates the sampled setups and the
 book's own setup through the engine (the store makes a rerun free), runs the
 inverse search, and writes into the study folder (``data/study/``):
@@ -22,9 +24,8 @@ import numpy as np
 import pandas as pd
 
 from frictionlib.book import scorecard
-from frictionlib.stats import CONFIDENCE
 from frictionlib.book.ch10_study import CODE_VERSION
-from frictionlib.book.ch10_study.analysis import TARGETS, VARIABLE_WORDS, claim_label, decisive, inverse_objective, inverse_search, paper_targets, sensitivity, setup_table, shares
+from frictionlib.book.ch10_study.analysis import inverse_search, paper_targets, sensitivity, setup_table, shares
 from frictionlib.book.ch10_study.claims import stored_claims, study_claims
 from frictionlib.book.ch10_study.engine import SERIAL, client_for, run_setups
 from frictionlib.book.ch10_study.evaluate import base_from_config, evaluate_chunk, quantities
@@ -175,69 +176,3 @@ class StoredStudy:
     def book_record(self) -> dict:
         return self.store.read(self.manifest["book_key"])
 
-
-#: the claims the chapter's prose and region figure discuss
-HEADLINE = ("t2_ff_equal", "t3_ff", "smc_robust", "bl_costs", "bl_costs_max", "t2_p_worst")
-
-
-def chapter_numbers(config, study: StoredStudy) -> dict:
-    """Every number of chapter 10's prose: ``{glue name: (value, significant figures)}``."""
-
-    s = study.space.settings
-    tuned_book = study.book_record["tuned"]
-    ch3 = config.results.tuned_controllers()
-    out = {"n_setups": (study.manifest["n_setups"], None), "n_variables": (study.space.dimension, None),
-           "n_claims": (len(study.claims.claims), None), "confidence_pct": (100 * CONFIDENCE, 3), "duration": (s["duration"], 3),
-           "transient": (s["transient"], 3), "n_eval_seeds": (len(s["evaluation_seeds"]), None),
-           "n_tuning_seeds": (len(s["tuning_seeds"]), None), "grid_points": (s["gain_grid_points"], None),
-           "grid_ratio": (float(np.sqrt(study.base.gain_margin)), 3), "gain_margin": (study.base.gain_margin, 3),
-           "grid_low": (s["gain_grid_low"], 3),
-           "book_kp_p": (tuned_book["P"], 3), "book_kp_ff": (tuned_book["P+FF"], 3),
-           "ch3_kp_p": (ch3["P"].proportional_gain, 3), "ch3_kp_ff": (ch3["P_feedforward"].proportional_gain, 3),
-           "layer_mm": (study.base.layer_thickness * 1e3, 3), "perturbation_pct": (100 * s["feedforward_perturbation"], 3)}
-    out["book_kp_p_ratio"] = (tuned_book["P"] / ch3["P"].proportional_gain, 2)
-    out["book_kp_ff_ratio"] = (tuned_book["P+FF"] / ch3["P_feedforward"].proportional_gain, 2)
-    share = study.shares.set_index("claim")
-    for c in study.claims.ids:
-        out[f"share_{c}"] = (100 * share.loc[c, "share"], 2)
-        out[f"share_{c}_low"] = (100 * share.loc[c, "low"], 2)
-        out[f"share_{c}_high"] = (100 * share.loc[c, "high"], 2)
-        out[f"book_{c}"] = (study.book[f"verdict.{c}"].iloc[0] or "no number", None)
-    for c in HEADLINE:
-        first, second = decisive(study.sensitivity, c)
-        row = study.sensitivity.set_index("claim").loc[c]
-        out[f"decisive_{c}"] = (VARIABLE_WORDS[first], None)
-        out[f"decisive2_{c}"] = (VARIABLE_WORDS[second], None)
-        out[f"index_{c}"] = (float(row[first]), 2)
-        out[f"index2_{c}"] = (float(row[second]), 2)
-    edge = 0
-    top = int(s["gain_grid_points"]) - 1
-    for key in study.manifest["keys"]:
-        t = study.record(key)["tuned"]
-        edge += any(t[f"{k}.grid_index"] in (0, top) or not t[f"{k}.admissible"] for k in ("P", "P+FF"))
-    out["edge_pct"] = (100 * edge / study.manifest["n_setups"], 2)
-    diverged = int(np.sum(~np.isfinite(study.table["objective"].to_numpy(dtype=float))))
-    out["no_number_pct"] = (100 * diverged / study.manifest["n_setups"], 2)
-    targets = paper_targets(config.paper)
-    table2 = {q: targets[q] for q, _ in TARGETS[:6]}
-    misses = [inverse_objective(study.record(k), table2) for k in study.manifest["keys"]]
-    out["table2_within"] = (int(np.sum(np.asarray(misses) <= study.inverse["tolerance"])), None)
-    out["table2_best_miss_pct"] = (100 * float(np.min(misses)), 2)
-    sens = study.sensitivity.set_index("claim").astype(float)
-    top = sens.max(axis=1)
-    out["max_index"] = (float(top.max()), 2)
-    out["max_index_claim"] = (claim_label(str(top.idxmax())), None)
-    out["max_index_variable"] = (VARIABLE_WORDS[str(sens.loc[top.idxmax()].idxmax())], None)
-    inv = study.inverse
-    worst = max(inv["numbers"], key=lambda n: abs(n["ours_m"] / n["paper_m"] - 1))
-    table_name, scheme, measure = worst["quantity"].split(".")
-    out["inverse_worst"] = (f"the {'RMS' if measure == 'rms' else 'maximum'} error of {scheme} "
-                            f"{'without' if table_name == 'table2' else 'with'} noise", None)
-    out["inverse_improved"] = ("improved on" if inv["best_objective"] < inv["best_sampled_objective"]
-                               else "did not improve on", None)
-    out.update(inverse_miss_pct=(100 * inv["best_objective"], 2), tolerance_pct=(100 * inv["tolerance"], 2),
-               inverse_evaluations=(inv["evaluations"], None), inverse_generations=(inv["generations"], None),
-               sampled_miss_pct=(100 * inv["best_sampled_objective"], 2),
-               sampled_within=(inv["sampled_within_tolerance"], None),
-               inverse_exists=("a setup" if inv["within_tolerance"] else "no setup", None))
-    return out

@@ -245,38 +245,3 @@ def agreement_table(checked: StoredValidation) -> pd.DataFrame:
         "Plant: agree (%)": agree(plant), "Holds: GMS → asperity": counts(plant),
     })
 
-
-def chapter_numbers(checked: StoredValidation) -> dict:
-    """The numbers of chapter 10's section on the shortcuts: ``{glue name: (value, significant figures)}``."""
-
-    run = checked.run
-    out = {"val_setups": (len(run["setups"]), None),
-           "val_duration": (run["settings"]["record"]["duration"], 3),
-           "val_transient": (run["settings"]["record"]["transient"], 3),
-           "val_tuning_seeds": (len(run["settings"]["record"]["tuning_seeds"]), None),
-           "val_plant_duration": (run["settings"]["plant_asperity"]["duration"], 3),
-           "val_plant_tuning_seeds": (len(run["settings"]["plant_asperity"]["tuning_seeds"]), None)}
-    for name in PAIRS:
-        t = checked.comparison(name)
-        worst = t["agreement"].idxmin()
-        out[f"val_{name}_mean"] = (100 * float(t["agreement"].mean()), 2)
-        out[f"val_{name}_worst"] = (100 * float(t.loc[worst, "agreement"]), 2)
-        out[f"val_{name}_worst_low"] = (100 * float(t.loc[worst, "low"]), 2)
-        out[f"val_{name}_worst_claim"] = (claim_label(str(worst)), None)
-        out[f"val_{name}_full"] = (int((t["agreement"] == 1.0).sum()), None)
-        out[f"val_{name}_disagree"] = (100 - 100 * float(t["agreement"].mean()), 2)
-        change = t["holds_check"] - t["holds_shortcut"]
-        out[f"val_{name}_more"] = (int((change > 0).sum()), None)
-        out[f"val_{name}_fewer"] = (int((change < 0).sum()), None)
-        more, fewer = int((change > 0).sum()), int((change < 0).sum())
-        out[f"val_{name}_lean"] = ("more often" if more > fewer else "less often" if more < fewer else
-                                   "as often", None)
-        shift = change.abs().idxmax()
-        out[f"val_{name}_shift_claim"] = (claim_label(str(shift)), None)
-        out[f"val_{name}_shift_from"] = (int(t.loc[shift, "holds_shortcut"]), None)
-        out[f"val_{name}_shift_to"] = (int(t.loc[shift, "holds_check"]), None)
-        for c in ("t2_ff_equal", "t3_ff", "bl_costs_max"):
-            if c in t.index:
-                out[f"val_{name}_{c}"] = (100 * float(t.loc[c, "agreement"]), 2)
-    out["val_claims"] = (int(checked.comparison("record").shape[0]), None)
-    return out
