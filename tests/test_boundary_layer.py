@@ -14,6 +14,7 @@ from frictionlib import metrics  # noqa: E402
 from frictionlib.book.config import BookConfig  # noqa: E402
 from frictionlib.controllers import SlidingMode, SlidingModeParams  # noqa: E402
 from frictionlib.book.ch06_boundary_layer import experiments as bl  # noqa: E402
+from frictionlib.book.ch06_boundary_layer import numbers  # noqa: E402
 from frictionlib.book.ch06_boundary_layer import report as br  # noqa: E402
 from frictionlib.friction import CoulombViscous, CoulombViscousParams  # noqa: E402
 from frictionlib.friction.asperity import AsperityModel  # noqa: E402
@@ -263,15 +264,19 @@ def test_tables_and_numbers_of_the_chapter(produced):
     assert len(results.sweep_table()) == 1 + results.widths.size
     assert len(results.figure9_table()) == 5 and len(results.recommended_table()) == 6
     assert len(results.bound_table()) == results.widths.size
-    numbers = {**results.design_numbers(), **results.comparison_numbers(), **results.sweep_numbers(),
-               **results.bound_numbers()}
-    assert numbers["rec_phi"] == pytest.approx(1e3 * results.recommended)
-    assert numbers["paper_tv_factor"] == pytest.approx(1.0 / numbers["paper_tv_ratio"])
+    design, comparison = numbers.design_numbers(results), numbers.comparison_numbers(results)
+    sweep, bound = numbers.sweep_numbers(results), numbers.bound_numbers(results)
+    assert design.recommended_width == results.recommended
+    assert design.recommended_error_bound == pytest.approx(results.recommended / results.lam)
+    assert comparison.paper.tv_factor == pytest.approx(1.0 / comparison.paper.tv[0])
+    assert sweep.width_min <= sweep.better_low <= sweep.better_high <= sweep.width_max
     # the widest breached layer is NaN exactly when no layer of the sweep breaches the bound on the plant
     breached = results.grouped("true_state")[0]["max_error_over_bound"] > 1.0
-    assert np.isnan(numbers.pop("breach_until")) == (not breached.any())
-    bad = {k: v for k, v in numbers.items() if isinstance(v, float) and not np.isfinite(v)}
-    assert not bad, bad
+    assert np.isnan(bound.breach_until) == (not breached.any())
+    values = [v for q in (design, sweep) for v in dataclasses.astuple(q)]
+    values += [bound.bound_fraction, bound.stable_low, bound.stable_high, bound.outside_max]
+    values += [*comparison.paper.rms, *comparison.recommended.max, comparison.layer_rms]
+    assert np.all(np.isfinite(values)), values
 
 
 def test_live_figure9_breach_and_switching_band(produced):

@@ -3,7 +3,7 @@
 :func:`load_results` reads the products of the pipeline step ``boundary_layer``
 (:mod:`frictionlib.book.ch06_boundary_layer.experiments`); the methods of
 :class:`BoundaryLayerResults` turn them into the chapter's tables (display
-units in the headers) and the numbers its prose glues. The analyses of the
+units in the headers); :mod:`.numbers` computes the numbers its prose glues. The analyses of the
 chapter's live Figure 9 runs (:func:`switching_band_table`, :func:`bound_breach`)
 are here too.
 """
@@ -188,78 +188,6 @@ class BoundaryLayerResults:
         out["plant: share outside"] = mean["fraction_error_outside_bound"].to_numpy()
         out["plant: share $|f - \\hat f| > K$"] = mean["fraction_band_violated"].to_numpy()
         return out
-
-    # -- numbers -----------------------------------------------------------------------------
-    def design_numbers(self) -> dict:
-        step, K = self.steps, switching_gains(self.params)
-        return {"lam": self.lam, "period_ms": MM * self.period, "K_p": K["sliding"], "K_s": K["presliding"],
-                "delta_p": MM * step["sliding"], "delta_s": MM * step["presliding"],
-                "paper_phi": MM * self.paper_width, "paper_thickness_mm": MM * self.paper_width / self.lam,
-                "paper_over_dp": self.paper_width / step["sliding"],
-                "paper_over_ds": self.paper_width / step["presliding"],
-                "rec_phi": MM * self.recommended, "rec_e": UM * self.recommended / self.lam}
-
-    def comparison_numbers(self) -> dict:
-        """At the paper's width and the recommended one, against the switching law (paired over the seeds)."""
-        sw, out = self.law_runs("switching"), {"n_comp": len(self.law_runs("switching"))}
-        for law, tag in (("paper", "paper"), ("recommended", "rec")):
-            runs = self.law_runs(law)
-            for col, short in (("rms_error_m", "rms"), ("max_error_m", "max"), ("control_tv_N_per_s", "tv")):
-                ratio, low, high = paired_ratio(runs[col].to_numpy(), sw[col].to_numpy())
-                out.update({f"{tag}_{short}_ratio": ratio, f"{tag}_{short}_low": low, f"{tag}_{short}_high": high})
-            out[f"{tag}_tv_factor"] = 1.0 / out[f"{tag}_tv_ratio"]
-        p = self.paper
-        out["paper_rms_ratio_paper"] = p["boundary_layer"]["rms_error_mm"] / p["switching"]["rms_error_mm"]
-        out["paper_max_ratio_paper"] = p["boundary_layer"]["max_error_mm"] / p["switching"]["max_error_mm"]
-        out["rms_layer_mm"] = MM * self.law_runs("paper")["rms_error_m"].mean()
-        out["paper_rms_layer_mm"] = p["boundary_layer"]["rms_error_mm"]
-        return out
-
-    def sweep_numbers(self) -> dict:
-        """The sweep's setup, where the layer beats the switching law, and what the noise changes."""
-        s, mean, _, _, switching = self.settings, *self.grouped("true_state")
-        widths = mean.index.to_numpy()
-        better = widths[(mean["rms_error_m"] < switching["rms_error_m"])
-                        & (mean["max_error_m"] < switching["max_error_m"])]
-        beyond = widths[(widths > self.recommended) & (mean["rms_error_m"].to_numpy() > switching["rms_error_m"])]
-        noisy, _, _, noisy_sw = self.grouped("kalman")
-        rec = widths[np.isclose(widths, self.recommended, rtol=1e-9, atol=0.0)][0]
-        past = mean[widths > self.steps["presliding"] / 2]
-        return {"n_grid_seeds": len(s.reference_seeds), "n_widths": widths.size,
-                "width_min": MM * s.width_min, "width_max": MM * s.width_max,
-                "chatter_frequency": s.chatter_frequency,
-                "better_lo": MM * better.min(), "better_hi": MM * better.max(),
-                "rms_above_at": MM * beyond.min(),
-                "tv_factor_true": switching["control_tv_N_per_s"] / mean.loc[rec, "control_tv_N_per_s"],
-                "tv_factor_noisy": noisy_sw["control_tv_N_per_s"] / noisy.loc[rec, "control_tv_N_per_s"],
-                "floor_ratio": noisy["control_tv_N_per_s"].min() / mean["control_tv_N_per_s"].min(),
-                "pick_true": MM * self.sweep_rule_width("true_state"),
-                "pick_noisy": MM * self.sweep_rule_width("kalman"),
-                "chatter_factor": s.chatter_tolerance_factor,
-                "rec_rms_fraction": mean.loc[rec, "rms_error_m"] / switching["rms_error_m"],
-                "rec_max_fraction": mean.loc[rec, "max_error_m"] / switching["max_error_m"],
-                # past delta_s/2 (stable in both regimes): the chattering's reduction and what its floor is made of
-                "tv_factor_lo": switching["control_tv_N_per_s"] / past["control_tv_N_per_s"].max(),
-                "tv_factor_hi": switching["control_tv_N_per_s"] / past["control_tv_N_per_s"].min(),
-                "estimate_share": float((past["estimate_tv_N_per_s"] / past["control_tv_N_per_s"]).loc[
-                    past.index[past.index > self.recommended]].mean()),
-                "switch_rate_factor": switching["regime_switch_rate_per_s"] / past["regime_switch_rate_per_s"].mean()}
-
-    def bound_numbers(self) -> dict:
-        """Where the bound holds on the frictionless plant and how often it breaks on the plant."""
-        step = self.steps
-        below = self.bound[self.bound["disturbance_fraction"] < 1.0]
-        stable = below[(below["boundary_layer_m_per_s"] > step["sliding"] / 2)
-                       & (below["boundary_layer_m_per_s"] <= step["presliding"] * (1 + 1e-9))]
-        mean = self.grouped("true_state")[0]
-        past = mean[mean.index.to_numpy() > step["presliding"] / 2]
-        return {"bound_fraction": float(below["disturbance_fraction"].iloc[0]),
-                "big_fraction": float(self.bound["disturbance_fraction"].max()),
-                "stable_lo": float(stable["max_error_over_bound"].min()),
-                "stable_hi": float(stable["max_error_over_bound"].max()),
-                "outside_max_pct": 100 * float(past["fraction_error_outside_bound"].max()),
-                # the widest layer whose bound the plant breaches (NaN if none does)
-                "breach_until": MM * float(mean.index[mean["max_error_over_bound"] > 1.0].max())}
 
 
 def load_results(config) -> BoundaryLayerResults:
