@@ -26,6 +26,7 @@ DISPLAY_UNITS = {
     "kHz": ("Hz", 1e-3),
     "kN/m": ("N/m", 1e-3),
     "N/mm": ("N/m", 1e-3),
+    "mN": ("N", 1e3),
     "mN m": ("N m", 1e3),
     "µN": ("N", 1e6),
     "%": ("a fraction", 100.0),

@@ -17,6 +17,7 @@ from scipy.optimize import brentq
 from frictionlib.book.config import BookConfig
 from frictionlib.controllers import SlidingModeParams
 from frictionlib.book import ch07_identification as idn
+from frictionlib.book.ch07_identification import numbers
 from frictionlib.book.results import MissingResultError
 from frictionlib.identification.smc_variables import (IdentificationSettings, MeasuredRuns, acceleration_noise_std,
                                                       estimate_friction, identify_smc_variables)
@@ -505,8 +506,15 @@ def test_the_step_writes_consistent_products(tmp_path):
     assert len(res.smc_runs) == 3 * 2 and set(res.smc_runs["variant"]) == set(idn.VARIANTS)
     card = config.results.read_csv("scorecard_identification.csv").set_index("quantity")
     assert set(card.index) >= {"ident.F_s", "ident.f_p", "ident.f_s", "ident.f_p_steady", "ident.rms_ratio"}
-    numbers = idn.report.numbers(res, config.noise, config.setup.control_period)
-    assert all(np.isfinite(v) for v, _ in numbers.values())
+    groups = [numbers.recording_numbers(res, config.noise, config.setup.control_period),
+              numbers.sliding_numbers(res), numbers.break_away_numbers(res), numbers.law_numbers(res),
+              numbers.uncertainty_numbers(res), numbers.premise_numbers(res), numbers.closed_loop_numbers(res)]
+    values = np.hstack([np.asarray(x, dtype=float).ravel() for g in groups for x in dataclasses.astuple(g)])
+    assert np.all(np.isfinite(values)), groups
+    law = numbers.law_numbers(res)
+    assert 0 <= law.law_misfit and 0 <= law.v1_noise
+    rec = numbers.recording_numbers(res, config.noise, config.setup.control_period)
+    assert rec.band_low + rec.band_share + (1 - rec.band_high) == pytest.approx(1.0)
 
 
 def _shrink_identification(d):
