@@ -6,6 +6,8 @@ unit it converts from and the factor; :func:`to_display` applies it (what
 ``frictionlib.book.display.glue(..., unit=...)`` calls).
 """
 
+import math
+
 __all__ = ["MM", "UM", "MM_LABEL", "UM_LABEL", "DISPLAY_UNITS", "to_display"]
 
 #: metres -> millimetres (or m/s -> mm/s)
@@ -29,6 +31,8 @@ DISPLAY_UNITS = {
     "mN": ("N", 1e3),
     "mN m": ("N m", 1e3),
     "µN": ("N", 1e6),
+    "mm^½": ("m^½", math.sqrt(MM)),
+    "mm^½/s": ("m^½/s", math.sqrt(MM)),
     "%": ("a fraction", 100.0),
 }
 

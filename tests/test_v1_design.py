@@ -16,6 +16,7 @@ from configs import starting_smc  # noqa: E402
 from frictionlib.controllers import SlidingModeParams  # noqa: E402
 from frictionlib.book.ch04_v1_design import closed_loop as vcl  # noqa: E402
 from frictionlib.book.ch04_v1_design import design as vd  # noqa: E402
+from frictionlib.book.ch04_v1_design import numbers as v1_numbers  # noqa: E402
 from frictionlib.book.ch04_v1_design import report as vr  # noqa: E402
 from frictionlib.book.results import MissingResultError  # noqa: E402
 
@@ -250,7 +251,10 @@ def test_closed_loop_sweep_contract_and_calibration(produced):
     assert cal.rms_ratio == pytest.approx(ratio.mean())
     table = results.closed_loop.table()
     assert table["seeds best"].sum() == 2 and table["RMS / RMS at design"][loop.design_index] == 1.0
-    assert set(results.closed_loop_numbers()) >= {"optimum", "ratio", "ratio_low", "ratio_high"}
+    q = v1_numbers.closed_loop_numbers(results)
+    assert q.optimum == loop.optimum_factor and q.seeds == 2
+    assert q.ratio[0] == pytest.approx(ratio.mean()) and q.ratio[1] <= q.ratio[0] <= q.ratio[2]
+    assert q.rms_optimum <= q.rms_design
 
 
 def test_sweep_table_must_be_complete():

@@ -1,9 +1,9 @@
-"""Chapter 4's results read back from the result store, the tables and numbers the chapter shows.
+"""Chapter 4's results read back from the result store, the tables the chapter shows.
 
 :func:`load_results` reads the products of the pipeline steps ``v1_law`` and
 ``v1_closed_loop`` (:mod:`~frictionlib.book.ch04_v1_design.design`, :mod:`~frictionlib.book.ch04_v1_design.closed_loop`); the methods of
 :class:`V1Results` turn them into the chapter's tables (display units in the
-headers) and the numbers its prose glues. :func:`panel_loops` is the
+headers); :mod:`.numbers` computes the numbers its prose glues. :func:`panel_loops` is the
 chapter's one live computation: the loops of the paper's Figure 5 panels,
 driven again for drawing (the same runs the sweep measured).
 """
@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from frictionlib import uncertainty_band as ub
-from frictionlib.stats import CONFIDENCE, interval
+from frictionlib.stats import interval
 from frictionlib.units import MM, UM
 from frictionlib.validation import one_of, positive_int
 from frictionlib.book.ch02_friction_models import phenomena as fp
@@ -126,105 +126,11 @@ class V1Results:
                         "least": values.min(), "largest": values.max()})
         return pd.DataFrame(out).astype({"equivalent sinusoid": object})
 
-    # -- the numbers the prose glues (name -> value, SI or the unit the name says) -------------
-    def _residuals(self, plant: str) -> pd.DataFrame:
+    def residuals(self, plant: str) -> pd.DataFrame:
+        """The sweep's runs on ``plant`` with the law's relative residual ``v1 / law - 1`` (column ``residual``)."""
         runs = self.runs(plant)
         law = self.fits[plant].law
         return runs.assign(residual=runs["v1_m_per_s"] / law(runs["amplitude_m"], runs["frequency_Hz"]) - 1.0)
-
-    def sweep_numbers(self) -> dict:
-        """The sweep's setup and the tolerance scan's findings."""
-        d, scan = self.design, self.tolerance_scan
-        below, above = scan[scan["tolerance_N"] < d.tolerance], scan[scan["tolerance_N"] >= d.tolerance]
-        worst = scan.loc[scan["tolerance_N"].idxmin()]
-        return {"tolerance": d.tolerance, "sliding_speeds": d.sliding_speeds, "n_freq": len(d.frequencies),
-                "f_min": min(d.frequencies), "f_max": max(d.frequencies), "n_amp": len(d.amplitudes),
-                "a_min": min(d.amplitudes) * MM, "a_max": max(d.amplitudes) * MM,
-                "n_runs": len(d.frequencies) * len(d.amplitudes), "samples_per_period": d.samples_per_period,
-                "row_amplitude": d.row_amplitude * MM, "row_frequency": d.row_frequency,
-                "monotonic": "yes" if self.scorecard.loc["fig5.monotonic", "value"] == 1.0 else "no",
-                "spread_below": 100 * float(below["max_branch_spread"].min()),
-                "spread_above": 100 * float(above["max_branch_spread"].max()),
-                "tol_worst": float(worst["tolerance_N"]), "r2_worst": float(worst["r_squared_kinematic"]),
-                "confidence": 100 * CONFIDENCE}
-
-    def law_numbers(self) -> dict:
-        """The fitted laws of both plants (mm-based coefficients, 95 % half-widths)."""
-        f, f0, d = self.fits["plant"], self.fits["no_ageing"], self.design
-        half = lambda bounds: (bounds[1] - bounds[0]) / 2  # noqa: E731
-        agreement = max(abs(f.frequency_fit.slope / (f.law.kappa * np.sqrt(d.row_amplitude)) - 1),
-                        abs(f.amplitude_fit.slope / (f.law.kappa * d.row_frequency) - 1))
-        return {"a_mm": f.frequency_fit.slope * MM, "a_r2": f.frequency_fit.r_squared,
-                "c_mm": f.amplitude_fit.slope * np.sqrt(MM), "c_r2": f.amplitude_fit.r_squared,
-                "kappa_mm": f.law.kappa * np.sqrt(MM), "kappa_si": f.law.kappa, "kappa_r2": f.law.r_squared,
-                "row_agreement": 100 * agreement,
-                "p": f.power.frequency_exponent, "p_ci": half(f.power.interval("frequency_exponent")),
-                "q": f.power.amplitude_exponent, "q_ci": half(f.power.interval("amplitude_exponent")),
-                "p0": f0.power.frequency_exponent, "q0": f0.power.amplitude_exponent,
-                "kappa0_r2": f0.law.r_squared}
-
-    def presliding_numbers(self, plant_params) -> dict:
-        """The law's distance against the virgin curve, and where the plant leaves the laws (µm, ms, %)."""
-        p, p0 = self.presliding["plant"], self.presliding["no_ageing"]
-        runs, runs0 = self.runs("plant"), self.runs("no_ageing")
-        res, res0 = self._residuals("plant"), self._residuals("no_ageing")
-        top = res.loc[res["residual"].idxmax()]
-        # the grid points around the reference's mean equivalent sinusoid (rms method)
-        a_lo, a_hi = _bracket(self.design.amplitudes, self.reference_design["amplitude_m"].mean())
-        f_lo, f_hi = _bracket(self.design.frequencies, self.reference_design["frequency_rms_Hz"].mean())
-        near = res[res["amplitude_m"].between(a_lo, a_hi) & res["frequency_Hz"].between(f_lo, f_hi)]
-        scan = self.presliding_range
-        return {"d_law": p["law_distance_m"] * UM, "presliding_range": scan["distance"] * UM,
-                "range_speed": scan["speed"] * MM, "range_scan_min": min(scan["distances"]) * UM,
-                "range_scan_max": max(scan["distances"]) * UM, "full_yield": p["full_yield_m"] * UM,
-                "d_virgin": p["virgin_distance_m"] * UM, "d_masing": p["masing_distance_m"] * UM,
-                "masing_ratio": p["law_distance_m"] / p["masing_distance_m"],
-                "masing_ratio0": p0["law_distance_m"] / p0["masing_distance_m"],
-                "d_run_min": runs["presliding_distance_m"].min() * UM,
-                "d_run_max": runs["presliding_distance_m"].max() * UM,
-                "d0_min": runs0["presliding_distance_m"].min() * UM, "d0_max": runs0["presliding_distance_m"].max() * UM,
-                "dwell_min": runs["dwell_s"].min() * 1e3, "dwell_max": runs["dwell_s"].max() * 1e3,
-                "resid_max": 100 * top["residual"], "resid_max_f": top["frequency_Hz"],
-                "resid0_max": 100 * res0["residual"].abs().max(),
-                "resid_near_min": 100 * near["residual"].min(), "resid_near_max": 100 * near["residual"].max(),
-                "aging_time": plant_params.aging_time * 1e3, "initial_age": plant_params.initial_age}
-
-    def design_numbers(self) -> dict:
-        """The designed band for the reference (mm/s, %)."""
-        d = self.reference_design
-        out = {"n_seeds": len(d)}
-        for method, tag in (("rms", "rms"), ("reversal", "rev")):
-            mean, low, high = interval(d[f"v1_{method}_m_per_s"].to_numpy(float) * MM)
-            out[f"v1_{tag}"], out[f"v1_{tag}_ci"] = mean, (high - low) / 2
-        out["method_gap"] = 100 * float((d["v1_reversal_m_per_s"] / d["v1_rms_m_per_s"] - 1).mean())
-        return out
-
-    def closed_loop_numbers(self) -> dict:
-        """The SMC around the design: the optimum, its gain, and the shape of the curve (µm, mm/s, %)."""
-        c = self.closed_loop
-        rms, mx = c.rms_error.mean(axis=0) * UM, c.max_error.mean(axis=0) * UM
-        i, j = c.optimum_index, c.design_index
-        ratio, low, high = c.ratio_to(j)
-        worse = c.factors[(c.factors > 0) & (c.factors < 1) & (rms > rms[0])]
-        k = int(np.argmin(mx))
-        verr = c.velocity_error_rms.mean(axis=0) * MM
-        gap = (c.v1[:, i] - c.v1[:, j]).mean() * MM
-        return {"optimum": c.optimum_factor, "optimum_v1": c.v1[:, i].mean() * MM, "rms_opt": rms[i],
-                "rms_design": rms[j], "ratio": ratio, "ratio_low": low, "ratio_high": high,
-                "same_optimum": int(np.sum(np.isclose(c.seed_optimum_factor, c.optimum_factor))),
-                "worse_lo": float(worse.min()) if worse.size else 0.0, "worse_hi": float(worse.max()) if worse.size else 0.0,
-                "rms_zero": rms[0], "factor_max": float(c.factors[-1]), "rms_max_factor": rms[-1],
-                "max_err_factor": float(c.factors[k]), "maxerr_design": mx[j], "maxerr_at": mx[k],
-                "verr_min": float(verr.min()), "verr_max": float(verr.max()), "opt_gap": gap,
-                "opt_gap_ratio": gap / verr[j], "share_design": 100 * c.presliding_fraction[:, j].mean(),
-                "share_opt": 100 * c.presliding_fraction[:, i].mean(), "n_closed": c.seeds.size}
-
-
-def _bracket(grid, value: float) -> tuple[float, float]:
-    """The two neighbouring grid values around ``value`` (the end values if it lies outside)."""
-    g = np.sort(np.asarray(grid, dtype=float))
-    k = int(np.clip(np.searchsorted(g, value), 1, g.size - 1))
-    return float(g[k - 1]), float(g[k])
 
 
 def load_results(config, closed_loop: bool = True) -> V1Results:
