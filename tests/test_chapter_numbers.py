@@ -27,7 +27,7 @@ from frictionlib.book.ch10_study import numbers as ch10
 from frictionlib.book.ch10_study.validation import PAIRS, StoredValidation
 
 #: chapters that still glue the old ways (their owners convert them; the list shrinks to empty)
-PENDING = ("05_noise_robustness",)
+PENDING: tuple = ()
 #: factors that turn SI into a display unit when a cell writes them out
 UNIT_FACTORS = {1e6, 1e3, 1e-3, 1e-6, 100}
 UNIT_NAMES = {"UM", "MM"}

@@ -21,6 +21,7 @@ from frictionlib.book.config import BookConfig
 from frictionlib.controllers import PD, PDParams, SlidingMode, SlidingModeParams, StackedController
 from frictionlib.estimators import BackwardDifference, KalmanVelocity, StackedEstimator, estimate_record
 from frictionlib.book import ch05_noise_robustness as nr
+from frictionlib.book.ch05_noise_robustness import numbers
 from frictionlib.friction import StaticStribeck, StribeckParams
 from frictionlib.metrics import rms_error
 from frictionlib.references import filtered_random
@@ -464,28 +465,28 @@ def _known_sweep(smc_first=1.02):
     return pd.DataFrame(rows)
 
 
-def test_sweep_facts_on_a_known_sweep(loop):
-    facts = nr.sweep_facts(_known_sweep(), loop, paper_ratio=4.6)
-    assert facts["smc_flat_level"] == 2.0 and facts["smc_next_level"] == 4.0 and facts["smc_next_verdict"] == "no"
-    assert facts["crossover_level"] == 4.0 and facts["top_level"] == 4.0
-    assert facts["claim_holds_count"] == 0 and facts["disturbed_cells"] == 5
-    assert facts["pff_top_verdict"] == "short of the paper's factor"
-    assert facts["smc_band_text"] == "2 at 20 Hz and 1.5 white"
-    assert facts["top_sigma_over_force"] == pytest.approx(0.2 / loop.nominal_force_mean)
+def test_sweep_numbers_on_a_known_sweep(loop):
+    q = numbers.sweep_numbers(_known_sweep(), loop, paper_ratio=4.6)
+    assert q.smc_flat_level == 2.0 and q.next_level == 4.0 and q.next_verdict == "no"
+    assert q.crossover_level == 4.0 and q.top_level == 4.0
+    assert q.claim_holds == 0 and q.disturbed_cells == 5
+    assert q.pff_top_grows == "no"
+    assert sorted(q.smc_band) == [(20.0, 2.0), (nr.WHITE, 1.5)]
+    assert q.top_sigma_over_force == pytest.approx(0.2 / loop.nominal_force_mean)
     with pytest.raises(ValueError, match="revisit"):
-        nr.sweep_facts(_known_sweep(smc_first=1.3), loop, paper_ratio=4.6)     # the text no longer fits
+        numbers.sweep_numbers(_known_sweep(smc_first=1.3), loop, paper_ratio=4.6)     # the text no longer fits
 
 
-def test_table3_facts_say_what_the_intervals_decide(runs, config):
+def test_table3_numbers_say_what_the_intervals_decide(runs, config):
     result = nr.Table3Result(runs=runs, summary=nr.table3_summary(runs), readings=pd.DataFrame())
-    facts = nr.table3_facts(result, config.paper)
+    q = numbers.table3_numbers(result, config.paper)
     row = result.row("SMC")
-    assert facts["smc_ratio_text"] == nr.interval_text(row.ratio, row.ratio_low, row.ratio_high)
+    assert q.smc.ratio == (row.ratio, row.ratio_low, row.ratio_high)
     paper_clean = 1e-3 * config.paper["table2"]["P+FF"]["rms_error_mm"]
-    assert facts["pff_vs_paper"] == pytest.approx(result.row("P+FF").noise_free_m / paper_clean)
-    # a P+FF that the disturbance clearly hurts more: the ordering is decided
+    assert q.pff.over_paper == pytest.approx(result.row("P+FF").noise_free_m / paper_clean)
+    # a P+FF that the disturbance clearly hurts more: the ordering is decided (no pairs needed)
     hurt = runs.copy()
     noisy = (hurt.scheme == "P+FF") & (hurt.level == 1)
     hurt.loc[noisy, "rms_ratio"] = 2.0 + 0.01 * hurt.loc[noisy, "pair"]
-    decided = nr.table3_facts(nr.Table3Result(hurt, result.summary, result.readings), config.paper)
-    assert decided["ordering_verdict"].startswith("narrow enough") and "P+FF" in decided["ordering_verdict"]
+    decided = numbers.table3_numbers(nr.Table3Result(hurt, result.summary, result.readings), config.paper)
+    assert decided.pairs_needed is None and decided.ordering[1] > 1

@@ -25,7 +25,7 @@ from frictionlib.book import pipeline
 from frictionlib.estimators import BackwardDifference, KalmanVelocity, StateEstimator
 from frictionlib.book.pipeline import Product
 from frictionlib.units import UM
-from frictionlib.book.ch05_noise_robustness.common import SCHEMES, WHITE, NoiseLoop, RunBlock, interval_text, labels, noise_loop, paired_ratios, run_blocks, summarise, switching_gains
+from frictionlib.book.ch05_noise_robustness.common import SCHEMES, WHITE, NoiseLoop, RunBlock, interval_text, labels, noise_loop, paired_ratios, run_blocks, summarise
 from frictionlib.book.ch05_noise_robustness.table3 import SWITCHING
 
 ESTIMATORS_FILE = "estimators.csv"
@@ -175,39 +175,3 @@ def produce_estimator_comparison(config) -> None:
     """Velocity estimators under measurement noise (chapter 5); needs the tuned sets of chapter 3 too."""
     loop = noise_loop(config, config.results.tuned_controllers(), config.results.identified_gms())
     config.results.write_csv(ESTIMATORS_FILE, estimator_comparison(loop.sweep_loop()))
-
-
-# ---------------------------------------------------------------------------------------------
-# the numbers of the chapter's prose (glued, never typed)
-
-_SHORT = {BACKWARD: "bd", KALMAN_2: "k2", KALMAN_3: "k3"}
-
-
-def estimator_facts(summary: pd.DataFrame, loop: NoiseLoop) -> dict:
-    """The numbers of the section on measured positions: velocity errors [mm/s], misjudged regimes [%],
-    tracking costs over the true state, for the exact position, the stored sensor and the coarsest one."""
-    scales = [s for s in loop.settings.sensor_scales if s > 0]
-    coarse = max(scales)
-    sensors = {"exact": 0.0, "stored": 1.0, "coarse": coarse}
-    smc = summary[summary.scheme == "SMC"]
-    facts = {"coarse_scale": coarse, "stored_resolution_um": loop.noise.encoder_resolution * UM,
-             "stored_noise_um": loop.noise.position_noise_std * UM}
-    for sensor, scale in sensors.items():
-        for source, key in _SHORT.items():
-            row = smc[(smc.sensor_scale == scale) & (smc.source == source)]
-            if row.empty:
-                raise ValueError(f"the comparison has no SMC run with {source} at sensor scale {scale}")
-            row = row.iloc[0]
-            facts[f"{key}_{sensor}"] = 1e3 * float(row.velocity_error_m_per_s)
-            facts[f"mis_{key}_{sensor}"] = 100 * float(row.regime_misjudged)
-            facts[f"cost_{key}_{sensor}"] = float(row.rms_ratio)
-    k_sliding = float(np.max(switching_gains(loop.params["SMC"])[0]))
-    mass = float(np.max(loop.plant.mass))
-    facts["kt_over_m"] = 1e3 * k_sliding * loop.period / mass
-    facts["noise_only"] = 1e3 * np.sqrt(2 * loop.noise.measurement_variance) / loop.period
-    pff = summary[summary.scheme == "P+FF"]
-    for sensor in ("stored", "coarse"):
-        row = pff[pff.sensor_scale == sensors[sensor]].iloc[0]
-        facts[f"pff_sensor_{sensor}"] = interval_text(row.rms_ratio, row.rms_ratio_low, row.rms_ratio_high)
-    facts["pff_kd"] = float(np.max(loop.params["P+FF"].derivative_gain))
-    return facts
