@@ -26,7 +26,7 @@ import numba
 import numpy as np
 
 from .friction.base import FrictionModel, specialise
-from .validation import as_finite_array, nonnegative, positive, positive_int
+from .validation import allocation, as_finite_array, finite, instance, nonnegative, positive, positive_int, steps
 
 __all__ = ["Plant", "plant_step", "check_step", "step_map", "period_map", "compiled", "advance",
            "simulate_open_loop", "simulate_spring_drive", "STABILITY_LIMIT"]
@@ -83,17 +83,28 @@ def check_step(friction: FrictionModel, mass, h: float, extra_stiffness: float =
     """Raise unless ``h*sqrt(k/m) < 2`` (``k`` = the friction's presliding stiffness + ``extra_stiffness``).
 
     Returns ``h*sqrt(k/m)`` (the largest over the runs); 0 if the model does not state its stiffness.
+
+    Raises
+    ------
+    TypeError, ValueError
+        ``friction`` not a FrictionModel; ``mass`` or ``h`` not > 0 (a negative step would pass the
+        inequality); ``extra_stiffness`` negative; or the step beyond the limit
     """
+    instance("friction", friction, FrictionModel)
+    mass = _mass(mass)
+    h = positive("h", h)
+    extra_stiffness = nonnegative("extra_stiffness", extra_stiffness)
     k = friction.presliding_stiffness()
     if k is None and extra_stiffness == 0.0:
         return 0.0
     k = (np.zeros(1) if k is None else np.atleast_1d(np.asarray(k, dtype=float))) + extra_stiffness
-    mass = np.atleast_1d(np.asarray(mass, dtype=float))
-    ratio = float(np.max(h * np.sqrt(k[:, None] / mass[None, :] if k.size != mass.size else k / mass)))
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):     # inf: refused below
+        ratio = float(np.max(h * np.sqrt(k[:, None] / mass[None, :] if k.size != mass.size else k / mass)))
     if not ratio < STABILITY_LIMIT:
+        extra = f" (extra_stiffness {extra_stiffness:.4g} N/m included)" if extra_stiffness else ""
         raise ValueError(f"plant step h = {h:g} s is beyond the stability limit of the integrator: "
                          f"h*sqrt(k/m) = {ratio:.3g} >= {STABILITY_LIMIT:g} with the presliding stiffness "
-                         f"k = {float(np.max(k)):.4g} N/m and mass m = {float(np.min(mass)):.4g} kg "
+                         f"k = {float(np.max(k)):.4g} N/m{extra} and mass m = {float(np.min(mass)):.4g} kg "
                          "(use a smaller h, i.e. more substeps)")
     return ratio
 
@@ -111,8 +122,13 @@ def step_map(mass: float, viscous: float, h: float) -> tuple[np.ndarray, np.ndar
         x_new, v_new, _ = plant_step(x, v, force, w, mass, h)
         return np.array([x_new, v_new, viscous * v_new])
 
-    A = np.column_stack([step(*unit, 0.0) for unit in np.eye(3)])
-    return A, step(0.0, 0.0, 0.0, 1.0)
+    with np.errstate(over="ignore", invalid="ignore"):     # a non-finite map is refused below
+        A = np.column_stack([step(*unit, 0.0) for unit in np.eye(3)])
+        B = step(0.0, 0.0, 0.0, 1.0)
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
+        raise ValueError(f"the plant step overflows for mass = {mass:g} kg, viscous = {viscous:g} N s/m and "
+                         f"h = {h:g} s (h/mass = {h / mass:.3g}): out of any physical range")
+    return A, B
 
 
 def period_map(mass: float, viscous: float, period: float, substeps: int) -> tuple[np.ndarray, np.ndarray]:
@@ -122,10 +138,17 @@ def period_map(mass: float, viscous: float, period: float, substeps: int) -> tup
     plant the linear loop analysis (:mod:`frictionlib.stability`) uses.
     """
     period, substeps = positive("period", period), positive_int("substeps", substeps)
+    steps(f"period_map with substeps = {substeps}", substeps, "fewer substeps")
+    if not period / substeps > 0:
+        raise ValueError(f"period = {period:g} s over substeps = {substeps} underflows to a zero plant step")
     A_sub, B_sub = step_map(mass, viscous, period / substeps)
     A, B = np.eye(3), np.zeros(3)
-    for _ in range(substeps):
-        A, B = A_sub @ A, A_sub @ B + B_sub
+    with np.errstate(over="ignore", invalid="ignore"):     # a non-finite map is refused below
+        for _ in range(substeps):
+            A, B = A_sub @ A, A_sub @ B + B_sub
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
+        raise ValueError(f"the plant map over period = {period:g} s overflows for mass = {mass:g} kg, "
+                         f"viscous = {viscous:g} N s/m and substeps = {substeps}: out of any physical range")
     return A, B
 
 
@@ -177,7 +200,9 @@ def advance(model: FrictionModel, state: tuple, x, v, force, u, mass, h: float, 
 
 def _mass(mass) -> np.ndarray:
     mass = np.atleast_1d(as_finite_array("mass", mass))
-    if mass.ndim != 1 or np.any(mass <= 0):
+    if mass.ndim != 1 or mass.size == 0:
+        raise ValueError(f"mass must be a scalar or a 1-D array of one value per run, got shape {mass.shape}")
+    if np.any(mass <= 0):
         raise ValueError(f"mass must be > 0 (a scalar or one value per run), got {mass}")
     return np.ascontiguousarray(mass)
 
@@ -188,7 +213,10 @@ def simulate_open_loop(model: FrictionModel, u, mass, h: float, x0=0.0, v0=0.0) 
     Returns a dict of arrays ``x``, ``v``, ``f`` with the shape of ``u``.
     Used by the friction experiments (break-away under a force ramp).
     """
+    instance("model", model, FrictionModel)
     u = as_finite_array("u", u)
+    if u.ndim not in (1, 2) or u.shape[-1] == 0:
+        raise ValueError(f"u must have shape (n,) or (B, n) with n >= 1, got {u.shape}")
     squeeze = u.ndim == 1
     u2 = np.atleast_2d(u)
     batch, n = u2.shape
@@ -197,8 +225,8 @@ def simulate_open_loop(model: FrictionModel, u, mass, h: float, x0=0.0, v0=0.0) 
     mass = _mass(mass)
     check_step(model, mass, h)
     state = model.initial_state(batch)
-    x = np.full(batch, float(x0))
-    v = np.full(batch, float(v0))
+    x = np.full(batch, finite("x0", x0))
+    v = np.full(batch, finite("v0", v0))
     f = np.zeros(batch)
     xs, vs, fs = compiled(_open_loop, model)(model.params_tuple(), state, x, v, f, np.ascontiguousarray(u2),
                                              mass, h)
@@ -247,18 +275,36 @@ def simulate_spring_drive(model: FrictionModel, drive_speed, spring_stiffness: f
     force. Returns ``t`` and arrays ``(B, n_rec)`` ``x, v, friction, spring``
     (the pulling force) sampled every ``record_every`` steps.
     """
+    instance("model", model, FrictionModel)
     speeds = as_finite_array("drive_speed", drive_speed, ndim=1)
+    if speeds.size == 0:
+        raise ValueError("drive_speed must hold at least one speed")
     k_s, duration = positive("spring_stiffness", spring_stiffness), positive("duration", duration)
     mass, h = positive("mass", mass), positive("h", h)
-    damping = np.broadcast_to(as_finite_array("damping", damping), speeds.shape).astype(float)
+    preload = finite("preload", preload)
+    damping = as_finite_array("damping", damping)
+    if damping.shape not in ((), speeds.shape):
+        raise ValueError(f"damping must be a scalar or one value per drive speed {speeds.shape}, got {damping.shape}")
+    damping = np.broadcast_to(damping, speeds.shape).astype(float)
     if np.any(damping < 0):
         raise ValueError(f"damping must be >= 0, got {damping}")
     every = positive_int("record_every", record_every)
+    steps = duration / h
+    allocation(f"a spring-driven run of duration {duration:g} s at h = {h:g} s ({steps:.3g} steps, "
+               f"{speeds.size} run(s))", speeds.size * steps / every, "shorten duration, or a larger h or record_every")
+    if steps < every:
+        raise ValueError(f"duration ({duration:g} s) must hold at least record_every = {every} steps of h = {h:g} s")
     model.check_batch(speeds.size)
-    check_step(model, mass, h, extra_stiffness=k_s)
+    try:
+        check_step(model, mass, h, extra_stiffness=k_s)
+    except ValueError as exc:
+        raise ValueError(f"spring_stiffness {k_s:g} N/m with h = {h:g} s: {exc}") from None
+    if np.any(damping * h / mass >= STABILITY_LIMIT):
+        raise ValueError(f"damping {float(np.max(damping)):g} N s/m with h = {h:g} s and mass {mass:g} kg is beyond "
+                         f"the integrator's limit c*h/m < {STABILITY_LIMIT:g} (use a smaller h)")
     n = int(round(duration / h))
     state = model.initial_state(speeds.size)
     xs, vs, fs, ss = compiled(_spring_drive, model)(model.params_tuple(), state, speeds, k_s, damping,
-                                                    float(preload), mass, h, n, every)
+                                                    preload, mass, h, n, every)
     t = (np.arange(xs.shape[1]) + 1) * every * h
     return {"t": t, "x": xs, "v": vs, "friction": fs, "spring": ss}

@@ -31,7 +31,7 @@ import control
 import numpy as np
 
 from .plant import period_map
-from .validation import as_finite_array, nonnegative, positive, positive_int
+from .validation import allocation, as_finite_array, finite, nonnegative, positive, positive_int
 
 __all__ = ["zoh_model", "sampled_plant", "loop_gain", "closed_loop_poles", "spectral_radius", "sensitivity_peak",
            "margins", "linear_margin_ok", "LOOP_ARGUMENTS"]
@@ -45,7 +45,12 @@ def zoh_model(mass: float, viscous: float, period: float) -> control.StateSpace:
     mass, period = positive("mass", mass), positive("period", period)
     viscous = nonnegative("viscous", viscous)
     continuous = control.ss([[0.0, 1.0], [0.0, -viscous / mass]], [[0.0], [1.0 / mass]], np.eye(2), np.zeros((2, 1)))
-    return control.c2d(continuous, period, "zoh")
+    with np.errstate(over="ignore", invalid="ignore"):
+        discrete = control.c2d(continuous, period, "zoh")
+    if not (np.all(np.isfinite(discrete.A)) and np.all(np.isfinite(discrete.B))):
+        raise ValueError(f"the ZOH model overflows for mass = {mass:g} kg, viscous = {viscous:g} N s/m and "
+                         f"period = {period:g} s: out of any physical range")
+    return discrete
 
 
 def sampled_plant(mass: float, viscous: float, period: float, substeps: int) -> control.StateSpace:
@@ -59,8 +64,8 @@ def sampled_plant(mass: float, viscous: float, period: float, substeps: int) -> 
 
 def loop_gain(proportional_gain: float, derivative_gain: float = 0.0, **loop) -> control.StateSpace:
     """``L(z) = [Kp, Kd, 0] (zI - A)^-1 B`` of the PD loop on :func:`sampled_plant` (``loop``: mass, viscous, ...)."""
+    K = np.array([[finite("proportional_gain", proportional_gain), finite("derivative_gain", derivative_gain), 0.0]])
     plant = sampled_plant(**loop)
-    K = np.array([[float(proportional_gain), float(derivative_gain), 0.0]])
     return control.ss(plant.A, plant.B, K, np.zeros((1, 1)), plant.dt)
 
 
@@ -97,7 +102,9 @@ def sensitivity_peak(proportional_gain, derivative_gain=0.0, frequency_points: i
     """
     plant = sampled_plant(**loop)
     period = plant.dt
-    w = np.geomspace(1e-3 / period, np.pi / period, positive_int("frequency_points", frequency_points))
+    frequency_points = positive_int("frequency_points", frequency_points)
+    allocation(f"a frequency response on frequency_points = {frequency_points}", frequency_points, "fewer points")
+    w = np.geomspace(1e-3 / period, np.pi / period, frequency_points)
     response = plant(np.exp(1j * w * period))                 # (2 outputs, 1 input, nw): x and v per unit force
     G = response[:, 0, :]
     kp, kd = _gains(proportional_gain, derivative_gain)
@@ -110,15 +117,28 @@ def margins(proportional_gain: float, derivative_gain: float = 0.0, **loop) -> d
 
     The plant's pole at ``z = 1`` (the free mass) puts a spurious phase
     crossover at ``w = 0``; the smallest margins over the crossovers above 0 are returned (inf if none).
+    Margins are those of a P/PD loop: ``proportional_gain`` must be > 0 and ``derivative_gain`` >= 0 (with a
+    gain <= 0 the loop on the free mass is unstable and has no margin to state).
+
+    Raises
+    ------
+    TypeError, ValueError
+        a gain not a finite number or out of these ranges; a loop argument out of range
     """
-    gm, pm, sm, wpc, wgc, wms = control.stability_margins(loop_gain(proportional_gain, derivative_gain, **loop),
-                                                          returnall=True)
+    positive("proportional_gain", proportional_gain)
+    nonnegative("derivative_gain", derivative_gain)
+    try:
+        gm, pm, sm, wpc, wgc, wms = control.stability_margins(loop_gain(proportional_gain, derivative_gain, **loop),
+                                                              returnall=True)
+    except np.linalg.LinAlgError as exc:
+        raise ValueError(f"no margins for proportional_gain = {proportional_gain:g} and derivative_gain = "
+                         f"{derivative_gain:g} on this loop ({exc}): out of any physical range") from None
     gm, wpc = np.atleast_1d(gm), np.atleast_1d(wpc)
     pm, wgc = np.atleast_1d(pm), np.atleast_1d(wgc)
     keep_g, keep_p = wpc > 0, wgc > 0
     gain = float(np.min(gm[keep_g])) if keep_g.any() else float("inf")
     phase = float(np.min(pm[keep_p])) if keep_p.any() else float("inf")
-    return {"gain_margin": gain, "phase_margin_deg": phase, "stability_margin": float(np.min(sm)),
+    return {"gain_margin": gain, "phase_margin_deg": phase, "stability_margin": float(np.min(sm)) if np.size(sm) else float("inf"),
             "phase_crossover_rad_s": float(wpc[keep_g][np.argmin(gm[keep_g])]) if keep_g.any() else float("nan"),
             "gain_crossover_rad_s": float(wgc[keep_p][np.argmin(pm[keep_p])]) if keep_p.any() else float("nan")}
 

@@ -26,15 +26,22 @@ chapter 10, default ``<inputs>/study``); each can be given to :meth:`BookConfig.
 Nothing in an experiment reads ``data/`` on its own: a file that is missing is
 an error at load time (inputs) or at first use (derived results, with the
 command that produces them).
+
+While an :func:`access_log` is open, every configuration notes what is asked of
+it: the input files behind each attribute taken (``sources``), each section, each
+real data set (``external_path``). The pipeline records that for each step, so
+that editing one input file reruns only the steps that read it.
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import types
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping
 
+from frictionlib.book.paper import validate_paper
 from frictionlib.book.plants import PlantKind, plant_kind
 from frictionlib.book.results import ResultStore
 from frictionlib.disturbances import NoiseParams
@@ -44,7 +51,7 @@ from frictionlib.plant import Plant
 from frictionlib.references import FilteredRandomParams
 from frictionlib.validation import positive, positive_int
 
-__all__ = ["REQUIRED_INPUTS", "Setup", "BookConfig"]
+__all__ = ["REQUIRED_INPUTS", "Setup", "BookConfig", "AccessLog", "access_log"]
 
 #: input files every configuration needs (file -> what it is); the plant's own file is named by setup.json
 REQUIRED_INPUTS = {
@@ -82,8 +89,39 @@ class Setup(ParameterSet):
         return self.control_period / self.substeps
 
 
+#: the attributes whose taking an access log notes (the parsed inputs and the raw sections)
+_LOGGED = frozenset({"setup", "plant", "reference", "noise", "paper", "sections"})
+
+
 def _frozen(d: dict) -> Mapping:
     return types.MappingProxyType(dict(d))
+
+
+class AccessLog:
+    """What the configurations were asked for while the log was open: input file names, real data paths."""
+
+    def __init__(self):
+        self.inputs: set[str] = set()
+        self.external: set[str] = set()
+
+
+_OPEN_LOGS: list[AccessLog] = []
+
+
+@contextlib.contextmanager
+def access_log():
+    """Log what every :class:`BookConfig` is asked for inside the ``with`` block (yields the :class:`AccessLog`)."""
+    log = AccessLog()
+    _OPEN_LOGS.append(log)
+    try:
+        yield log
+    finally:
+        _OPEN_LOGS.remove(log)
+
+
+def _note(kind: str, names) -> None:
+    for log in _OPEN_LOGS:
+        getattr(log, kind).update(names)
 
 
 @dataclass(frozen=True, eq=False)
@@ -100,6 +138,17 @@ class BookConfig:
     noise: NoiseParams
     paper: Mapping           # the paper's numbers (read-only)
     sections: Mapping = field(repr=False)  # file stem -> raw JSON of every other input file
+    #: attribute -> the input files it was read from (what an access log notes when it is taken)
+    sources: Mapping = field(repr=False, default_factory=lambda: _frozen({}))
+
+    def __getattribute__(self, name):
+        if _OPEN_LOGS and name in _LOGGED:
+            sources = object.__getattribute__(self, "sources")
+            if name == "sections":   # the raw sections taken whole: every section file counts as read
+                _note("inputs", (f"{stem}.json" for stem in object.__getattribute__(self, "sections")))
+            else:
+                _note("inputs", sources.get(name, ()))
+        return object.__getattribute__(self, name)
 
     @classmethod
     def load(cls, inputs: str | Path | None = None, results: str | Path | None = None,
@@ -112,6 +161,9 @@ class BookConfig:
         external : folder of the real measured data sets (default: ``<inputs>/external``)
         study : folder of the study's store (chapter 10; default: ``<inputs>/study``)
         """
+        for name, folder in (("inputs", inputs), ("results", results), ("external", external), ("study", study)):
+            if folder is not None and not isinstance(folder, (str, Path)):
+                raise TypeError(f"{name} must be a folder (str or Path) or None, got {type(folder).__name__}")
         inputs = Path(PACKAGE_DATA if inputs is None else inputs).resolve()
         if not inputs.is_dir():
             raise FileNotFoundError(f"inputs folder {inputs} does not exist")
@@ -140,8 +192,11 @@ class BookConfig:
             plant=kind.params_type.from_dict(raw[stem], source=kind.params_file),
             reference=FilteredRandomParams.from_dict(raw["reference_random"], source="reference_random.json"),
             noise=NoiseParams.from_dict(raw["noise"], source="noise.json"),
-            paper=_frozen(raw["paper_results"]),
+            paper=validate_paper(raw["paper_results"]),
             sections=_frozen(sections),
+            sources=_frozen({"setup": ("setup.json",), "plant": ("setup.json", kind.params_file),
+                             "reference": ("reference_random.json",), "noise": ("noise.json",),
+                             "paper": ("paper_results.json",)}),
         )
 
     def with_results(self, results: str | Path) -> "BookConfig":
@@ -168,9 +223,11 @@ class BookConfig:
         With ``cls`` (a :class:`~frictionlib.params.ParameterSet`) the entry is
         parsed and validated into it; without, the raw JSON is returned.
         """
-        if name not in self.sections:
+        _note("inputs", (f"{name}.json",))
+        sections = object.__getattribute__(self, "sections")   # this one section, not all of them
+        if name not in sections:
             raise KeyError(f"the inputs folder {self.inputs} has no {name}.json")
-        d = self.sections[name]
+        d = sections[name]
         source = f"{name}.json"
         if key is not None:
             if not isinstance(d, dict) or key not in d:
@@ -181,6 +238,7 @@ class BookConfig:
     def external_path(self, *parts: str) -> Path:
         """A file or folder of the real data sets; an error naming it if it is missing."""
         path = self.external.joinpath(*parts)
+        _note("external", (Path(*parts).as_posix(),))
         if not path.exists():
             raise FileNotFoundError(f"{path} does not exist (the real data sets live in {self.external})")
         return path

@@ -21,6 +21,10 @@ import re
 import sys
 
 import numpy as np
+from frictionlib.book import style
+
+__all__ = ["SIG_FIGS", "setup", "format_float", "round_sig", "fingerprint", "rounded", "EMPTY_CELL",
+           "UNNUMBERED_CLASS", "table", "table_cells", "plus_minus", "glue_value", "glue"]
 
 from frictionlib import units
 
@@ -31,8 +35,6 @@ SIG_FIGS = 4
 def setup() -> None:
     """Fix print options for numpy, pandas and matplotlib (call once at the top of a chapter)."""
     import pandas as pd
-
-    from frictionlib.book import style
 
     np.set_printoptions(precision=4, suppress=True, linewidth=100, legacy=False)
     pd.set_option("display.precision", 4)

@@ -30,7 +30,7 @@ import types
 import numba
 import numpy as np
 
-from ..validation import as_finite_array, positive
+from ..validation import allocation, as_finite_array, positive, positive_int
 
 __all__ = ["FrictionModel", "batch_rows", "parameter_rows", "specialise"]
 
@@ -52,6 +52,9 @@ def parameter_rows(params, cls, size_attr: str):
     ``size_attr`` (number of elements or junctions), which every row must share
     so the kernel's state arrays are rectangular.
     """
+    if not isinstance(params, (cls, list, tuple)):
+        raise TypeError(f"params must be a {cls.__name__} or a non-empty sequence of {cls.__name__}, "
+                        f"got {type(params).__name__}")
     rows = [params] if isinstance(params, cls) else list(params)
     if not rows or not all(isinstance(p, cls) for p in rows):
         raise ValueError(f"params must be a {cls.__name__} or a non-empty sequence of {cls.__name__}")
@@ -98,16 +101,20 @@ class FrictionModel(abc.ABC):
         the largest friction the model holds before it slides under a slowly rising force."""
         return None
 
-    def check_batch(self, batch: int) -> None:
-        """Raise ValueError unless the parameter rows fit a batch of ``batch`` runs (1 or ``batch`` rows)."""
+    def check_batch(self, batch: int) -> int:
+        """``batch`` as an int: a positive integer, and 1 or the number of parameter rows (else an error)."""
+        batch = positive_int("batch", batch)
+        allocation(f"a state of batch {batch}", batch, "a smaller batch")
         if self.n_param_rows not in (1, batch):
             raise ValueError(
                 f"{type(self).__name__} holds {self.n_param_rows} parameter rows; batch must be "
                 f"1 or {self.n_param_rows}, got {batch}"
             )
+        return batch
 
     def step(self, state: tuple, dx, v, h: float) -> np.ndarray:
         """Advance every run by one step; return the friction force (N) per run."""
+        _check_state(state)
         dx = as_finite_array("dx", dx, ndim=1)
         v = as_finite_array("v", v, ndim=1)
         if dx.shape != v.shape or dx.shape[0] != state[0].shape[0]:
@@ -134,8 +141,16 @@ class FrictionModel(abc.ABC):
         self.check_batch(x2.shape[0])
         if state is None:
             state = self.initial_state(x2.shape[0])
+        _check_state(state)
+        if state[0].shape[0] != x2.shape[0]:
+            raise ValueError(f"state holds {state[0].shape[0]} runs, x {x2.shape[0]}")
         out = _driver(type(self).kernel)(self.params_tuple(), state, x2, h)
         return out[0] if squeeze else out
+
+
+def _check_state(state) -> None:
+    if not (isinstance(state, tuple) and state and all(isinstance(a, np.ndarray) and a.ndim >= 1 for a in state)):
+        raise TypeError(f"state must be the tuple of arrays of the model's initial_state, got {type(state).__name__}")
 
 
 _SPECIALISED: dict = {}

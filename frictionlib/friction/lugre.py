@@ -90,6 +90,9 @@ class LuGre(FrictionModel):
     kernel = _lugre_kernel
 
     def __init__(self, params: LuGreParams | list[LuGreParams] | tuple[LuGreParams, ...]):
+        if not isinstance(params, (LuGreParams, list, tuple)):
+            raise TypeError(f"params must be a LuGreParams or a non-empty sequence of LuGreParams, "
+                            f"got {type(params).__name__}")
         rows = [params] if isinstance(params, LuGreParams) else list(params)
         if not rows or not all(isinstance(p, LuGreParams) for p in rows):
             raise ValueError("params must be a LuGreParams or a non-empty sequence of LuGreParams")
@@ -115,5 +118,5 @@ class LuGre(FrictionModel):
         return self._params[0][:, 0].copy()
 
     def initial_state(self, batch: int = 1):
-        self.check_batch(batch)
+        batch = self.check_batch(batch)
         return (np.zeros(batch),)

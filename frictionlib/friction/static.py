@@ -13,7 +13,7 @@ import numba
 import numpy as np
 
 from ..params import ParameterSet
-from ..validation import nonnegative, positive
+from ..validation import instance, nonnegative, positive
 from .base import FrictionModel
 from .stribeck import stribeck, stribeck_magnitude
 
@@ -101,6 +101,7 @@ class _Memoryless(FrictionModel):
         return np.array([float(self.params.sigma2)])
 
     def initial_state(self, batch: int = 1):
+        batch = self.check_batch(batch)
         return (np.zeros(batch),)
 
 
@@ -110,7 +111,7 @@ class CoulombViscous(_Memoryless):
     kernel = _coulomb_viscous_kernel
 
     def __init__(self, params: CoulombViscousParams):
-        self.params = params
+        self.params = instance("params", params, CoulombViscousParams)
         self._params_tuple = (_column(params.Fc), _column(params.sigma2))
 
     def break_away_force(self) -> np.ndarray:
@@ -124,7 +125,7 @@ class StaticStribeck(_Memoryless):
     kernel = _stribeck_kernel
 
     def __init__(self, params: StribeckParams):
-        self.params = params
+        self.params = instance("params", params, StribeckParams)
         self._params_tuple = tuple(_column(x) for x in (params.Fc, params.Fs, params.Vs, params.delta,
                                                          params.sigma2))
 

@@ -35,7 +35,7 @@ Parameters and starting point:
 
 Intervals (``n_model_bootstrap`` > 0): a bootstrap that keeps the position's
 quantisation. The measured position is known only to within the record's
-resolution ``q`` (:attr:`~frictionlib.identification.records.MotionRecord.resolution`),
+resolution ``q`` (:attr:`~frictionlib.identification.motion_record.MotionRecord.resolution`),
 and with stiff presliding that, not the force noise, limits the
 stiffnesses: a fit along the quantised position is biased. A replicate
 takes a plausible true path, the measured position plus uniform errors in
@@ -69,8 +69,11 @@ from ..friction.lugre import LuGre, LuGreParams
 from ..validation import instance
 from .gms_fit import fit_maxwell_slip
 from .records import MotionRecord, RecordSettings, Segmentation, check_settings, segment_record
-from .smc_variables import Estimate
+from .bootstrap import Estimate
 from .static_maps import StaticMaps
+
+__all__ = ["ModelFit", "fit_gms", "fit_lugre", "Validation", "validate", "basic_interval", "reversal_curve",
+           "GMS_STREAM", "LUGRE_STREAM", "MAX_NFEV", "MAX_NFEV_REFIT", "DIFF_STEP"]
 
 #: bootstrap stream ids (with the caller's seed) of the two fits
 GMS_STREAM, LUGRE_STREAM = 4, 5
@@ -84,12 +87,22 @@ DIFF_STEP = 1e-4
 class ModelFit:
     """A GMS or LuGre fitted to a record (module docstring).
 
-    kind : "GMS" or "LuGre"; params : :class:`~frictionlib.friction.GMSParams` or
-        :class:`~frictionlib.friction.LuGreParams`; offset : the constant force added to the model's
-    mass : the mass behind the fitted target (``None``: measured friction)
-    warmup : samples of the fitted record left out of the residual
-    rms, nrmse : residual on the fitted record (force unit; RMS / std of the target)
-    replicates : parameter name -> bootstrap values (empty without ``n_model_bootstrap``)
+    Parameters
+    ----------
+    kind
+        "GMS" or "LuGre"
+    params
+        :class:`~frictionlib.friction.gms.GMSParams` or :class:`~frictionlib.friction.lugre.LuGreParams`
+    offset
+        the constant force added to the model's force
+    mass
+        the mass behind the fitted target (``None``: measured friction)
+    warmup
+        samples of the fitted record left out of the residual
+    rms, nrmse
+        residual on the fitted record (force unit; RMS / std of the target)
+    replicates
+        parameter name -> bootstrap values (empty without ``n_model_bootstrap``)
     """
 
     kind: str
@@ -118,12 +131,13 @@ class ModelFit:
         return _named(self.kind, self.params, self.offset)
 
     def estimates(self) -> dict:
-        """Parameter name -> :class:`~frictionlib.identification.smc_variables.Estimate` with the basic
+        """Parameter name -> :class:`~frictionlib.identification.bootstrap.Estimate` with the basic
         bootstrap interval (module docstring; NaN spread without bootstrap)."""
         return {name: basic_interval(value, self.replicates.get(name, []), self.confidence, _scale(name))
                 for name, value in self.values().items()}
 
     def table(self) -> pd.DataFrame:
+        """The fitted parameters with their units and basic bootstrap intervals (NaN without replicates)."""
         f, x = self.force_unit, self.position_unit
         units = {"Fc": f, "Fs": f, "offset": f, "Vs": f"{x}/s", "vs": f"{x}/s", "delta": "-", "C": f"{f}/s",
                  "sigma2": f"{f} s/{x}", "sigma1": f"{f} s/{x}", "sigma0": f"{f}/{x}", "stiffness": f"{f}/{x}"}
@@ -350,10 +364,7 @@ def fit_gms(record: MotionRecord, maps: StaticMaps, settings: RecordSettings | N
               sigma2]
     lower = [*np.log(k0) - 12, *np.full(n - 1, -20.0), np.log(fc) - 5, np.log(c0) - 20, 0.0]
     upper = [*np.log(k0) + 12, *np.full(n - 1, 20.0), np.log(fc) + 5, np.log(c0) + 5, np.inf]
-    if stribeck:
-        theta0 += [np.log(stribeck[0]), np.log(stribeck[1])]
-        lower += [np.log(fc) - 5, np.log(stribeck[1]) - 10]
-        upper += [np.log(fc) + 5, np.log(stribeck[1]) + 10]
+    _add_stribeck(theta0, lower, upper, stribeck, fc)
 
     def build(t):
         logits = np.concatenate([[0.0], t[n:2 * n - 1]])
@@ -380,10 +391,7 @@ def fit_lugre(record: MotionRecord, maps: StaticMaps, settings: RecordSettings |
     theta0 = [np.log(sigma0), 0.0, sigma2, np.log(fc)]
     lower = [np.log(sigma0) - 12, 0.0, 0.0, np.log(fc) - 5]
     upper = [np.log(sigma0) + 12, np.inf, np.inf, np.log(fc) + 5]
-    if stribeck:
-        theta0 += [np.log(stribeck[0]), np.log(stribeck[1])]
-        lower += [np.log(fc) - 5, np.log(stribeck[1]) - 10]
-        upper += [np.log(fc) + 5, np.log(stribeck[1]) + 10]
+    _add_stribeck(theta0, lower, upper, stribeck, fc)
 
     def build(t):
         Fc = np.exp(t[3])
@@ -392,6 +400,15 @@ def fit_lugre(record: MotionRecord, maps: StaticMaps, settings: RecordSettings |
 
     problem = _problem("LuGre", build, theta0, lower, upper, record, target, warmup, scale, settings, offset)
     return _fit(problem, settings, LUGRE_STREAM, seg, record, (record.position_unit, record.force_unit))
+
+
+def _add_stribeck(theta0: list, lower: list, upper: list, stribeck, fc: float) -> None:
+    """Append, with a Stribeck start ``(Fs, Vs)``, the log Stribeck level and speed to the start and the bounds
+    (in place)."""
+    if stribeck:
+        theta0 += [np.log(stribeck[0]), np.log(stribeck[1])]
+        lower += [np.log(fc) - 5, np.log(stribeck[1]) - 10]
+        upper += [np.log(fc) + 5, np.log(stribeck[1]) + 10]
 
 
 def _problem(kind, build, theta0, lower, upper, record, target, warmup, scale, settings, offset) -> _Problem:
@@ -443,6 +460,7 @@ class Validation:
         return self.errors()[1]
 
     def table(self) -> pd.DataFrame:
+        """The RMS and normalised RMS errors over the whole record and per regime (sliding, transition, dwell)."""
         rows = []
         for regime in (None, "sliding", "transition", "dwell"):
             rms, nrmse, n = self.errors(regime)

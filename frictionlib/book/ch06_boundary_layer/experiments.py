@@ -53,6 +53,14 @@ from frictionlib.references import FilteredRandomParams, Reference, filtered_ran
 from frictionlib.simulate import SimulationResult, simulate
 from frictionlib.stats import interval, paired_ratio
 from frictionlib.validation import instance, nonnegative, positive, positive_int, seed, seeds
+from frictionlib.book.scorecard import quantity_table
+
+__all__ = ["SECTION", "SWEEP", "COMPARISON", "BOUND", "SCORECARD", "CONDITIONS", "CONDITION_LABELS", "LAWS",
+           "RECORD", "BoundaryLayerSettings", "settings", "switching_smc", "paper_thickness",
+           "paper_boundary_layer", "switching_gains", "sampling_step", "recommended_boundary_layer",
+           "sweep_widths", "after", "regime_velocity", "run_metrics", "width_sweep",
+           "paper_width_comparison", "bounded_disturbance", "error_bound_check", "scorecard_rows",
+           "produce_boundary_layer", "Figure9Result", "figure9"]
 
 #: the chapter's settings file (an input section of the configuration)
 SECTION = "boundary_layer"
@@ -370,16 +378,14 @@ def scorecard_rows(comparison: pd.DataFrame) -> list[tuple]:
                                                   sw["control_tv_N_per_s"].to_numpy()))]
 
 
-_WHY = "switching law: a last-bit sign flip can move a run's error and chattering measures"
 
 
 @pipeline.step("boundary_layer", produces=[
-    pipeline.Product(SWEEP, rtol=1e-6, why=_WHY), pipeline.Product(COMPARISON, rtol=1e-6, why=_WHY),
-    pipeline.Product(BOUND, rtol=1e-6, why="sampled layers below delta/2 chatter like the switching law"),
-    pipeline.Product(SCORECARD, rtol=1e-6, why=_WHY)], needs=["tuning"])
+    SWEEP, COMPARISON,
+    BOUND,
+    SCORECARD], needs=["tuning"])
 def produce_boundary_layer(config) -> None:
     """The width sweep (true state, noisy + Kalman), the comparison at the paper's width, the error bound."""
-    from frictionlib.book.scorecard import quantity_table
 
     s = settings(config)
     params, plant = switching_smc(config), config.book_plant()

@@ -46,6 +46,10 @@ from frictionlib.units import MM
 from frictionlib.validation import instance, positive
 from frictionlib.book.ch08_adaptive_smc.settings import AdaptiveSMCSettings, StepChange
 
+__all__ = ["ControllerInputs", "controller_inputs", "ControllerSetup", "controller_setup",
+           "step_change_reference", "settling_time", "V1Tracking", "v1_tracking", "family_references",
+           "whole_record_v1", "window_study", "band_schedules"]
+
 
 @dataclass(frozen=True)
 class ControllerInputs:
@@ -180,8 +184,9 @@ def step_change_reference(step: StepChange, period: float) -> Reference:
     tau = np.where(after, t - step.step_time, t)
     amp = np.where(after, a2, a1)
     omega = 2 * np.pi * np.where(after, f2, f1)
+    # a step of amplitude and frequency: the position jumps at the change, so the samples are desired states
     return Reference(t, (amp * np.sin(omega * tau))[None], (amp * omega * np.cos(omega * tau))[None],
-                     (-amp * omega ** 2 * np.sin(omega * tau))[None])
+                     (-amp * omega ** 2 * np.sin(omega * tau))[None], trajectory=False)
 
 
 def settling_time(t, value, target: float, tolerance: float, after: float) -> float:

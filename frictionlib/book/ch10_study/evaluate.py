@@ -45,6 +45,14 @@ from frictionlib.metrics import total_variation_rate
 from frictionlib.plant import Plant
 from frictionlib.references import FilteredRandomParams, Reference, filtered_random
 from frictionlib.uncertainty_band import V1Law, design_v1
+from frictionlib.book.ch03_smc_tuning.steps import read_smc_variables
+from frictionlib.book.ch03_smc_tuning.tuning import TuningProtocol
+from frictionlib.book.loop import SETTINGS, LoopSettings
+
+__all__ = ["StudyBase", "AsperityStudyBase", "VALIDATION_ONLY", "base_from_config", "substeps_for",
+           "gain_grid", "plant_params", "asperity_params", "plant_friction", "feedforward_params",
+           "reference_params", "smc_params", "tune", "P", "PFF", "SMC", "RUNS", "evaluate_chunk",
+           "quantities"]
 
 
 @dataclass(frozen=True)
@@ -87,9 +95,6 @@ VALIDATION_ONLY = ("validation",)
 
 def base_from_config(config, space) -> StudyBase:
     """The study's shared inputs from the book's configuration and the space's settings."""
-    from frictionlib.book.loop import SETTINGS, LoopSettings
-    from frictionlib.book.ch03_smc_tuning.steps import read_smc_variables
-    from frictionlib.book.ch03_smc_tuning.tuning import TuningProtocol
 
     protocol = TuningProtocol.from_config(config)
     return StudyBase(gms=config.results.identified_gms(),
