@@ -1,4 +1,4 @@
-"""What chapter 8 shows: its tables in display units and the numbers its prose quotes.
+"""What chapter 8 shows: its tables in display units (the numbers its prose quotes are :mod:`.numbers`).
 
 The held-out numbers come from the stored products of the step ``adaptive_smc``
 (:class:`~.held_out.HeldOutResults`); the setup, the step-change check and the
@@ -13,7 +13,7 @@ from frictionlib.units import MM, UM, UM_LABEL
 from frictionlib.book.ch08_adaptive_smc.held_out import BASELINE
 from frictionlib.book.ch08_adaptive_smc.settings import CONTROLLERS
 
-__all__ = ["RMS_COLUMNS", "SHORT", "tracking_table", "window_table", "rms_table", "overall_table", "numbers"]
+__all__ = ["RMS_COLUMNS", "SHORT", "tracking_table", "window_table", "rms_table", "overall_table"]
 
 #: the columns of the per-family error table (clean)
 RMS_COLUMNS = ("fixed SMC", "adaptive SMC", "fixed SMC, consistent", "adaptive SMC, consistent", "P+FF")
@@ -84,103 +84,3 @@ def overall_table(held) -> pd.DataFrame:
         rows.append(row)
     return pd.DataFrame(rows).astype(object)
 
-
-def numbers(held, settings, setup, tracking, window: pd.DataFrame, noise, reference) -> dict:
-    """Every number chapter 8's prose quotes: glue name -> (value in the unit the prose states, significant figures),
-    and the family names the prose pastes (strings; ``reference`` is the paper's, whose type one family repeats)."""
-    fam = [f.name for f in settings.families]
-    kinds = {f.name: f for f in settings.families}
-    rnd = [f for f in settings.families if f.random]
-    design = next(f.name for f in rnd if np.isclose(f.parameters["cutoff_frequency"], reference.cutoff_frequency)
-                  and np.isclose(f.parameters["rms_amplitude"], reference.rms_amplitude))
-    small = min(rnd, key=lambda f: f.parameters["rms_amplitude"]).name
-    large = max(rnd, key=lambda f: f.parameters["rms_amplitude"]).name
-    slow = min(rnd, key=lambda f: f.parameters["cutoff_frequency"]).name
-    fast = max(rnd, key=lambda f: f.parameters["cutoff_frequency"]).name
-    sine = next(f.name for f in settings.families if f.kind == "sinusoid")
-    p2p = next(f.name for f in settings.families if f.kind == "point_to_point")
-    fr = held.families.set_index(["condition", "family", "controller"])
-
-    def ratio(c, family="all", versus=BASELINE, condition="clean", measure="rms"):
-        return held.ratio(c, versus, family, condition, measure)
-
-    def val(family, c, column, condition="clean"):
-        return float(fr.loc[(condition, family, c), column])
-
-    out, text = {}, {"fam_design": design, "fam_small": small, "fam_large": large, "fam_slow": slow,
-                     "fam_fast": fast, "fam_sine": sine, "fam_p2p": p2p}
-
-    def put_ratio(name, *args, **kw):
-        out[name], out[name + "_low"], out[name + "_high"] = ratio(*args, **kw)
-
-    step = settings.step_change
-    rms_rec, rev_rec = tracking.records["rms"], tracking.records["reversal"]
-    before = (rms_rec.t >= tracking.window) & (rms_rec.t < step.step_time)
-    out.update({
-        "window_s": settings.window, "rest_um": settings.rest_amplitude * UM,
-        "fixed_v1": setup.fixed_v1 * MM, "stored_v1": setup.stored_v1 * MM,
-        "fp_steady": setup.fixed.sliding_uncertainty, "fp_consistent": setup.consistent.sliding_uncertainty,
-        "calibration": setup.inputs.calibration, "switching_step": setup.switching_velocity_step * MM,
-        "step_a1_mm": step.amplitudes[0] * MM, "step_f1": step.frequencies[0], "step_a2_mm": step.amplitudes[1] * MM,
-        "step_f2": step.frequencies[1], "step_time": step.step_time, "step_tol_pct": 100 * step.tolerance,
-        "settle_rms": tracking.settling["rms"], "settle_reversal": tracking.settling["reversal"],
-        "wander_rms_pct": 100 * np.max(np.abs(rms_rec.presliding_velocity[0][before] / tracking.targets[0] - 1)),
-        "wander_reversal_pct": 100 * np.max(np.abs(rev_rec.presliding_velocity[0][before] / tracking.targets[0] - 1)),
-        "periods_in_window": settings.window * step.frequencies[0],
-        "duration": settings.duration, "evaluation_start": settings.evaluation_start,
-        "runs_per_family": settings.runs_per_family, "disturbance_pct": 100 * noise.disturbance_fraction,
-        "design_rms_mm": kinds[design].parameters["rms_amplitude"] * MM,
-        "small_rms_mm": kinds[small].parameters["rms_amplitude"] * MM,
-        "large_rms_mm": kinds[large].parameters["rms_amplitude"] * MM,
-        "slow_cutoff": kinds[slow].parameters["cutoff_frequency"],
-        "fast_cutoff": kinds[fast].parameters["cutoff_frequency"],
-        "n_families": len(fam), "n_clean_runs": int((held.runs["condition"] == "clean").sum() / len(CONTROLLERS)),
-    })
-    w = window.set_index(["family", "window_s"])
-    longest = max(settings.window_study)
-    sine_f = kinds[sine].parameters["frequency"]
-    out.update({"sine_window_periods": settings.window * sine_f,
-                "sine_q10": w.loc[(sine, settings.window), "q10"], "sine_q90": w.loc[(sine, settings.window), "q90"],
-                "sine_long_q10": w.loc[(sine, longest), "q10"], "sine_long_q90": w.loc[(sine, longest), "q90"],
-                "longest_window": longest,
-                "fixed_over_whole_min": window["fixed_over_whole"].min(),
-                "fixed_over_whole_max": window["fixed_over_whole"].max()})
-    # the paper's design
-    for key, family in (("large", large), ("fast", fast), ("design", design), ("small", small), ("slow", slow),
-                        ("sine", sine), ("p2p", p2p)):
-        put_ratio(f"ad_{key}", "adaptive SMC", family, "fixed SMC")
-        out[f"ad_{key}_max"] = ratio("adaptive SMC", family, "fixed SMC", measure="max")[0]
-        put_ratio(f"con_{key}", "adaptive SMC, consistent", family, "fixed SMC, consistent")
-        out[f"con_{key}_dist"] = ratio("adaptive SMC, consistent", family, "fixed SMC, consistent", "disturbed")[0]
-        out[f"v1_adaptive_{key}"] = val(family, "adaptive SMC", "v1_mean_m_per_s") * MM
-        out[f"viol_fixed_{key}_pct"] = 100 * val(family, "fixed SMC", "band_violation_fraction")
-        out[f"viol_adaptive_{key}_pct"] = 100 * val(family, "adaptive SMC", "band_violation_fraction")
-        out[f"ff_{key}"] = ratio("P+FF", family)[0]
-    put_ratio("ad_all", "adaptive SMC", "all", "fixed SMC")
-    put_ratio("ad_all_dist", "adaptive SMC", "all", "fixed SMC", "disturbed")
-    put_ratio("con_all", "adaptive SMC, consistent", "all", "fixed SMC, consistent")
-    put_ratio("con_all_dist", "adaptive SMC, consistent", "all", "fixed SMC, consistent", "disturbed")
-    put_ratio("cons_fixed_all", "fixed SMC, consistent")
-    put_ratio("cons_adaptive_all", "adaptive SMC, consistent")
-    put_ratio("cal_fixed_all", "fixed SMC, calibrated")
-    put_ratio("cal_adaptive_all", "adaptive SMC, calibrated")
-    put_ratio("cal_design", "adaptive SMC, calibrated", design, "fixed SMC, calibrated")
-    for key, family in (("large", large), ("fast", fast)):
-        out[f"cal_{key}"] = ratio("adaptive SMC, calibrated", family, "fixed SMC, calibrated")[0]
-        out[f"cal_{key}_max"] = ratio("adaptive SMC, calibrated", family, "fixed SMC, calibrated", measure="max")[0]
-        out[f"cal_{key}_tv"] = ratio("adaptive SMC, calibrated", family, "fixed SMC, calibrated", measure="tv")[0]
-    cal = [ratio("fixed SMC, calibrated", f)[0] for f in fam]
-    cons = [ratio("fixed SMC, consistent", f)[0] for f in fam]
-    out.update({"cal_families_better": int(np.sum(np.array(cal) < 1)),
-                "cons_families_better": int(np.sum(np.array(cons) < 1)),
-                "cons_tv_factor": ratio("fixed SMC, consistent", measure="tv")[0],
-                "sine_adaptive_um": val(sine, "adaptive SMC", "rms_error_m") * UM,
-                "sine_whole_um": val(sine, "whole-record SMC", "rms_error_m") * UM,
-                "sine_fixed_um": val(sine, "fixed SMC", "rms_error_m") * UM,
-                "sine_ff_um": val(sine, "P+FF", "rms_error_m") * UM,
-                "whole_all": ratio("whole-record SMC")[0]})
-    ffr = [ratio("P+FF", f.name)[0] for f in rnd]
-    out.update({"ff_random_min": min(ffr), "ff_random_max": max(ffr)})
-    numbers_ = {k: (float(v), 2 if k.endswith("_pct") else 3) for k, v in out.items() if np.isfinite(v)}
-    numbers_.update({k: (v, None) for k, v in text.items()})
-    return numbers_
