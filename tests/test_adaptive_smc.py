@@ -85,7 +85,7 @@ def test_point_to_point_moves_dwells_and_derivatives():
     (dict(distance=[1e-3, 2e-3], move_duration=[0.5, 0.5, 0.5]), "broadcast"),
     (dict(duration=0.0), "duration")])
 def test_point_to_point_validation(kwargs, name):
-    args = dict(distance=1e-3, move_duration=0.5, dwell_duration=1.0, duration=4.0)
+    args = dict(distance=1e-3, move_duration=0.5, dwell_duration=1.0, duration=4.0, period=1e-3)
     args.update(kwargs)
     with pytest.raises(ValueError, match=name):
         point_to_point(**args)
