@@ -10,8 +10,32 @@ from dataclasses import dataclass
 
 import pandas as pd
 
-__all__ = ["PreslidingNumbers", "presliding_numbers", "RecordNumbers", "record_numbers", "ModelNumbers",
+__all__ = ["MapNumbers", "map_numbers", "PreslidingNumbers", "presliding_numbers", "RecordNumbers", "record_numbers", "ModelNumbers",
            "model_numbers", "DesignNumbers", "design_numbers", "LoopNumbers", "loop_numbers"]
+
+
+@dataclass(frozen=True)
+class MapNumbers:
+    """What the screw drives' model selection chose (``real_drive_maps.csv``).
+
+    Attributes
+    ----------
+    directions : int
+        The direction maps fitted (each drive's ``+`` and ``-``).
+    stribeck : int
+        Those among them whose speed levels resolve a Stribeck term that the F-test keeps.
+    """
+
+    directions: int
+    stribeck: int
+
+
+def map_numbers(maps: pd.DataFrame) -> MapNumbers:
+    """The :class:`MapNumbers` of the drive maps table (columns ``drive``, ``map``, ``direction``)."""
+    one_way = maps[maps["direction"].isin(["+", "-"])]
+    pairs = one_way[["drive", "direction"]].drop_duplicates()
+    stribeck = one_way.loc[one_way["map"] == "Stribeck", ["drive", "direction"]].drop_duplicates()
+    return MapNumbers(directions=len(pairs), stribeck=len(stribeck))
 
 
 @dataclass(frozen=True)
