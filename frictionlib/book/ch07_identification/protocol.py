@@ -38,7 +38,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from frictionlib.disturbances import gaussian_input_disturbance, position_noise, quantize
-from frictionlib.friction.asperity import AsperityModel
 from frictionlib.identification.smc_variables import IdentificationSettings, MeasuredRuns
 from frictionlib.params import ParameterSet
 from frictionlib.plant import simulate_open_loop
@@ -228,8 +227,8 @@ def run_protocol(config, settings: ChapterSettings) -> dict:
     out = {"sliding": [], "break_away": [], "sinusoids": []}
     first = 0
 
-    def surface(n):
-        return AsperityModel.from_seeds(plant, surface_seeds(plant, exp, first, n))
+    def surface(n):      # the book's plant, one independent surface per run (the plant table's population)
+        return config.friction_model(surface_seeds(plant, exp, first, n))
 
     def record(name, xs, us, fs, commanded):
         nonlocal first
