@@ -125,3 +125,13 @@ def test_the_api_page_is_the_books_last_page_outside_the_numbered_chapters():
     last = toc["parts"][-1]
     assert [c["file"] for c in last["chapters"]][-1] == API_PAGE.stem
     assert not last.get("numbered"), "the API page must not get a chapter number"
+
+
+BOOK_MODULES = sorted(m.name for m in pkgutil.walk_packages(importlib.import_module(BOOK).__path__, BOOK + ".")
+                      if not any(part.startswith("_") for part in m.name.split(".")))
+
+
+@pytest.mark.parametrize("name", [BOOK] + BOOK_MODULES)
+def test_a_book_module_declares_its_public_names_in_all(name):
+    problems = all_problems(importlib.import_module(name))
+    assert not problems, "\n".join(problems)

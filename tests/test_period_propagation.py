@@ -81,3 +81,9 @@ def test_chapter9_v1_design_uses_the_period_of_setup_json(config, monkeypatch):
     tribo = SimpleNamespace(fits={"second half": SimpleNamespace(smc=SimpleNamespace(designed_v1=designed_v1))})
     table = ch09_tribometer.v1_design_table(config, tribo)
     assert seen == [PERIOD] and len(table) == len(config.reference.seeds)
+
+
+def test_the_study_point_of_the_book_takes_the_period_of_setup_json(config):
+    from frictionlib.book.ch10_study.space import space_from_config
+
+    assert space_from_config(config).book_setup()["control_period"] == PERIOD

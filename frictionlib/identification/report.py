@@ -23,6 +23,7 @@ import warnings
 
 import numpy as np
 
+from .map_selection import DIRECTION_MODELS
 from .model_fit import validate
 from .motion_record import MotionRecord
 from .outcomes import IdentificationWarning, identified, warn
@@ -70,6 +71,8 @@ def _maps(ident: RecordIdentification, fu: str, su: str) -> dict:
            "groups": groups, "points": int(maps.points.speed.size)}
     if "dFc" in maps.asymmetry:
         out["Fc+ - Fc-"] = _estimate(maps.asymmetry["dFc"], fu)
+        # the per-direction fits' difference, shown also where the selection kept one map for both directions
+        out["asymmetry selected"] = maps.direction_model != DIRECTION_MODELS[0]
     return out
 
 
@@ -175,7 +178,8 @@ def format_report(report: dict) -> str:
         lines.append(f"  {group}: {g['map']}")
         lines += ["  " + _line(name, q) for name, q in g["parameters"].items()]
     if "Fc+ - Fc-" in report["maps"]:
-        lines.append("  " + _line("Fc+ - Fc-", report["maps"]["Fc+ - Fc-"]))
+        name = "Fc+ - Fc-" if report["maps"]["asymmetry selected"] else "Fc+ - Fc- (per-direction fits, not selected)"
+        lines.append("  " + _line(name, report["maps"]["Fc+ - Fc-"]))
     lines.append(f"  why: {report['maps']['why']}")
     lines.append("SMC variables:")
     lines += [_line(name, q) for name, q in report["smc"].items()]

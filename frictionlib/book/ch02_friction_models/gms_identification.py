@@ -221,11 +221,13 @@ def clamp_feedforward(config) -> PFeedforwardParams:
 @pipeline.step("gms_identified", produces=["gms_identified.json"])
 def produce_identified_gms(config) -> None:
     """The GMS the feedforward uses, identified from the book's plant (chapter 2)."""
-    result = identify_gms(config.friction_model(), DEFAULT_N_ELEMENTS, GMSExperimentSettings())
+    # the simulated experiments step at the book's plant step (setup.json: control period / sub-steps)
+    settings = GMSExperimentSettings(h=config.setup.plant_step)
+    result = identify_gms(config.friction_model(), DEFAULT_N_ELEMENTS, settings)
     table = result.residuals.set_index("experiment")
     description = (
         f"GMS identified from the {config.setup.plant} plant by frictionlib.identification.gms_fit.identify_gms "
-        f"(n_elements={DEFAULT_N_ELEMENTS}, default GMSExperimentSettings): steady sliding -> Fc, Fs, Vs, "
+        f"(n_elements={DEFAULT_N_ELEMENTS}, GMSExperimentSettings at the plant step of setup.json): steady sliding -> Fc, Fs, Vs, "
         "delta, sigma2; virgin presliding curve -> k, alpha; speed step -> C. Relative RMS residuals: "
         + ", ".join(f"{exp} {row.relative:.3g}" for exp, row in table.iterrows()))
     config.results.write_params("gms_identified.json", result.params, description=description)

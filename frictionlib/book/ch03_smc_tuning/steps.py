@@ -30,6 +30,7 @@ from frictionlib.friction.gms import GMS
 from frictionlib.book.pipeline import Product
 from frictionlib.book.ch03_smc_tuning.checks import figure_run, offset_sweep
 from frictionlib.book.loop import TrackingLoop
+from frictionlib.book.schemes import label
 from frictionlib.book.ch03_smc_tuning.smc_design import SMCVariables, plant_smc_variables
 from frictionlib.book.ch03_smc_tuning.table2 import Table2Settings, run_schemes, scorecard_rows, summary
 from frictionlib.book.ch03_smc_tuning.tuning import GAIN_SCHEMES, CandidateRuns, TuningProtocol, gain_lines, smc_sweep_table, trace_table, tune_all, tuned_entries
@@ -67,12 +68,12 @@ def produce_tuning(config) -> None:
     runs = CandidateRuns(loop, seeds[:protocol.n_tuning_seeds])
     results = tune_all(runs, variables, protocol)
     lines = gain_lines(runs, {k: results[k].params for k in GAIN_SCHEMES}, protocol)
-    config.results.write_json(TUNED, tuned_entries(results, protocol, loop, runs.seeds))
+    config.results.write_json(TUNED, tuned_entries(results, protocol, loop, runs.seeds, config.setup.plant))
     config.results.write_csv("tuning_trace.csv", trace_table(results))
     config.results.write_csv("tuning_gain_lines.csv", lines)
     config.results.write_csv("tuning_smc_sweeps.csv", smc_sweep_table(results["SMC"], runs.seeds))
     config.results.write_json(SMC_VARIABLES, {
-        "description": "The SMC's friction variables derived from the asperity plant by the pipeline step "
+        "description": f"The SMC's friction variables derived from the {config.setup.plant} plant by the pipeline step "
                        "'tuning' (frictionlib.book.ch03_smc_tuning.smc_design; SI units): v1 from the v1 law at "
                        "the design references, F_s and f_p from the steady-sliding envelope, f_s from the "
                        "break-away capacity.",
@@ -106,7 +107,7 @@ def produce_table2(config) -> None:
     rows = scorecard_rows(table) + [("fig7.drawn", float(figure.p_largest))]
     for key in ("P", "P_feedforward"):
         p = tuned[key]
-        rows.append((f"tuning.{'P' if key == 'P' else 'P+FF'}.spectral_radius",
+        rows.append((f"tuning.{label(key)}.spectral_radius",
                      float(stability.spectral_radius(p.proportional_gain, p.derivative_gain, **loop.linear_loop))))
     rows.append(("tuning.SMC.bandwidth_period", float(tuned["SMC"].bandwidth) * loop.period))
     config.results.write_csv("scorecard_tracking.csv", scorecard.quantity_table(rows))

@@ -463,12 +463,14 @@ def smc_sweep_table(tuning: SMCTuning, seeds) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True)
 
 
-def tuned_entries(results: Mapping, protocol: TuningProtocol, loop: TrackingLoop, seeds) -> dict:
-    """``controllers_tuned.json``: the registry's JSON (name -> {"type": ..., params}) with how each was found."""
+def tuned_entries(results: Mapping, protocol: TuningProtocol, loop: TrackingLoop, seeds,
+                  plant: str = "asperity") -> dict:
+    """``controllers_tuned.json``: the registry's JSON (name -> {"type": ..., params}) with how each was found
+    (``plant``: the name of the plant the loop runs on, for the description)."""
     fmt = lambda x: f"{x:.4g}"  # noqa: E731
     entries = {"description": (
         f"Tuned controller parameter sets (SI units), written by the pipeline step 'tuning' "
-        f"(frictionlib.book.ch03_smc_tuning.tuning) on the asperity plant with m = {loop.mass:g} kg, "
+        f"(frictionlib.book.ch03_smc_tuning.tuning) on the {plant} plant with m = {loop.mass:g} kg, "
         f"T = {loop.period:g} s, {loop.substeps} plant steps per period. Objective: mean RMS error (after the "
         f"reference transient) over the reference seeds {list(seeds)}. Admissible PD gains: the sampled linear "
         f"loop (mass, viscous term, zero-order hold) is stable with a sensitivity peak M_s <= "

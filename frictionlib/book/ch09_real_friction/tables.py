@@ -224,7 +224,7 @@ def table3_display(table3: pd.DataFrame, card: pd.DataFrame) -> pd.DataFrame:
     t = table3.set_index(["scheme", "measure"])
     for key, claim in TABLE3_CLAIMS.items():
         r = t.loc[(key, "rms")]
-        rows.append({"scheme": "P+FF" if key == "P_feedforward" else key,
+        rows.append({"scheme": label(key),
                      "noise-free (µm)": r["noise_free"] * UM,
                      "disturbed (µm)": with_interval(r["disturbed"] * UM, r["disturbed_low"] * UM,
                                                      r["disturbed_high"] * UM),

@@ -34,7 +34,8 @@ import socket
 from frictionlib.book.ch10_study.evaluate import RUNS, StudyBase, evaluate_chunk, gain_grid
 from frictionlib.book.ch10_study.store import StudyStore, setup_key
 
-__all__ = ["SCHEDULER_ENV", "SERIAL", "chunks", "client_for", "LazyClient", "pending", "run_setups"]
+__all__ = ["SCHEDULER_ENV", "SERIAL", "CONNECT_TIMEOUT", "SchedulerUnreachable", "check_scheduler", "chunks", "client_for",
+           "LazyClient", "pending", "run_setups"]
 
 #: the environment variable naming a dask scheduler address
 SCHEDULER_ENV = "FRICTIONLIB_DASK_SCHEDULER"

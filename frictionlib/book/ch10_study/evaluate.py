@@ -326,22 +326,23 @@ def quantities(record: dict) -> dict:
     for name in (P, PFF, SMC):
         for m in ("rms", "max"):
             q[f"table2.{name}.{m}"] = _interval(r[name][m])
-    q["table2.ratio.P/SMC.rms"] = _ratio(r["P"]["rms"], r["SMC"]["rms"])
-    q["table2.ratio.P+FF/SMC.rms"] = _ratio(r["P+FF"]["rms"], r["SMC"]["rms"])
+    q[f"table2.ratio.{P}/{SMC}.rms"] = _ratio(r[P]["rms"], r[SMC]["rms"])
+    q[f"table2.ratio.{PFF}/{SMC}.rms"] = _ratio(r[PFF]["rms"], r[SMC]["rms"])
     for name in (PFF, SMC):
         for m in ("rms", "max"):
             q[f"table3.{name}.ratio_{m}"] = _ratio(r[f"{name}.noisy"][m], r[name][m])
             q[f"table3.{name}.{m}"] = _interval(r[f"{name}.noisy"][m])
-    a = np.asarray(r["P+FF.noisy"]["rms"]) / np.asarray(r["P+FF"]["rms"])
-    b = np.asarray(r["SMC.noisy"]["rms"]) / np.asarray(r["SMC"]["rms"])
-    q["table3.ratio.P+FF/SMC"] = _interval(a / b) if np.all(np.isfinite(a / b)) else (math.nan,) * 3
-    q["bl.rms"] = _interval(r["SMC.layer"]["rms"])
-    q["bl.max"] = _interval(r["SMC.layer"]["max"])
-    q["bl.ratio_rms"] = _ratio(r["SMC.layer"]["rms"], r["SMC"]["rms"])
-    q["bl.ratio_max"] = _ratio(r["SMC.layer"]["max"], r["SMC"]["max"])
-    q["bl.chattering_ratio"] = _ratio(r["SMC.layer"]["tv"], r["SMC"]["tv"])
-    first = {k: r[k]["rms"][0] for k in ("P", "P+FF", "SMC")}
-    q["fig7.drawn"] = (float(first["P"] >= max(first.values()) and math.isfinite(first["P"])),)
-    fig8 = (r["P+FF.noisy"]["rms"][0] / r["P+FF"]["rms"][0]) > (r["SMC.noisy"]["rms"][0] / r["SMC"]["rms"][0])
+    a = np.asarray(r[f"{PFF}.noisy"]["rms"]) / np.asarray(r[PFF]["rms"])
+    b = np.asarray(r[f"{SMC}.noisy"]["rms"]) / np.asarray(r[SMC]["rms"])
+    q[f"table3.ratio.{PFF}/{SMC}"] = _interval(a / b) if np.all(np.isfinite(a / b)) else (math.nan,) * 3
+    layer = f"{SMC}.layer"
+    q["bl.rms"] = _interval(r[layer]["rms"])
+    q["bl.max"] = _interval(r[layer]["max"])
+    q["bl.ratio_rms"] = _ratio(r[layer]["rms"], r[SMC]["rms"])
+    q["bl.ratio_max"] = _ratio(r[layer]["max"], r[SMC]["max"])
+    q["bl.chattering_ratio"] = _ratio(r[layer]["tv"], r[SMC]["tv"])
+    first = {k: r[k]["rms"][0] for k in (P, PFF, SMC)}
+    q["fig7.drawn"] = (float(first[P] >= max(first.values()) and math.isfinite(first[P])),)
+    fig8 = (r[f"{PFF}.noisy"]["rms"][0] / r[PFF]["rms"][0]) > (r[f"{SMC}.noisy"]["rms"][0] / r[SMC]["rms"][0])
     q["fig8.drawn"] = (float(bool(fig8)),)
     return {k: tuple(float(x) for x in v) + (math.nan,) * (3 - len(v)) for k, v in q.items()}
