@@ -24,7 +24,8 @@ import numpy as np
 from frictionlib.book import style
 
 __all__ = ["SIG_FIGS", "setup", "format_float", "round_sig", "fingerprint", "rounded", "EMPTY_CELL",
-           "UNNUMBERED_CLASS", "table", "table_cells", "plus_minus", "glue_value", "glue"]
+           "UNNUMBERED_CLASS", "table", "table_cells", "plus_minus", "interval_text", "interval_parts",
+           "glue_value", "glue", "glue_interval"]
 
 from frictionlib import units
 
@@ -240,6 +241,68 @@ def plus_minus(mean: float, low: float, high: float) -> str:
     """A table cell ``mean ± half-width`` (three significant figures for the mean, two for the half-width;
     non-breaking spaces, so a narrow column does not split it)."""
     return f"{mean:#.3g}".rstrip(".") + f"\u00a0±\u00a0{(high - low) / 2:.2g}"
+
+
+def interval_parts(point: float, low: float, high: float) -> tuple[str, str, str]:
+    """``point``, ``low`` and ``high`` as three strings at one common decimal step.
+
+    The step is the power of ten at which the interval spans at least three steps,
+    so the two ends are told apart; the ends are rounded outwards (low down, high
+    up) and the point to nearest, so ``low <= point <= high`` still holds for the
+    printed numbers. A degenerate interval (``low == high``) prints at 4 significant
+    figures. Refuses NaN, infinities and ``low <= point <= high`` violated.
+    """
+    import decimal
+
+    vals = []
+    for name, x in (("point", point), ("low", low), ("high", high)):
+        try:
+            v = float(x)
+        except (TypeError, ValueError) as exc:
+            raise TypeError(f"{name} must be a number, got {x!r}") from exc
+        if not np.isfinite(v):
+            raise ValueError(f"{name} must be finite, got {x!r}")
+        vals.append(v)
+    p, lo, hi = vals
+    if not lo <= p <= hi:
+        raise ValueError(f"an interval needs low <= point <= high, got {lo} <= {p} <= {hi}")
+    width = hi - lo
+    if width == 0.0:
+        text = f"{round_sig(p):g}"
+        return text, text, text
+    exponent = int(np.floor(np.log10(width)))
+    if width / 10.0 ** exponent < 3.0:
+        exponent -= 1
+    step = decimal.Decimal(1).scaleb(exponent)
+
+    def rounded(v: float, mode) -> str:
+        d = decimal.Decimal(repr(v)).quantize(step, rounding=mode)
+        text = f"{d:f}"
+        return "0" if re.fullmatch(r"-?0(\.0*)?", text) and exponent >= 0 else (
+            text[1:] if re.fullmatch(r"-0(\.0*)?", text) else text)
+
+    return (rounded(p, decimal.ROUND_HALF_EVEN), rounded(lo, decimal.ROUND_FLOOR),
+            rounded(hi, decimal.ROUND_CEILING))
+
+
+def interval_text(point: float, low: float, high: float, unit: str | None = None) -> str:
+    """The book's one way of writing a number with its 95 % interval: ``point [low, high] unit``.
+
+    All three are in the display unit already (convert with :func:`frictionlib.units.to_display`
+    first); see :func:`interval_parts` for the digits. Non-breaking spaces keep it on one line.
+    """
+    p, lo, hi = interval_parts(point, low, high)
+    text = p if lo == hi else f"{p}\u00a0[{lo},\u00a0{hi}]"
+    return f"{text}\u00a0{unit}" if unit else text
+
+
+def glue_interval(name: str, point: float, low: float, high: float, *, unit: str | None = None) -> None:
+    """Glue ``name`` as the text of :func:`interval_text` (values in SI, converted by ``unit``),
+    and print its check line. ``unit`` is a key of :data:`frictionlib.units.DISPLAY_UNITS` and is
+    printed after the interval. Tag the cell ``remove-stdout``."""
+    if unit is not None:
+        point, low, high = (units.to_display(v, unit) for v in (point, low, high))
+    glue(name, interval_text(point, low, high, unit=unit))
 
 
 def glue_value(value, sig: int = SIG_FIGS):
