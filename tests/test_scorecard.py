@@ -8,6 +8,7 @@ import pytest
 
 import book
 from frictionlib.book import scorecard
+from frictionlib.book import scorecard_page as page
 from frictionlib.book.config import BookConfig
 from frictionlib.params import PACKAGE_DATA
 from frictionlib.book.results import ResultStore
@@ -16,34 +17,48 @@ from frictionlib.book.scorecard import Quantity, fill, paper_value, quantity_tab
 T = 0.3
 
 
-@pytest.mark.parametrize("rule, ours, paper, expected", [
-    ("check", Quantity(1.0), math.nan, "reproduces"),
-    ("check", Quantity(0.0), math.nan, "does not"),
-    ("value", Quantity(0.9, 0.8, 1.0), 1.4, "partly"),         # outside interval and tolerance, within 2x
-    ("value", Quantity(0.9, 0.8, 1.3), 1.25, "reproduces"),    # paper inside our interval
-    ("value", Quantity(1.1), 1.0, "reproduces"),               # within the tolerance
-    ("value", Quantity(5.0), 1.0, "does not"),
-    ("ordering", Quantity(4.0, 3.5, 4.5), 4.4, "reproduces"),
-    ("ordering", Quantity(11.0, 10.0, 12.0), 4.4, "partly"),   # ordering holds, ratio does not
-    ("ordering", Quantity(1.2, 0.9, 1.5), 4.4, "does not"),    # interval reaches 1, paper's ratio far outside
-    ("ordering", Quantity(1.2, 0.9, 1.5), 1.4, "partly"),      # interval reaches 1, paper's ratio inside it
-    ("ordering", Quantity(0.8, 0.7, 0.9), 4.4, "does not"),
-    ("below_one", Quantity(0.5, 0.4, 0.6), math.nan, "reproduces"),
-    ("below_one", Quantity(0.9, 0.8, 1.1), math.nan, "partly"),
-    ("below_one", Quantity(1.2), math.nan, "does not"),
+R, N, U = "reproduces", "does not reproduce", "undecided"
+
+
+@pytest.mark.parametrize("rule, ours, paper, threshold, expected", [
+    ("check", Quantity(1.0), math.nan, None, R),
+    ("check", Quantity(0.0), math.nan, None, N),
+    ("equivalent", Quantity(1.0, 0.9, 1.1), 1.0, None, R),         # inside the band [0.7, 1.3]
+    ("equivalent", Quantity(1.0, 0.6, 1.1), 1.0, None, U),         # straddles the band's edge
+    ("equivalent", Quantity(5.0, 4.5, 5.5), 1.0, None, N),         # wholly outside
+    ("equivalent", Quantity(1.1), 1.0, None, R),                   # an exact value within the tolerance
+    ("above", Quantity(11.0, 10.0, 12.0), 4.4, 1.0, R),            # the ordering holds over the interval
+    ("above", Quantity(1.2, 0.9, 1.5), 4.4, 1.0, U),               # the interval reaches 1
+    ("above", Quantity(0.8, 0.7, 0.9), 4.4, 1.0, N),
+    ("below", Quantity(0.5, 0.4, 0.6), math.nan, 1.0, R),
+    ("below", Quantity(0.9, 0.8, 1.1), math.nan, 1.0, U),
+    ("below", Quantity(1.2), math.nan, 1.0, N),
 ])
-def test_verdict_rules(rule, ours, paper, expected):
-    assert verdict(rule, ours, paper, T) == expected
+def test_verdict_rules(rule, ours, paper, threshold, expected):
+    assert verdict(rule, ours, paper, T, threshold) == expected
 
 
 def test_verdict_errors():
-    assert verdict("value", None, 1.0, T) == ""
+    assert verdict("equivalent", None, 1.0, T) == ""
     with pytest.raises(ValueError, match="rule"):
         verdict("majority", Quantity(1.0), 1.0, T)
-    with pytest.raises(ValueError, match="check must be 0 or 1"):
+    with pytest.raises(ValueError, match="0 or 1"):
         verdict("check", Quantity(0.5), math.nan, T)
     with pytest.raises(ValueError, match="paper's number"):
-        verdict("value", Quantity(1.0), math.nan, T)
+        verdict("equivalent", Quantity(1.0), math.nan, T)
+    with pytest.raises(ValueError, match="threshold"):
+        verdict("above", Quantity(1.0), math.nan, T)
+
+
+def test_claims_file_checks_name_the_claim():
+    good = {"id": "x", "rule": "above", "kind": "qualitative", "threshold": 1.0, "reads": "a sentence"}
+    scorecard.check_claims([good])
+    for bad, match in ((dict(threshold=None), "threshold"), (dict(reads=""), "reads"), (dict(kind="vibes"), "kind"),
+                       (dict(rule="check"), "picture"), (dict(rule="value"), "rule")):
+        with pytest.raises(ValueError, match=match):
+            scorecard.check_claims([good | bad])
+    with pytest.raises(ValueError, match="unique id"):
+        scorecard.check_claims([good, good])
 
 
 def test_paper_values_come_from_paper_results():
@@ -67,8 +82,9 @@ def test_every_claim_is_well_formed():
     for c in spec["claims"]:
         assert c["rule"] in scorecard.RULES
         paper_value(config.paper, c["paper"])       # resolves
-        if c["rule"] in ("value", "ordering"):
+        if c["rule"] == "equivalent":
             assert math.isfinite(paper_value(config.paper, c["paper"])), c["id"]
+    scorecard.check_claims(spec["claims"])
 
 
 def test_fill_formats_and_refuses_unknown_names():
@@ -103,15 +119,14 @@ def test_build_from_a_results_folder(tmp_path):
     assert table.loc["t2_p_rms", ["share_low", "share_high"]].tolist() == pytest.approx([0.2, 0.3])
     assert np.isnan(table.loc["fig1", "share"])
     assert table.loc["t2_p_rms", "ours"] == pytest.approx(0.041)        # mm
-    assert table.loc["t2_p_rms", "verdict"] == "partly"
+    assert table.loc["t2_p_rms", "verdict"] == N                   # 0.041 [0.040, 0.042] against 0.061 +- 30 %
     assert table.loc["t2_p_rms", "real"] == pytest.approx(0.060)
-    assert table.loc["t2_p_rms", "real_verdict"] == "reproduces"
-    assert table.loc["t2_p_worst", "verdict"] == "partly"
+    assert table.loc["t2_p_rms", "real_verdict"] == R
+    assert table.loc["t2_p_worst", "verdict"] == R                 # 11 [10.5, 11.5] above 1
     assert table.loc["fig1", "verdict"] == "reproduces"
     by_claim = {c["id"]: c for c in spec["claims"]}
     assert by_claim["t2_p_rms"]["section"] == table.loc["t2_p_rms", "section"]
-    assert scorecard.summary(table.reset_index()) == {"reproduces": 1, "partly": 2, "does not": 0,
-                                                      "not evaluated": 0}
+    assert scorecard.summary(table.reset_index()) == {R: 2, N: 1, U: 0, "not evaluated": 0}
     # a quantity listed twice is refused
     store.write_csv("scorecard_dup.csv", quantity_table([("fig1.law_check", 1.0)]))
     with pytest.raises(ValueError, match="also in another"):
@@ -140,28 +155,49 @@ def test_the_label_collector_sees_only_label_lines():
     assert book.section_labels(nb) == {"sec-a"}
 
 
-def test_the_reader_tables_fit_the_claims_and_say_what_is_missing():
+def test_the_page_tables_fit_the_claims():
     config = BookConfig.load()
     table = scorecard.build(config)
-    tables = scorecard.reader_tables(table)
-    assert len(tables["verdicts"]) == len(tables["why"]) == len(table)
-    assert all(e == f"{{ref}}`{s}`" for e, s in zip(tables["why"]["Evidence"], table["section"]))
-    # neither the real plant nor the study yet: one row that names the chapters that provide them
-    bare = table.assign(real=math.nan, real_verdict="", share=math.nan, share_low=math.nan, share_high=math.nan)
-    beyond = scorecard.reader_tables(bare)["beyond"]
-    assert len(beyond) == 1 and "chapter 9" in beyond.iloc[0, 1] and "chapter 10" in beyond.iloc[0, 2]
-    # the real plant only: its rows, and the study's column still says where it comes from
-    one = bare.copy()
-    one.loc[one["id"] == "t2_p_rms", ["real", "real_verdict"]] = [0.05, "reproduces"]
-    beyond = scorecard.reader_tables(one)["beyond"]
-    assert list(beyond["Claim"]) == list(one.loc[one["id"] == "t2_p_rms", "claim"])
-    assert beyond["Real friction"].iloc[0] == "0.05 mm" and beyond["Verdict there"].iloc[0] == "reproduces"
-    assert "chapter 10" in beyond["Plausible setups where it holds"].iloc[0]
-    one.loc[one["id"] == "t2_p_rms", ["share", "share_low", "share_high"]] = [0.8, 0.7, 0.9]
-    beyond = scorecard.reader_tables(one)["beyond"]
-    assert beyond["Plausible setups where it holds"].iloc[0] == "80 % [70, 90]"
+    verdicts_table = page.verdict_table(table)
+    assert len(verdicts_table) == len(table)
+    assert all(f"<{s}>`" in why for why, s in zip(verdicts_table["Why"], table["section"]))
+    for word, cell in zip(table["verdict"], verdicts_table["Verdict"]):
+        assert cell == page.badge(word) and word in cell
+    counts = page.counts_table(table)
+    assert counts.loc["all claims"].sum() == (table["verdict"] != "").sum()
+    lines = page.bottom_line(table)
+    assert len(lines) == 3
+    for _, r in table[table["conclusion"]].iterrows():      # each conclusion with its own verdict word
+        assert f"*{r['short']}* ({r['verdict']}:" in lines[1]
 
 
-def test_an_interval_shows_the_digits_that_tell_its_bounds_apart():
-    assert scorecard._interval_text(0.040689, 0.041153) == "[0.0407, 0.0412]"
-    assert scorecard._interval_text(10.5, 12.4) == "[10, 12]"
+def test_across_readings_follow_the_per_reading_verdicts(tmp_path):
+    inputs = tmp_path / "inputs"
+    inputs.mkdir()
+    for p in PACKAGE_DATA.glob("*.json"):
+        shutil.copy(p, inputs / p.name)
+    spec = json.loads((inputs / "scorecard.json").read_text())
+    spec["claims"] = [c | {"mechanism": ""} for c in spec["claims"] if c["id"] == "t2_ff_equal"]
+    spec.pop("study_table")
+    (inputs / "scorecard.json").write_text(json.dumps(spec))
+    (inputs / "readings.json").write_text(json.dumps({"readings": [
+        {"id": "book", "label": "the book's"}, {"id": "fast", "label": "a faster period"},
+        {"id": "damped", "label": "presliding damping"}]}))
+    config = BookConfig.load(inputs, tmp_path / "results")
+    store = ResultStore(tmp_path / "results")
+    q = "table2.ratio.P+FF/SMC.rms"
+    store.write_csv("scorecard_ch3.csv", quantity_table([(q, 5.7, 5.6, 5.8)]))
+    store.write_csv("scorecard_readings.csv", quantity_table([
+        (f"reading.fast.{q}", 1.05, 1.0, 1.1), (f"reading.damped.{q}", 1.2, 0.8, 1.6)]))
+    row = scorecard.build(config).set_index("id").loc["t2_ff_equal"]
+    assert row["readings"] == {"book": N, "fast": R, "damped": U}
+    assert row["across"] == "holds only under a faster period (undecided under presliding damping)"
+
+
+def test_better_controllers_refuse_a_missing_scheme():
+    config = BookConfig.load()
+    t = config.results.read_csv("table2.csv")
+    out = page.better_controllers({"here": t})
+    assert list(out["Scheme"]) == ["PD", "PD+FF", "SMC"]
+    with pytest.raises(KeyError, match="PD_feedforward"):
+        page.better_controllers({"here": t[t["scheme"] != "PD_feedforward"]})

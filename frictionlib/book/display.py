@@ -25,7 +25,7 @@ from frictionlib.book import style
 
 __all__ = ["SIG_FIGS", "setup", "format_float", "round_sig", "fingerprint", "rounded", "EMPTY_CELL",
            "UNNUMBERED_CLASS", "table", "table_cells", "plus_minus", "interval_text", "interval_parts",
-           "glue_value", "glue", "glue_interval"]
+           "glue_value", "glue", "glue_interval", "markdown", "glue_markdown"]
 
 from frictionlib import units
 
@@ -343,4 +343,28 @@ def glue(name: str, value, sig: int = SIG_FIGS, *, unit: str | None = None) -> N
     # one write, flushed before the next output: a kernel's stdout timer must neither split the line
     # from its newline nor send it after a later display (the stored notebook would differ run to run)
     sys.stdout.write(f"glue {name} = {shown!r}\n")
+    sys.stdout.flush()
+
+
+def markdown(text: str) -> None:
+    """Show MyST ``text`` (rendered in the book) with the same text as ``text/plain`` (compared by nbval)."""
+    if not isinstance(text, str) or not text.strip():
+        raise ValueError(f"text must be a non-empty string, got {text!r}")
+    from IPython.display import display
+
+    display({"text/markdown": text, "text/plain": text}, raw=True)
+
+
+def glue_markdown(name: str, text: str) -> None:
+    """Glue MyST ``text`` for ``{glue:md}`` (also from another page: ``{glue:md}`page.ipynb::name```)
+    and print its check line. Tag the cell ``remove-stdout``."""
+    if not isinstance(name, str) or not _GLUE_NAME.match(name):
+        raise ValueError(f"name must be letters, digits and '_' starting with a letter, got {name!r}")
+    if not isinstance(text, str) or not text.strip():
+        raise ValueError(f"text must be a non-empty string, got {text!r}")
+    from IPython.display import Markdown
+    from myst_nb import glue as myst_glue
+
+    myst_glue(name, Markdown(text), display=False)
+    sys.stdout.write(f"glue {name} = {text!r}\n")
     sys.stdout.flush()

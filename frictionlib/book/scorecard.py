@@ -21,19 +21,23 @@ built, never typed, from three sources:
   the results folder: ``data/scorecard.json`` names it explicitly with
   ``"study_table": "scorecard_study.csv"`` (a file of the study store, ``config.study``).
 
-Verdict rules (``rule``), with ``tolerance`` from the claims file (0.3):
+Verdict rules (``rule``), decided on our 95 % interval by :mod:`frictionlib.verdicts` (three words:
+``reproduces``, ``does not reproduce``, ``undecided``), with ``tolerance`` from the claims file (0.3):
 
-- ``check``: a computed yes/no (value 1 or 0): ``reproduces`` or ``does not``;
-- ``value``: ``reproduces`` if the paper's value lies inside our interval or
-  within the tolerance of ours (``|ours/paper - 1| <= tolerance``), ``partly``
-  within a factor of 2, else ``does not``;
-- ``ordering``: the claim is an ordering, ours must exceed 1. If our whole
-  interval exceeds 1, ``reproduces`` when the ratio also meets the ``value``
-  rule and ``partly`` when only the ordering holds. If our interval reaches 1
-  (the ordering is not settled), ``partly`` when the paper's ratio still meets
-  the ``value`` rule, else ``does not``; ``does not`` if our mean is at most 1;
-- ``below_one``: the claim is a reduction, ours must be below 1: ``reproduces``
-  if the whole interval is below 1, ``partly`` if only the mean is, else ``does not``.
+- ``check``: a computed yes/no (value 1 or 0);
+- ``equivalent``: an equivalence test against the paper's number: reproduces when our whole
+  interval lies within ``paper * (1 +- tolerance)``, does not when it lies wholly outside,
+  undecided otherwise (:func:`frictionlib.verdicts.equivalence`);
+- ``above`` / ``below``: a qualitative claim read as a threshold (``threshold`` in the claim,
+  with ``reads`` quoting the paper's sentence and the reading), decided by
+  :func:`frictionlib.verdicts.threshold`.
+
+Each claim has a ``kind`` for the counts: ``picture`` (a check of a figure), ``qualitative``,
+``ratio`` (a dimensionless number of the paper) or ``absolute`` (an error in mm).
+
+Readings: where the results hold ``reading.<reading id>.<quantity>`` (the readings of the paper of
+``data/readings.json``, pipeline step ``readings``), each claim gets a verdict per reading and
+their summary (:func:`frictionlib.verdicts.across_readings`); the book's own reading is ``book``.
 """
 from __future__ import annotations
 
@@ -46,16 +50,20 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from frictionlib import verdicts
 from frictionlib.book.display import EMPTY_CELL
 from frictionlib.validation import fraction
-from frictionlib.book.display import round_sig
 
-__all__ = ["VERDICTS", "RULES", "QUANTITY_TABLES", "QUANTITY_COLUMNS", "Quantity", "paper_value", "verdict",
-           "read_quantities", "quantity_table", "fill", "claim_verdict", "build", "summary", "NOT_YET",
-           "present", "reader_tables"]
+__all__ = ["VERDICTS", "RULES", "KINDS", "BOOK_READING", "QUANTITY_TABLES", "QUANTITY_COLUMNS", "Quantity",
+           "paper_value", "estimate", "verdict", "read_quantities", "quantity_table", "fill", "claim_verdict",
+           "check_claims", "readings_of", "build", "summary", "summary_by_kind"]
 
-VERDICTS = ("reproduces", "partly", "does not")
-RULES = ("check", "value", "ordering", "below_one")
+VERDICTS = verdicts.VERDICTS
+RULES = ("check", "equivalent", verdicts.ABOVE, verdicts.BELOW)
+#: the kinds of claim, in the order the counts show them
+KINDS = ("picture", "qualitative", "ratio", "absolute")
+#: the reading of the book's own chapters (the readings file's first entry per point)
+BOOK_READING = "book"
 #: the results tables the scorecard reads (glob in the results folder)
 QUANTITY_TABLES = "scorecard_*.csv"
 QUANTITY_COLUMNS = ("quantity", "value", "low", "high")
@@ -101,39 +109,28 @@ def paper_value(paper: dict, spec) -> float:
     raise ValueError(f"a claim's 'paper' entry must be a number, a path, a ratio or null, got {spec!r}")
 
 
-def verdict(rule: str, ours: Quantity | None, paper: float, tolerance: float) -> str:
+def estimate(q: "Quantity") -> verdicts.Estimate:
+    """Our quantity as an :class:`frictionlib.verdicts.Estimate` (an exact value when it has no interval)."""
+    if not q.has_interval:
+        return verdicts.Estimate.exact(q.value)
+    return verdicts.Estimate(q.value, min(q.low, q.value), max(q.high, q.value))
+
+
+def verdict(rule: str, ours: Quantity | None, paper: float, tolerance: float, threshold: float | None = None) -> str:
     """The verdict word for one claim (see the module docstring); '' if ours is not available."""
     if rule not in RULES:
         raise ValueError(f"rule must be one of {RULES}, got {rule!r}")
     if ours is None or not math.isfinite(ours.value):
         return ""
-
-    def close() -> bool:
-        if ours.has_interval and ours.low <= paper <= ours.high:
-            return True
-        return abs(ours.value / paper - 1.0) <= tolerance
-
     if rule == "check":
-        if ours.value not in (0.0, 1.0):
-            raise ValueError(f"a check must be 0 or 1, got {ours.value}")
-        return VERDICTS[0] if ours.value == 1.0 else VERDICTS[2]
-    if rule == "below_one":
-        if ours.value >= 1.0:
-            return VERDICTS[2]
-        return VERDICTS[0] if (not ours.has_interval or ours.high < 1.0) else VERDICTS[1]
-    if not math.isfinite(paper) or paper == 0:
-        raise ValueError(f"rule {rule!r} needs the paper's number, got {paper}")
-    if rule == "value":
-        if close():
-            return VERDICTS[0]
-        return VERDICTS[1] if 0.5 <= ours.value / paper <= 2.0 else VERDICTS[2]
-    # ordering
-    if ours.has_interval and ours.low <= 1.0:
-        # our interval does not settle the ordering: consistent with the paper's ratio at best
-        return VERDICTS[1] if close() else VERDICTS[2]
-    if ours.value <= 1.0:
-        return VERDICTS[2]
-    return VERDICTS[0] if close() else VERDICTS[1]
+        return verdicts.check(ours.value)
+    if rule in (verdicts.ABOVE, verdicts.BELOW):
+        if threshold is None:
+            raise ValueError(f"rule {rule!r} needs the claim's threshold")
+        return verdicts.threshold(estimate(ours), threshold, rule)
+    if not math.isfinite(paper) or paper <= 0:
+        raise ValueError(f"rule {rule!r} needs the paper's number (> 0), got {paper}")
+    return verdicts.equivalence(estimate(ours), paper, tolerance)
 
 
 def read_quantities(store, extra_tables=()) -> dict[str, Quantity]:
@@ -209,20 +206,70 @@ def claim_verdict(claim: Mapping, ours: Quantity | None, paper_numbers: Mapping,
     """
     rule = claim["rule"]
     scaled = _scaled(ours, float(claim.get("scale", 1.0)), rule)
-    return verdict(rule, scaled, paper_value(paper_numbers, claim["paper"]), tolerance)
+    return verdict(rule, scaled, paper_value(paper_numbers, claim["paper"]), tolerance, claim.get("threshold"))
+
+
+def check_claims(claims) -> None:
+    """Refuse a claims file whose entries the rules cannot decide (naming the claim and the field)."""
+    seen = set()
+    for c in claims:
+        cid = c.get("id")
+        if not cid or cid in seen:
+            raise ValueError(f"every claim needs a unique id, got {cid!r}")
+        seen.add(cid)
+        if c.get("rule") not in RULES:
+            raise ValueError(f"claim {cid!r}: rule must be one of {RULES}, got {c.get('rule')!r}")
+        if c.get("kind") not in KINDS:
+            raise ValueError(f"claim {cid!r}: kind must be one of {KINDS}, got {c.get('kind')!r}")
+        if c["rule"] in (verdicts.ABOVE, verdicts.BELOW):
+            t = c.get("threshold")
+            if not isinstance(t, (int, float)) or isinstance(t, bool) or not math.isfinite(t):
+                raise ValueError(f"claim {cid!r}: rule {c['rule']!r} needs a finite 'threshold', got {t!r}")
+            if not c.get("reads"):
+                raise ValueError(f"claim {cid!r}: a qualitative claim needs 'reads' (the paper's sentence and "
+                                 "how the threshold reads it)")
+        if (c["kind"] == "picture") != (c["rule"] == "check"):
+            raise ValueError(f"claim {cid!r}: a picture claim is a check and a check is a picture claim")
+
+
+def readings_of(config) -> dict[str, str]:
+    """``{reading id: label}`` of ``data/readings.json`` (the book's own reading first); ``{}`` without it."""
+    try:
+        spec = config.section("readings")
+    except KeyError:
+        return {}
+    out = {BOOK_READING: "the book's reading"}
+    for r in spec.get("readings", []):
+        out.setdefault(r["id"], r.get("label", r["id"]))
+    return out
+
+
+def _reading_verdicts(claim, quantities, paper_numbers, tolerance, readings) -> dict[str, str]:
+    """``{reading: verdict}`` for one claim: the book's own and every reading that holds its quantity."""
+    out = {}
+    for rid in readings:
+        name = claim["ours"] if rid == BOOK_READING else f"reading.{rid}.{claim['ours']}"
+        if name in quantities:
+            out[rid] = claim_verdict(claim, quantities[name], paper_numbers, tolerance)
+    return out if len(out) > 1 else {}
 
 
 def build(config) -> pd.DataFrame:
     """The scorecard as a table: one row per claim of ``data/scorecard.json`` (see the module docstring).
 
-    Columns: ``id, artefact, claim, unit, paper, ours, low, high, ratio, verdict, mechanism, section`` and, where
-    the results hold them, ``real, real_verdict`` and ``share, share_low, share_high``. Numbers are in
-    the claim's display unit (``scale`` applied); ``ratio`` is ours over the paper's.
+    Columns: ``id, artefact, claim, kind, rule, threshold, reads, unit, paper, ours, low, high, ratio,
+    verdict, mechanism, section, conclusion, short`` and, where the results hold them, ``real, real_low,
+    real_high, real_verdict`` (the plant with real measured friction), ``share, share_low, share_high,
+    undecided`` (the study's share of setups where the claim reproduces, and where it is undecided) and
+    ``readings`` (``{reading: verdict}``) with ``across`` (their summary sentence). Numbers are in the
+    claim's display unit (``scale`` applied); ``ratio`` is ours over the paper's.
     """
     spec = config.section("scorecard")
     tolerance = fraction("tolerance", spec.get("tolerance"))
+    check_claims(spec["claims"])
     extra = [config.study / spec["study_table"]] if spec.get("study_table") else []
     quantities = read_quantities(config.results, extra)
+    readings = readings_of(config)
     rows = []
     for claim in spec["claims"]:
         rule = claim["rule"]
@@ -232,8 +279,11 @@ def build(config) -> pd.DataFrame:
         real_quantity = quantities.get("real." + claim["ours"])
         real = _scaled(real_quantity, scale, rule)
         share = quantities.get("share." + claim["id"])
-        row = {"id": claim["id"], "artefact": claim["artefact"], "claim": claim["claim"],
+        undecided = quantities.get("undecided." + claim["id"])
+        row = {"id": claim["id"], "artefact": claim["artefact"], "claim": claim["claim"], "kind": claim["kind"],
                "unit": claim.get("unit", ""), "paper": paper, "section": claim["section"], "rule": rule,
+               "threshold": float(claim.get("threshold", math.nan)), "reads": claim.get("reads", ""),
+               "conclusion": bool(claim.get("conclusion", False)), "short": claim.get("short", claim["claim"]),
                "ours": math.nan if ours is None else ours.value,
                "low": math.nan if ours is None else ours.low,
                "high": math.nan if ours is None else ours.high}
@@ -241,14 +291,21 @@ def build(config) -> pd.DataFrame:
         row["verdict"] = claim_verdict(claim, quantities.get(claim["ours"]), config.paper, tolerance)
         row["mechanism"] = fill(claim.get("mechanism", ""), quantities) if ours is not None else ""
         if real is not None:
-            row.update(real=real.value, real_verdict=claim_verdict(claim, real_quantity, config.paper, tolerance))
+            row.update(real=real.value, real_low=real.low, real_high=real.high,
+                       real_verdict=claim_verdict(claim, real_quantity, config.paper, tolerance))
         if share is not None:
             row.update(share=share.value, share_low=share.low, share_high=share.high)
+        if undecided is not None:
+            row.update(undecided=undecided.value)
+        per_reading = _reading_verdicts(claim, quantities, config.paper, tolerance, readings)
+        row["readings"] = per_reading
+        row["across"] = verdicts.across_readings(per_reading).text(readings) if per_reading else ""
         rows.append(row)
     table = pd.DataFrame(rows)
-    for col in ("real", "real_verdict", "share", "share_low", "share_high"):
+    for col in ("real", "real_low", "real_high", "real_verdict", "share", "share_low", "share_high", "undecided"):
         if col not in table:
             table[col] = np.nan if not col.endswith("verdict") else ""
+    table["real_verdict"] = table["real_verdict"].fillna("")
     return table
 
 
@@ -259,111 +316,11 @@ def summary(table: pd.DataFrame) -> dict[str, int]:
     return counts
 
 
-# ---------------------------------------------------------------------------------------------
-# what the scorecard page shows
-
-def _number(x: float, sig: int = 3) -> str:
-
-    if not math.isfinite(x):
-        return ""
-    v = round_sig(x, sig)
-    return f"{v:.{sig}g}"
-
-
-def _with_unit(text: str, unit: str) -> str:
-    return f"{text} {unit}" if text and unit else text
-
-
-def _interval_text(low: float, high: float) -> str:
-    """``[low, high]`` at the fewest significant figures (2 to 4) that tell the two bounds apart."""
-    for sig in (2, 3, 4):
-        a, b = _number(low, sig), _number(high, sig)
-        if a != b:
-            break
-    return f"[{a}, {b}]"
-
-
-def _value_text(rule: str, value: float, low: float, high: float, unit: str) -> str:
-    """A quantity as the reader reads it: a check as yes/no, a number with its interval and unit."""
-    if not math.isfinite(value):
-        return ""
-    if rule == "check":
-        return "yes" if value == 1.0 else "no"
-    text = _number(value)
-    if math.isfinite(low) and math.isfinite(high):
-        text += " " + _interval_text(low, high)
-    return _with_unit(text, unit)
-
-
-def _ours_text(row) -> str:
-    return _value_text(row["rule"], row["ours"], row["low"], row["high"], row["unit"])
-
-
-def _evidence(label: str) -> str:
-    return f"{{ref}}`{label}`"
-
-
-#: what a cell of the ``beyond`` table says while the results do not hold its column yet
-NOT_YET = {"real": "not yet: chapter 9's closed-loop step provides it",
-           "share": "not yet: chapter 10, the study, provides it"}
-
-
-def present(table: pd.DataFrame) -> dict[str, bool]:
-    """Which optional columns of :func:`build`'s table the results hold for at least one claim."""
-    return {"real": bool(table["real"].notna().any()), "share": bool(table["share"].notna().any())}
-
-
-def _share_text(s: float, lo: float, hi: float) -> str:
-    if not math.isfinite(s):
-        return ""
-    text = f"{_number(100 * s, 2)} %"
-    if math.isfinite(lo) and math.isfinite(hi):
-        text += " " + _interval_text(100 * lo, 100 * hi)
-    return text
-
-
-def reader_tables(table: pd.DataFrame) -> dict[str, pd.DataFrame]:
-    """The three tables of the scorecard page, from :func:`build`'s table.
-
-    ``verdicts``: one row per claim: the artefact, the claim, the paper's
-    number, ours with its 95 % interval, ours over the paper's and the verdict;
-    ``why``: the same rows with the mechanism behind each verdict and the link
-    to the section with the evidence (the ``Evidence`` column is MyST markup,
-    for ``display.table(..., markup=("Evidence",))``); the two are split so
-    that each fits the text column. ``beyond``: the verdict on the plant whose
-    friction was identified from real measurements and the share of the
-    plausible setups of the study in which the verdict holds, in rows only
-    where either exists; a column the results do not hold for any claim says
-    which chapter provides it (:data:`NOT_YET`), and while neither exists the
-    table is one row saying so.
-    """
-    verdicts = pd.DataFrame({
-        "Paper's": table["artefact"],
-        "Claim": table["claim"],
-        "Paper": [_with_unit(_number(p), u) if math.isfinite(p) else "" for p, u in zip(table["paper"], table["unit"])],
-        "Ours [95 % interval]": [_ours_text(r) for _, r in table.iterrows()],
-        "Ours / paper": [_number(x) for x in table["ratio"]],
-        "Verdict": table["verdict"],
-    }).replace("", EMPTY_CELL)
-    why = pd.DataFrame({"Paper's": table["artefact"], "Claim": table["claim"], "Why": table["mechanism"],
-                        "Evidence": [_evidence(s) for s in table["section"]]})
-    has = present(table)
-    rows = table[table["real"].notna() | table["share"].notna()]
-    if rows.empty:
-        beyond = pd.DataFrame({"Claim": ["every claim"], "Real friction": [NOT_YET["real"]],
-                               "Plausible setups where it holds": [NOT_YET["share"]]})
-        return {"verdicts": verdicts, "why": why, "beyond": beyond}
-    real = [_value_text(r["rule"], float(r["real"]), math.nan, math.nan, r["unit"]) if has["real"] else NOT_YET["real"]
-            for _, r in rows.iterrows()]
-    shares = [_share_text(*map(float, (r["share"], r["share_low"], r["share_high"]))) if has["share"]
-              else NOT_YET["share"] for _, r in rows.iterrows()]
-    beyond = pd.DataFrame({
-        "Paper's": rows["artefact"].to_numpy(),
-        "Claim": rows["claim"].to_numpy(),
-        "Verdict here": rows["verdict"].to_numpy(),
-        "Real friction": real,
-        "Verdict there": rows["real_verdict"].to_numpy() if has["real"] else [""] * len(rows),
-        "Plausible setups where it holds": shares,
-    })
-    return {"verdicts": verdicts, "why": why, "beyond": beyond}
-
+def summary_by_kind(table: pd.DataFrame) -> pd.DataFrame:
+    """The verdict counts per kind of claim: rows :data:`KINDS` (those present), columns :data:`VERDICTS`."""
+    rows = {}
+    for kind in KINDS:
+        part = table[table["kind"] == kind]
+        if len(part):
+            rows[kind] = {v: int((part["verdict"] == v).sum()) for v in VERDICTS}
+    return pd.DataFrame.from_dict(rows, orient="index", columns=list(VERDICTS))

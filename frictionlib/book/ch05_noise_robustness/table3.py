@@ -110,7 +110,8 @@ def scorecard_rows(loop: NoiseLoop, runs: pd.DataFrame) -> list[tuple]:
     """The scorecard's quantities of the paper's Table 3 and Figure 8 (dimensionless or SI).
 
     ``table3.<scheme>.ratio_rms`` (and ``ratio_max``): the paired ratio disturbed over
-    noise-free with its interval; ``table3.ratio.P+FF/SMC``: the P+FF's ratio over the
+    noise-free with its interval; ``table3.<scheme>.rms`` (and ``max``) [m]: the disturbed
+    error's mean over the pairs with its interval; ``table3.ratio.P+FF/SMC``: the P+FF's ratio over the
     SMC's, paired; ``fig8.drawn``: 1 if in the figure's run (the example pair) the
     P+FF's RMS error grows by more than the SMC's; ``noise.disturbance_std`` [N] and
     ``noise.std_over_K``: the chosen level, also over the SMC's switching gain in sliding.
@@ -120,6 +121,7 @@ def scorecard_rows(loop: NoiseLoop, runs: pd.DataFrame) -> list[tuple]:
         noisy = _scheme_runs(runs, label, 1.0)
         for measure in MEASURES:
             rows.append((f"table3.{label}.ratio_{measure}", *stats.interval(noisy[f"{measure}_ratio"].to_numpy())))
+            rows.append((f"table3.{label}.{measure}", *stats.interval(noisy[f"{measure}_error_m"].to_numpy())))
     rows.append(("table3.ratio.P+FF/SMC", *stats.interval(scheme_ratio(runs))))
     example = example_ratios(runs, loop.settings.example_pair)
     rows.append(("fig8.drawn", float(example["P+FF"] > example["SMC"])))

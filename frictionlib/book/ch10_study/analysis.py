@@ -26,6 +26,7 @@ from frictionlib.stats import CONFIDENCE
 from frictionlib.book.ch10_study.claims import Claims, holds, verdicts
 from frictionlib.book.ch10_study.evaluate import quantities
 from frictionlib.book.scorecard import paper_value
+from frictionlib.verdicts import UNDECIDED
 
 __all__ = ["BINS", "TARGETS", "paper_targets", "inverse_objective", "setup_table", "shares", "wilson",
            "first_order", "sensitivity", "decisive", "inverse_search", "VARIABLE_LABELS", "VARIABLE_WORDS",
@@ -66,13 +67,16 @@ def setup_table(setups, records, claims: Claims, space, targets: dict) -> pd.Dat
 
 
 def shares(table: pd.DataFrame, claims: Claims, confidence: float = CONFIDENCE) -> pd.DataFrame:
-    """Per claim: ``claim, n, holds, share, low, high`` (Wilson interval)."""
+    """Per claim: ``claim, n, holds, share, low, high`` (Wilson interval) and ``undecided``, the share of
+    setups whose interval straddles the claim's boundary (:data:`frictionlib.verdicts.UNDECIDED`)."""
     rows = []
     for c in claims.claims:
         y = table[f"holds.{c['id']}"].astype(bool)
         k, n = int(y.sum()), int(y.size)
         low, high = wilson(k, n, confidence)
-        rows.append({"claim": c["id"], "n": n, "holds": k, "share": k / n, "low": low, "high": high})
+        undecided = float((table[f"verdict.{c['id']}"] == UNDECIDED).mean())
+        rows.append({"claim": c["id"], "n": n, "holds": k, "share": k / n, "low": low, "high": high,
+                     "undecided": undecided})
     return pd.DataFrame(rows)
 
 

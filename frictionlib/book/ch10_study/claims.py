@@ -5,7 +5,7 @@ quantity a setup's evaluation gives: Table 2, Table 3, the boundary layer,
 the paper's Figures 7-9); the verdict is
 :func:`frictionlib.book.scorecard.claim_verdict`, the function the scorecard
 itself uses. A claim *holds* in a setup when its verdict there is
-``reproduces`` (``partly`` and ``does not`` count as not holding; a setup
+``reproduces`` (``undecided`` and ``does not reproduce`` count as not holding; a setup
 whose loop diverged gives no number and does not hold either).
 """
 from __future__ import annotations
@@ -15,11 +15,12 @@ from dataclasses import dataclass
 
 from frictionlib.book.scorecard import Quantity, claim_verdict
 from frictionlib.validation import fraction
+from frictionlib.verdicts import REPRODUCES
 from frictionlib.book.ch10_study.evaluate import quantities
 
 __all__ = ["HOLDS", "Claims", "study_claims", "verdicts", "holds", "stored_claims"]
 
-HOLDS = "reproduces"
+HOLDS = REPRODUCES
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,8 @@ book's own setup through the engine (the store makes a rerun free), runs the
 inverse search, and writes into the study folder (``data/study/``):
 
 - ``study.csv``: one row per sampled setup (:func:`.analysis.setup_table`), ``book.csv`` the book's setup;
-- ``scorecard_study.csv``: rows ``share.<claim id>, value, low, high`` (the scorecard's column);
+- ``scorecard_study.csv``: rows ``share.<claim id>, value, low, high`` (the scorecard's column) and
+  ``undecided.<claim id>, value`` (the share of setups where the claim is undecided);
 - ``shares.csv``, ``sensitivity.csv``: :func:`.analysis.shares`, :func:`.analysis.sensitivity`;
 - ``inverse.json``: the inverse search's best setup, its numbers beside the paper's, what it tried;
 - ``manifest.json``: the code version, the number of setups and the record key of each, in order;
@@ -54,8 +55,9 @@ def tables(config, space, setups, records: list, book_record: dict) -> tuple[dic
     out = {"study.csv": table,
            "book.csv": setup_table([space.book_setup()], [book_record], claims, space, targets),
            "shares.csv": share,
-           "scorecard_study.csv": scorecard.quantity_table([(f"share.{r.claim}", r.share, r.low, r.high)
-                                                            for r in share.itertuples()]),
+           "scorecard_study.csv": scorecard.quantity_table(
+               [(f"share.{r.claim}", r.share, r.low, r.high) for r in share.itertuples()]
+               + [(f"undecided.{r.claim}", r.undecided) for r in share.itertuples()]),
            "sensitivity.csv": sensitivity(table, claims, space)}
     return out, claims
 
