@@ -27,6 +27,7 @@ from frictionlib.book.ch10_study.claims import Claims, holds, verdicts
 from frictionlib.book.ch10_study.evaluate import quantities
 from frictionlib.book.scorecard import paper_value
 from frictionlib.verdicts import UNDECIDED
+from frictionlib.book.display import interval_text
 
 __all__ = ["BINS", "TARGETS", "paper_targets", "inverse_objective", "setup_table", "shares", "wilson",
            "first_order", "sensitivity", "decisive", "inverse_search", "VARIABLE_LABELS", "VARIABLE_WORDS",
@@ -177,20 +178,38 @@ CLAIM_LABELS = {
     "t2_ff_equal": "T2 · P+FF as good as SMC", "fig8": "F8 · P+FF grows more", "t3_ff": "T3 · P+FF noise factor",
     "t3_smc": "T3 · SMC noise factor", "smc_robust": "T3 · SMC robust, P+FF not",
     "fig9": "F9 · layer removes chattering", "bl_rms": "F9 · layer RMS", "bl_max": "F9 · layer max",
-    "bl_costs": "F9 · layer costs RMS", "bl_costs_max": "F9 · layer costs max"}
+    "bl_costs": "F9 · layer costs RMS", "bl_costs_max": "F9 · layer costs max",
+    "t2_p_ratio": "T2 · P over SMC", "t2_smc_better": "T2 · SMC better than P+FF",
+    "t3_ff_sensitive": "T3 · P+FF very sensitive", "t3_ff_max_ratio": "T3 · P+FF max noise factor",
+    "t3_ff_rms": "T3 · P+FF RMS", "t3_ff_max": "T3 · P+FF max", "t3_smc_rms": "T3 · SMC RMS",
+    "t3_smc_max": "T3 · SMC max", "bl_rms_ratio": "F9 · layer RMS factor", "bl_max_ratio": "F9 · layer max factor"}
 
 
 def claim_label(claim_id: str) -> str:
     return CLAIM_LABELS.get(claim_id, claim_id)
 
 
-def share_table(share: pd.DataFrame, book: pd.DataFrame, claims: Claims) -> pd.DataFrame:
-    """The chapter's table of shares: claim, the paper's artefact, the verdict at the book's setup, share [%]."""
+def share_table(share: pd.DataFrame, book: pd.DataFrame, claims: Claims, scorecard_verdicts: dict) -> pd.DataFrame:
+    """The chapter's table of shares: per claim, the verdict at the book's point under the study's protocol
+    (GMS plant, grid-tuned gains, short records) beside the scorecard's (asperity plant, the book's tuning
+    and records), whether they differ, and the shares of setups where the claim reproduces and where it is
+    undecided [%] (with the interval of the first).
+
+    ``scorecard_verdicts``: ``{claim id: verdict}`` from :func:`frictionlib.book.scorecard.build`.
+    """
+    missing = [c for c in share["claim"] if c not in scorecard_verdicts]
+    if missing:
+        raise KeyError(f"scorecard_verdicts has no verdict for claim(s) {missing}")
+    study_words = [book[f"verdict.{c}"].iloc[0] or "no number" for c in share["claim"]]
+    card_words = [scorecard_verdicts[c] for c in share["claim"]]
     return pd.DataFrame({
         "Claim": [claim_label(c) for c in share["claim"]],
-        "At the book's setup": [book[f"verdict.{c}"].iloc[0] or "no number" for c in share["claim"]],
-        "Setups where it holds (%)": 100 * share["share"].to_numpy(),
-        "95 % interval (%)": [f"{100 * lo:.3g} – {100 * hi:.3g}" for lo, hi in zip(share["low"], share["high"])],
+        "Book's point, study protocol": study_words,
+        "Scorecard (asperity plant)": card_words,
+        "Same": ["yes" if a == b else "no" for a, b in zip(study_words, card_words)],
+        "Setups where it reproduces (%)": [interval_text(100 * s, 100 * min(lo, s), 100 * max(hi, s))
+                                           for s, lo, hi in zip(share["share"], share["low"], share["high"])],
+        "Undecided (%)": 100 * share["undecided"].to_numpy(),
     })
 
 

@@ -16,7 +16,7 @@ import numpy as np
 from frictionlib.book.ch10_study.analysis import TARGETS, VARIABLE_WORDS, claim_label, decisive, inverse_objective, paper_targets
 from frictionlib.book.ch10_study.validation import PAIRS
 
-__all__ = ["StudySize", "study_size", "BookGains", "book_gains", "ClaimShare", "claim_shares", "Decisive",
+__all__ = ["verdict_differences", "StudySize", "study_size", "BookGains", "book_gains", "ClaimShare", "claim_shares", "Decisive",
            "decisive_variables", "StudyReach", "study_reach", "InverseNumbers", "inverse_numbers",
            "ValidationRun", "validation_run", "Agreement", "agreements"]
 
@@ -115,20 +115,29 @@ class ClaimShare:
         The share of the setups in which it holds, with its confidence interval (fractions).
     book_verdict : str
         Its verdict at the book's setup (empty when the book's setup gives no number).
+    undecided : float
+        The share of setups where its verdict is undecided.
     """
 
     share: float
     low: float
     high: float
     book_verdict: str
+    undecided: float
 
 
 def claim_shares(study) -> dict:
     """``{claim id: ClaimShare}`` for every claim of the study, in the study's order."""
     share = study.shares.set_index("claim")
     return {c: ClaimShare(share=share.loc[c, "share"], low=share.loc[c, "low"], high=share.loc[c, "high"],
-                          book_verdict=study.book[f"verdict.{c}"].iloc[0])
+                          book_verdict=study.book[f"verdict.{c}"].iloc[0], undecided=share.loc[c, "undecided"])
             for c in study.claims.ids}
+
+
+def verdict_differences(study, scorecard_verdicts: dict) -> tuple[str, ...]:
+    """The claims whose verdict at the book's point under the study's protocol differs from the scorecard's."""
+    return tuple(c for c in study.claims.ids
+                 if (study.book[f"verdict.{c}"].iloc[0] or "no number") != scorecard_verdicts[c])
 
 
 @dataclass(frozen=True)
