@@ -161,7 +161,7 @@ def test_the_page_tables_fit_the_claims():
     verdicts_table = page.verdict_table(table)
     assert len(verdicts_table) == len(table)
     assert all(f"<{s}>`" in why for why, s in zip(verdicts_table["Why"], table["section"]))
-    for word, cell in zip(table["verdict"], verdicts_table["Verdict"]):
+    for word, cell in zip(table["verdict"], verdicts_table["Verdict (book's reading)"]):
         assert cell == page.badge(word) and word in cell
     counts = page.counts_table(table)
     assert counts.loc["all claims"].sum() == (table["verdict"] != "").sum()

@@ -91,7 +91,7 @@ def counts_table(table: pd.DataFrame) -> pd.DataFrame:
 
 
 def verdict_table(table: pd.DataFrame) -> pd.DataFrame:
-    """One row per claim (markup columns: ``Verdict`` and ``Why``, for ``display.table(markup=...)``)."""
+    """One row per claim (markup columns: ``Verdict (book's reading)`` and ``Why``, for ``display.table(markup=...)``)."""
     why = []
     for _, r in table.iterrows():
         text = r["mechanism"] or ""
@@ -103,7 +103,7 @@ def verdict_table(table: pd.DataFrame) -> pd.DataFrame:
         "Paper": [_paper_text(r) for _, r in table.iterrows()],
         "Ours [95 % interval]": [ours_text(r["rule"], r["ours"], r["low"], r["high"], r["unit"])
                                  for _, r in table.iterrows()],
-        "Verdict": [badge(v) for v in table["verdict"]],
+        "Verdict (book's reading)": [badge(v) for v in table["verdict"]],
         "Why": why,
     }).replace("", EMPTY_CELL)
 
