@@ -1,6 +1,7 @@
 """The scorecard's rules, the paper's numbers it quotes, and the table it builds."""
 import json
 import math
+import re
 import shutil
 
 import numpy as np
@@ -163,12 +164,14 @@ def test_the_page_tables_fit_the_claims():
     assert all(f"<{s}>`" in why for why, s in zip(verdicts_table["Why"], table["section"]))
     for word, cell in zip(table["verdict"], verdicts_table["Verdict (book's reading)"]):
         assert cell == page.badge(word) and word in cell
-    counts = page.counts_table(table)
-    assert counts.loc["all claims"].sum() == (table["verdict"] != "").sum()
+    counts = page.counts_table(table).set_index("Kind of claim")
+    total = sum(int(n) for n in re.findall(r"`(\d+) ", counts.loc["all claims", "Verdicts"]))
+    assert total == (table["verdict"] != "").sum()
     lines = page.bottom_line(table)
-    assert len(lines) == 3
-    for _, r in table[table["conclusion"]].iterrows():      # each conclusion with its own verdict word
-        assert f"*{r['short']}* ({r['verdict']}:" in lines[1]
+    assert list(lines) == list(page.BOTTOM_HEADINGS)
+    for _, r in table[table["conclusion"]].iterrows():      # each failed conclusion named where it belongs
+        assert f"\u201c{r['short']}\u201d (paper" in lines["conclusions"]
+    assert all("*" not in text and "`" not in text for text in lines.values())   # plain: glued into the landing page
 
 
 def test_across_readings_follow_the_per_reading_verdicts(tmp_path):
@@ -177,7 +180,7 @@ def test_across_readings_follow_the_per_reading_verdicts(tmp_path):
     for p in PACKAGE_DATA.glob("*.json"):
         shutil.copy(p, inputs / p.name)
     spec = json.loads((inputs / "scorecard.json").read_text())
-    spec["claims"] = [c | {"mechanism": ""} for c in spec["claims"] if c["id"] == "t2_ff_equal"]
+    spec["claims"] = [c | {"mechanism": "", "why": ""} for c in spec["claims"] if c["id"] == "t2_ff_equal"]
     spec.pop("study_table")
     (inputs / "scorecard.json").write_text(json.dumps(spec))
     (inputs / "readings.json").write_text(json.dumps({"readings": [

@@ -25,7 +25,7 @@ from frictionlib.book import style
 
 __all__ = ["SIG_FIGS", "setup", "format_float", "round_sig", "fingerprint", "rounded", "EMPTY_CELL",
            "UNNUMBERED_CLASS", "table", "table_cells", "plus_minus", "interval_text", "interval_parts",
-           "glue_value", "glue", "glue_interval", "markdown", "glue_markdown"]
+           "glue_value", "glue", "glue_interval", "markdown"]
 
 from frictionlib import units
 
@@ -354,17 +354,3 @@ def markdown(text: str) -> None:
 
     display({"text/markdown": text, "text/plain": text}, raw=True)
 
-
-def glue_markdown(name: str, text: str) -> None:
-    """Glue MyST ``text`` for ``{glue:md}`` (also from another page: ``{glue:md}`page.ipynb::name```)
-    and print its check line. Tag the cell ``remove-stdout``."""
-    if not isinstance(name, str) or not _GLUE_NAME.match(name):
-        raise ValueError(f"name must be letters, digits and '_' starting with a letter, got {name!r}")
-    if not isinstance(text, str) or not text.strip():
-        raise ValueError(f"text must be a non-empty string, got {text!r}")
-    from IPython.display import Markdown
-    from myst_nb import glue as myst_glue
-
-    myst_glue(name, Markdown(text), display=False)
-    sys.stdout.write(f"glue {name} = {text!r}\n")
-    sys.stdout.flush()

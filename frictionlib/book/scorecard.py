@@ -258,7 +258,7 @@ def build(config) -> pd.DataFrame:
     """The scorecard as a table: one row per claim of ``data/scorecard.json`` (see the module docstring).
 
     Columns: ``id, artefact, claim, kind, rule, threshold, reads, unit, paper, ours, low, high, ratio,
-    verdict, mechanism, section, conclusion, short`` and, where the results hold them, ``real, real_low,
+    verdict, mechanism, why, section, conclusion, short`` and, where the results hold them, ``real, real_low,
     real_high, real_verdict`` (the plant with real measured friction), ``share, share_low, share_high,
     undecided`` (the study's share of setups where the claim reproduces, and where it is undecided) and
     ``readings`` (``{reading: verdict}``) with ``across`` (their summary sentence). Numbers are in the
@@ -290,6 +290,7 @@ def build(config) -> pd.DataFrame:
         row["ratio"] = row["ours"] / paper if (math.isfinite(paper) and paper != 0) else math.nan
         row["verdict"] = claim_verdict(claim, quantities.get(claim["ours"]), config.paper, tolerance)
         row["mechanism"] = fill(claim.get("mechanism", ""), quantities) if ours is not None else ""
+        row["why"] = fill(claim.get("why", ""), quantities) if ours is not None else ""
         if real is not None:
             row.update(real=real.value, real_low=real.low, real_high=real.high,
                        real_verdict=claim_verdict(claim, real_quantity, config.paper, tolerance))

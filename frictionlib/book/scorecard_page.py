@@ -23,7 +23,7 @@ from frictionlib import verdicts
 from frictionlib.book.display import EMPTY_CELL, interval_text, round_sig
 
 __all__ = ["BADGES", "KIND_LABELS", "PLANT_LABELS", "badge", "number_text", "ours_text", "counts_table", "better_controllers",
-           "verdict_table", "beyond_table", "bottom_line"]
+           "verdict_table", "beyond_table", "bottom_line", "BOTTOM_HEADINGS", "bottom_line_markdown"]
 
 #: the sphinx-design badge role of each verdict word (green, red, amber)
 BADGES = {verdicts.REPRODUCES: "bdg-success", verdicts.DOES_NOT: "bdg-danger", verdicts.UNDECIDED: "bdg-warning"}
@@ -78,16 +78,15 @@ def _claim_text(row) -> str:
 
 
 def counts_table(table: pd.DataFrame) -> pd.DataFrame:
-    """The verdict counts per kind of claim, with a total row; the index is the kind's label."""
-    rows = {}
-    for kind, label in KIND_LABELS.items():
-        part = table[table["kind"] == kind]
+    """The verdict counts per kind of claim as badges (markup column ``Verdicts``), with a total row."""
+    plural = {verdicts.REPRODUCES: "reproduce", verdicts.DOES_NOT: "do not", verdicts.UNDECIDED: "undecided"}
+    rows = []
+    for kind, label in list(KIND_LABELS.items()) + [("all", "all claims")]:
+        part = table if kind == "all" else table[table["kind"] == kind]
         if len(part):
-            rows[label] = {w.capitalize(): int((part["verdict"] == w).sum()) for w in verdicts.VERDICTS}
-    out = pd.DataFrame.from_dict(rows, orient="index")
-    out.loc["all claims"] = out.sum()
-    out.index.name = "Kind of claim"
-    return out
+            cells = [f"{{{BADGES[w]}}}`{int((part['verdict'] == w).sum())} {plural[w]}`" for w in verdicts.VERDICTS]
+            rows.append({"Kind of claim": label, "Verdicts": " ".join(cells)})
+    return pd.DataFrame(rows)
 
 
 def verdict_table(table: pd.DataFrame) -> pd.DataFrame:
@@ -147,38 +146,67 @@ def _join(words: list[str]) -> str:
     return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " and " + words[-1]
 
 
-def bottom_line(table: pd.DataFrame) -> list[str]:
-    """Three sentences for the first screen (MyST; they cite no section by number)."""
-    picture = table[table["kind"] == "picture"]
-    kinds_ok = [f"{int((table[table['kind'] == k]['verdict'] == verdicts.REPRODUCES).sum())} of "
-                f"{int((table['kind'] == k).sum())} {name}"
-                for k, name in (("picture", "picture checks"), ("qualitative", "qualitative claims"),
-                                ("ratio", "ratios and exponents"), ("absolute", "absolute errors"))
-                if (table["kind"] == k).any()]
-    first = (f"**Reproduces:** {_join(kinds_ok)}"
-             + (" — every figure's feature" if (picture["verdict"] == verdicts.REPRODUCES).all() else "")
-             + " reproduces on the book's plant.")
+#: the three lines of the bottom line: key -> the heading the scorecard and the landing page put before it
+BOTTOM_HEADINGS = {"reproduces": "Reproduces:", "conclusions": "Does not reproduce:", "why": "Why:"}
+
+
+def bottom_line(table: pd.DataFrame) -> dict[str, str]:
+    """The three lines of the first screen, as plain text (no markup, so that the landing page can glue them
+    from the scorecard): ``{key of BOTTOM_HEADINGS: text}``."""
+    def count(kind):
+        part = table[table["kind"] == kind]
+        return int((part["verdict"] == verdicts.REPRODUCES).sum()), len(part)
+
+    names = {"picture": "picture checks", "qualitative": "qualitative claims",
+             "ratio": "of the paper's ratios and exponents", "absolute": "absolute errors"}
+    ok = []
+    for kind in ("picture", "qualitative", "ratio"):
+        k, n = count(kind)
+        if n:
+            ok.append(f"all {n} {names[kind]}" if k == n else f"{k} of {n} {names[kind]}")
+    first = _join(ok) + ", on the book's plant under the book's reading."
     conclusions = table[table["conclusion"]]
-    parts = []
-    for _, r in conclusions.iterrows():
-        where = [f"real friction: {r['real_verdict']}"] if r["real_verdict"] else []
-        if r["across"]:
-            where.append(f"readings: {r['across']}")
-        if math.isfinite(r.get("share", math.nan)):
-            where.append(f"plausible setups: {number_text(100 * r['share'], 2)}\u00a0%")
-        ours = ours_text(r["rule"], r["ours"], r["low"], r["high"], r["unit"])
-        parts.append(f"*{r['short']}* ({r['verdict']}: paper {_paper_text(r)}, ours {ours}"
-                     + (f"; {'; '.join(where)})" if where else ")"))
     failed = conclusions[conclusions["verdict"] != verdicts.REPRODUCES]
-    second = ("**The paper's comparative conclusions:** " + "; ".join(parts) + ".")
-    absolute = table[table["kind"] == "absolute"]
-    n_abs_fail = int((absolute["verdict"] != verdicts.REPRODUCES).sum())
-    reasons = [f"{r['short']}: {r['mechanism']}" for _, r in failed.iterrows() if r["mechanism"]]
-    third = "**Why:** " + "; ".join(reasons) + ("." if reasons else "")
-    if len(absolute):
-        third += (f" Absolute errors: {n_abs_fail} of {len(absolute)} differ from the paper's, which states "
-                  "neither its plant nor its gains; only its ratios and orderings compare.")
-    return [first, second, third]
+    held = conclusions[conclusions["verdict"] == verdicts.REPRODUCES]
+
+    def named(rows):
+        return _join([f"\u201c{r['short']}\u201d (paper {_paper_text(r)}, ours "
+                      f"{ours_text(r['rule'], r['ours'], r['low'], r['high'], r['unit'])})" for _, r in rows.iterrows()])
+
+    parts = []
+    if len(failed):
+        parts.append(f"the paper's comparative conclusions {named(failed)}")
+        real = failed[failed["real_verdict"] != ""]
+        if len(real):
+            k = int((real["real_verdict"] == verdicts.REPRODUCES).sum())
+            parts.append(f"on real friction {k} of {len(real)} of them reproduce")
+        across = sorted({r["across"] for _, r in failed.iterrows() if r["across"]})
+        if len(across) == 1:
+            parts.append(f"across the readings of the paper each {across[0]}")
+        elif across:
+            parts.append("across the readings: " + "; ".join(f"{r['short']} {r['across']}"
+                                                               for _, r in failed.iterrows() if r["across"]))
+        shares = [100 * s for s in failed["share"] if math.isfinite(s)]
+        if shares:
+            parts.append(f"they reproduce in {number_text(min(shares), 2)} to {number_text(max(shares), 2)}\u00a0% "
+                         "of the plausible setups")
+    k, n = count("absolute")
+    if n:
+        parts.append(f"{n - k} of {n} absolute errors differ")
+    second = "; ".join(parts) + "." if parts else "nothing."
+    if len(held):
+        second += f" Reproduced: {named(held)}."
+    reasons = [r["why"] for _, r in failed.iterrows() if r["why"]]
+    third = "; ".join(reasons)
+    if n:
+        third += ("; " if third else "") + "the paper states neither its plant nor its gains, so only its ratios " \
+                                           "and orderings compare"
+    return {"reproduces": first, "conclusions": second, "why": (third + ".") if third else ""}
+
+
+def bottom_line_markdown(lines: dict[str, str]) -> str:
+    """The bottom line as the scorecard shows it: each line after its bold heading."""
+    return "\n\n".join(f"**{BOTTOM_HEADINGS[k]}** {lines[k]}" for k in BOTTOM_HEADINGS)
 
 
 def better_controllers(tables: dict, schemes=("PD", "PD_feedforward", "SMC")) -> pd.DataFrame:
