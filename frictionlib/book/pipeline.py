@@ -77,6 +77,7 @@ STEP_MODULES = (
     "frictionlib.book.ch02_friction_models.gms_identification",
     "frictionlib.book.ch02_friction_models.phenomena",
     "frictionlib.book.ch03_smc_tuning.steps",
+    "frictionlib.book.ch03b_readings.experiments",
     "frictionlib.book.ch04_v1_design.design",
     "frictionlib.book.ch04_v1_design.closed_loop",
     "frictionlib.book.ch07_identification",

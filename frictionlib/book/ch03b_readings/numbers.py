@@ -1,0 +1,181 @@
+"""Chapter 3b's numbers: each claim's verdict per reading, the across-readings summary, the forensics' numbers.
+
+The claims are those of ``data/scorecard.json`` whose quantity belongs to a
+family the readings run (Table 2, Table 3, the layer). A claim's verdict under
+a reading is decided on the reading's quantity ``reading.<id>.<quantity>``
+(``scorecard_readings.csv``) with the three-valued rule of
+:mod:`frictionlib.verdicts`: a ``value`` claim by :func:`~frictionlib.verdicts.equivalence`
+against the paper's number with the claims file's tolerance, an ``ordering``
+by :func:`~frictionlib.verdicts.threshold` above 1, a ``below_one`` claim
+below 1. A reading that does not run the claim's family has the book's
+verdict there; a reading whose scheme diverged does not reproduce (a loop that
+diverges has no finite error to match). :func:`across` summarises a claim
+over the readings (:func:`frictionlib.verdicts.across_readings`).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from frictionlib import verdicts
+from frictionlib.book.display import interval_text
+from frictionlib.book.scorecard import paper_value
+from frictionlib.book.ch03b_readings.experiments import LAYER, RUNS, SCORECARD, TABLE2, TABLE3
+from frictionlib.book.ch03b_readings.readings import FAMILIES, Readings
+from frictionlib.validation import fraction
+
+__all__ = ["FAMILY_NAMES", "ReadingsResult", "claims", "family_of", "estimate", "reading_verdict", "verdict_table",
+           "across", "summary_table", "claim_summaries", "quantities_of"]
+
+#: what the reader reads for each family
+FAMILY_NAMES = {"table2": "the paper's Table 2", "table3": "the paper's Table 3", "bl": "the boundary layer"}
+
+
+@dataclass(frozen=True, eq=False)
+class ReadingsResult:
+    """The products of the step ``readings`` as the chapter reads them."""
+
+    table2: pd.DataFrame
+    table3: pd.DataFrame
+    layer: pd.DataFrame
+    runs: pd.DataFrame
+    quantities: dict
+
+    @classmethod
+    def read(cls, store) -> "ReadingsResult":
+        quantities = {}
+        frame = store.read_csv(SCORECARD)
+        for row in frame.itertuples(index=False):
+            quantities[row.quantity] = (float(row.value), float(row.low), float(row.high))
+        return cls(store.read_csv(TABLE2), store.read_csv(TABLE3), store.read_csv(LAYER), store.read_csv(RUNS),
+                   quantities)
+
+
+def family_of(quantity: str) -> str | None:
+    """The family (:data:`FAMILIES`) of a scorecard quantity name, None for another."""
+    head = quantity.split(".", 1)[0]
+    return head if head in FAMILIES else None
+
+
+def claims(spec: dict) -> list[dict]:
+    """The claims of ``data/scorecard.json`` (``spec``, the raw section) in the readings' families."""
+    return [c for c in spec["claims"] if family_of(c["ours"]) is not None]
+
+
+def estimate(quantities: dict, name: str, scale: float = 1.0) -> verdicts.Estimate | None:
+    """The quantity ``name`` of ``quantities`` (name -> (value, low, high)) as an Estimate in the claim's unit."""
+    if name not in quantities:
+        return None
+    value, low, high = (scale * float(v) for v in quantities[name])
+    if not (math.isfinite(low) and math.isfinite(high)):
+        return verdicts.Estimate.exact(value)
+    return verdicts.Estimate(value, low, high)
+
+
+def reading_verdict(claim: dict, quantities: dict, reading_id: str, book_id: str, runs_family: bool,
+                    paper_numbers, tolerance: float) -> tuple[str, verdicts.Estimate | None]:
+    """The verdict on ``claim`` under a reading, and the estimate it rests on (None: a diverged scheme).
+
+    ``runs_family``: the reading runs the claim's family (else the book's reading's quantity counts).
+    """
+    rid = reading_id if runs_family else book_id
+    scale = float(claim.get("scale", 1.0))
+    est = estimate(quantities, f"reading.{rid}.{claim['ours']}", scale)
+    if est is None:
+        family = family_of(claim["ours"])
+        if any(name.startswith(f"reading.{rid}.{family}.") and name.endswith(".diverged") for name in quantities):
+            return verdicts.DOES_NOT, None
+        raise KeyError(f"scorecard_readings.csv has no reading.{rid}.{claim['ours']}")
+    rule = claim["rule"]
+    if rule == "value":
+        return verdicts.equivalence(est, paper_value(paper_numbers, claim["paper"]), tolerance), est
+    if rule == "ordering":
+        return verdicts.threshold(est, 1.0, verdicts.ABOVE), est
+    if rule == "below_one":
+        return verdicts.threshold(est, 1.0, verdicts.BELOW), est
+    if rule == "check":
+        return verdicts.check(est.value), est
+    raise ValueError(f"claim {claim['id']!r}: unknown rule {rule!r}")
+
+
+def verdict_table(spec: dict, quantities: dict, readings: Readings, family: str, paper_numbers) -> pd.DataFrame:
+    """One row per (claim of ``family``, reading that runs it): ours with its interval, the verdict.
+
+    Columns ``claim_id, claim, reading, label, value, low, high, verdict`` (values in the claim's unit;
+    NaN for a diverged scheme).
+    """
+    if family not in FAMILIES:
+        raise ValueError(f"family must be one of {FAMILIES}, got {family!r}")
+    tolerance = fraction("tolerance", spec.get("tolerance"))
+    book = readings.readings[0].id
+    rows = []
+    for claim in claims(spec):
+        if family_of(claim["ours"]) != family:
+            continue
+        for reading in readings:
+            if family not in reading.families:
+                continue
+            word, est = reading_verdict(claim, quantities, reading.id, book, True, paper_numbers, tolerance)
+            rows.append({"claim_id": claim["id"], "claim": claim["claim"], "unit": claim.get("unit", ""),
+                         "paper": paper_value(paper_numbers, claim["paper"]), "reading": reading.id,
+                         "label": reading.label, "value": est.value if est else np.nan,
+                         "low": est.low if est else np.nan, "high": est.high if est else np.nan, "verdict": word})
+    return pd.DataFrame(rows)
+
+
+def across(table: pd.DataFrame, claim_id: str) -> verdicts.AcrossReadings:
+    """The across-readings summary of one claim of :func:`verdict_table`."""
+    part = table[table.claim_id == claim_id]
+    if part.empty:
+        raise KeyError(f"the verdict table has no claim {claim_id!r}")
+    return verdicts.across_readings(dict(zip(part.reading, part.verdict)))
+
+
+def _cell(row) -> str:
+    if not np.isfinite(row["value"]):
+        return "diverged"
+    unit = row["unit"] or None
+    if row["low"] == row["high"]:
+        return f"{row['value']:.3g}"
+    return interval_text(row["value"], row["low"], row["high"]) + (f"\u00a0{unit}" if unit else "")
+
+
+def summary_table(table: pd.DataFrame, readings: Readings) -> pd.DataFrame:
+    """The reader's table of one family: per claim, a row per reading (ours, verdict), then the summary row."""
+    labels = readings.labels()
+    rows = []
+    for claim_id, part in table.groupby("claim_id", sort=False):
+        first = part.iloc[0]
+        paper = f"{first['paper']:.3g}" + (f" {first['unit']}" if first["unit"] else "")
+        for _, r in part.iterrows():
+            rows.append({"claim (paper's number)": f"{first['claim']} ({paper})", "reading": r["label"],
+                         "ours [95 % interval]": _cell(r), "verdict": r["verdict"]})
+        rows.append({"claim (paper's number)": f"{first['claim']} ({paper})", "reading": "across the readings",
+                     "ours [95 % interval]": "", "verdict": across(table, claim_id).text(labels)})
+    return pd.DataFrame(rows).astype(object)
+
+
+def claim_summaries(spec: dict, quantities: dict, readings: Readings, paper_numbers) -> pd.DataFrame:
+    """Per claim of the readings' families: the book's verdict, the summary kind and sentence, and the readings
+    under which it holds, fails or is undecided (what the scorecard shows beside the book's verdict)."""
+    labels = readings.labels()
+    book = readings.readings[0].id
+    rows = []
+    for family in FAMILIES:
+        table = verdict_table(spec, quantities, readings, family, paper_numbers)
+        for claim_id, part in table.groupby("claim_id", sort=False):
+            summary = across(table, claim_id)
+            rows.append({"claim_id": claim_id, "family": family,
+                         "book": part[part.reading == book].verdict.iloc[0], "kind": summary.kind,
+                         "summary": summary.text(labels), "holds": ",".join(summary.holds),
+                         "fails": ",".join(summary.fails), "undecided": ",".join(summary.undecided)})
+    return pd.DataFrame(rows)
+
+
+def quantities_of(store) -> dict:
+    """``scorecard_readings.csv`` as ``{name: (value, low, high)}``."""
+    return ReadingsResult.read(store).quantities
+
