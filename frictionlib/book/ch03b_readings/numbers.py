@@ -179,3 +179,58 @@ def quantities_of(store) -> dict:
     """``scorecard_readings.csv`` as ``{name: (value, low, high)}``."""
     return ReadingsResult.read(store).quantities
 
+
+
+def readings_table(readings: Readings) -> pd.DataFrame:
+    """The declared readings as the reader reads them: point, label, the paper's sentence, why."""
+    return pd.DataFrame({"point": [", ".join(r.points) for r in readings], "reading": [r.label for r in readings],
+                         "the paper's sentence": [r.sentence for r in readings],
+                         "why it is plausible": [r.why for r in readings]}).astype(object)
+
+
+@dataclass(frozen=True, eq=False)
+class Forensics:
+    """The forensics' numbers: the paper's errors and shapes, ours per reading, the reference's shapes, the loop
+    each paper level implies, the nearest mechanism of each paper shape, the readings' distances to the paper
+    and the most consistent reading (overall and per point)."""
+
+    paper: pd.DataFrame
+    ours: pd.DataFrame
+    reference: pd.DataFrame
+    implied: pd.DataFrame
+    mechanisms: dict
+    candidates: dict
+    scores: pd.DataFrame
+    best: str
+    best_by_point: dict
+    best_shape: str
+
+
+def forensics_numbers(result: ReadingsResult, readings: Readings, paper_numbers, reference_params, seeds,
+                      period: float, mass: float) -> Forensics:
+    """The forensics of the chapter from the products of the step ``readings`` (see :mod:`.forensics`).
+
+    The candidates of a shape: a lag proportional to ``v_d`` or ``a_d`` (the reference's own shapes), the
+    friction-limited oscillation (the book's P+FF) and the spikes at the reversals (the book's switching SMC).
+    """
+    from frictionlib.book.ch03b_readings import forensics as fx
+    paper = fx.paper_errors(paper_numbers)
+    ours = fx.reading_errors(result.runs, readings.ids)
+    reference = fx.reference_shapes(reference_params, seeds, period)
+    implied = fx.implied_gains(paper, reference, mass)
+    shapes = reference.set_index("signal")["shape"]
+    book = ours[ours.reading == readings.ids[0]].set_index("artefact")["shape"]
+    candidates = {"a lag proportional to v_d": float(shapes["v_d"]), "a lag proportional to a_d": float(shapes["a_d"]),
+                  "a friction-limited oscillation": float(book["table2.P+FF"]),
+                  "spikes at the reversals": float(book["table2.SMC"])}
+    mechanisms = {r.artefact: fx.nearest_mechanism(r.shape, candidates) for r in paper.itertuples()}
+    scores = fx.consistency(ours, paper)
+    best_by_point = {}
+    for point in ("loop", "noise", "feedforward"):
+        ids = [r.id for r in readings.of_point(point)]
+        best_by_point[point] = fx.most_consistent(scores[scores.reading.isin(ids)].reset_index(drop=True))
+    return Forensics(paper, ours, reference, implied, mechanisms, candidates, scores, fx.most_consistent(scores),
+                     best_by_point, fx.most_consistent(scores, by="shape_distance"))
+
+
+__all__ += ["readings_table", "Forensics", "forensics_numbers"]
