@@ -13,6 +13,8 @@ parts:
       - file: chapters/01_derivation
       - file: chapters/02_friction_models
       - file: chapters/03_smc_tuning
+        sections:
+          - file: chapters/03b_readings
       - file: chapters/04_v1_design
       - file: chapters/05_noise_robustness
       - file: chapters/06_boundary_layer

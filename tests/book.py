@@ -21,7 +21,7 @@ ROOT = Path(__file__).resolve().parent.parent
 CHAPTERS = ROOT / "chapters"
 
 #: chapters that follow the reader conventions; grows to all chapters (see the module docstring)
-CONVERTED = ["scorecard", "01_derivation", "02_friction_models", "03_smc_tuning", "04_v1_design", "05_noise_robustness",
+CONVERTED = ["scorecard", "01_derivation", "02_friction_models", "03_smc_tuning", "03b_readings", "04_v1_design", "05_noise_robustness",
              "06_boundary_layer", "07_identification", "08_adaptive_smc", "09_real_friction", "10_study"]
 
 #: a line a figure fingerprint prints (frictionlib.book.plotting.figure_fingerprint)

@@ -6,6 +6,7 @@ ends with :func:`frictionlib.book.plotting.show`.
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
+import matplotlib.ticker
 import numpy as np
 import pandas as pd
 
@@ -27,7 +28,7 @@ def error_shapes(paper: pd.DataFrame, ours: pd.DataFrame, reference: pd.DataFram
     paper : :func:`~.forensics.paper_errors`; ours : :func:`~.forensics.reading_errors` (only the rows a reading
     runs itself are drawn); reference : :func:`~.forensics.reference_shapes`; labels : reading id -> label.
     """
-    fig, ax = style.figure(aspect=0.7)
+    fig, ax = style.figure(aspect=1.0)
     artefacts = list(ARTEFACTS)
     x = np.arange(len(artefacts))
     ids = [r for r in labels if r in set(ours.reading)]
@@ -46,10 +47,14 @@ def error_shapes(paper: pd.DataFrame, ours: pd.DataFrame, reference: pd.DataFram
     ax.plot(x, theirs["shape"], "k*", ms=9, label="the paper")
     for _, r in reference.iterrows():
         ax.axhline(r["shape"], color="0.6", lw=0.7, ls="--")
-        ax.annotate(r["signal"], (len(artefacts) - 0.45, r["shape"]), fontsize=9, color="0.4", va="bottom")
+    ax.annotate("x_d, v_d, a_d", (-0.45, reference["shape"].max()), fontsize=9, color="0.4", va="bottom")
     ax.set_xticks(x, [ARTEFACT_LABELS[a] for a in artefacts])
     ax.set_yscale("log")
+    ax.yaxis.set_major_locator(matplotlib.ticker.FixedLocator([2, 3, 4, 6, 10, 20]))
+    ax.yaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+    ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    ax.set_xlim(-0.5, len(artefacts) - 0.5)
     ax.set_ylabel("maximum / RMS error")
     ax.set_title("error shapes: the paper against each reading")
-    ax.legend(loc="upper left", ncol=2, fontsize=9)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=2, fontsize=9)
     show(fig)

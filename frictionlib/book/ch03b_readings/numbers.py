@@ -25,6 +25,7 @@ from frictionlib.book.display import interval_text
 from frictionlib.book.scorecard import paper_value
 from frictionlib.book.ch03b_readings.experiments import LAYER, RUNS, SCORECARD, TABLE2, TABLE3
 from frictionlib.book.ch03b_readings.readings import FAMILIES, Readings
+from frictionlib.units import UM
 from frictionlib.validation import fraction
 
 __all__ = ["FAMILY_NAMES", "ReadingsResult", "claims", "family_of", "estimate", "reading_verdict", "verdict_table",
@@ -149,11 +150,13 @@ def summary_table(table: pd.DataFrame, readings: Readings) -> pd.DataFrame:
     rows = []
     for claim_id, part in table.groupby("claim_id", sort=False):
         first = part.iloc[0]
-        paper = f"{first['paper']:.3g}" + (f" {first['unit']}" if first["unit"] else "")
+        claim = first["claim"]
+        if np.isfinite(first["paper"]):
+            claim += f" ({first['paper']:.3g}" + (f" {first['unit']})" if first["unit"] else ")")
         for _, r in part.iterrows():
-            rows.append({"claim (paper's number)": f"{first['claim']} ({paper})", "reading": r["label"],
+            rows.append({"claim (paper's number)": claim, "reading": r["label"],
                          "ours [95 % interval]": _cell(r), "verdict": r["verdict"]})
-        rows.append({"claim (paper's number)": f"{first['claim']} ({paper})", "reading": "across the readings",
+        rows.append({"claim (paper's number)": claim, "reading": "across the readings",
                      "ours [95 % interval]": "", "verdict": across(table, claim_id).text(labels)})
     return pd.DataFrame(rows).astype(object)
 
@@ -233,4 +236,109 @@ def forensics_numbers(result: ReadingsResult, readings: Readings, paper_numbers,
                      best_by_point, fx.most_consistent(scores, by="shape_distance"))
 
 
-__all__ += ["readings_table", "Forensics", "forensics_numbers"]
+def predictions(spec: dict, quantities: dict, readings: Readings, reading_id: str, paper_numbers) -> pd.DataFrame:
+    """Every claim of the readings' families under one reading (the book's quantities where it leaves a family):
+    columns ``claim_id, claim, family, verdict``."""
+    tolerance = fraction("tolerance", spec.get("tolerance"))
+    reading = readings.get(reading_id)
+    book = readings.readings[0].id
+    rows = []
+    for claim in claims(spec):
+        family = family_of(claim["ours"])
+        word, _ = reading_verdict(claim, quantities, reading_id, book, family in reading.families, paper_numbers,
+                                  tolerance)
+        rows.append({"claim_id": claim["id"], "claim": claim["claim"], "family": family, "verdict": word})
+    return pd.DataFrame(rows)
+
+
+@dataclass(frozen=True)
+class LoopFacts:
+    """The linear facts behind the loop readings: spectral radii of the sampled P loops with the tuned gains
+    (at the book's period, at the fast reading's, on the damped presliding plant), the critical P gain at the
+    book's period and the gain of the gain-margin reading [N/m]."""
+
+    radius_book: float
+    radius_fast: float
+    radius_damped: float
+    fast_period: float
+    critical_gain: float
+    margin_gain: float
+    tuned_gain: float
+    damping: float
+
+
+def loop_facts(config, readings: Readings) -> LoopFacts:
+    """:class:`LoopFacts` of the book's P gain (the larger of P's and P+FF's tuned gains counts)."""
+    from frictionlib import stability
+    from frictionlib.book.ch03_smc_tuning.tuning import TuningProtocol
+    from frictionlib.book.ch03b_readings.readings import gain_margin_gain, loop_variant
+    tuned = config.results.tuned_controllers()
+    margin = TuningProtocol.from_config(config).gain_margin
+    kp = max(float(tuned[k].proportional_gain) for k in ("P", "P_feedforward"))
+
+    def radius(variant, viscous):
+        s = variant.config.setup
+        return float(stability.spectral_radius(kp, 0.0, mass=s.plant_mass, viscous=viscous, period=s.control_period,
+                                               substeps=s.substeps))
+
+    book = loop_variant(config, tuned, readings.get(readings.ids[0]), margin)
+    viscous = float(np.ravel(book.config.friction_model().viscous_coefficient())[0])
+    fast = next(loop_variant(config, tuned, r, margin) for r in readings if "period" in r.parameters)
+    damped = next(loop_variant(config, tuned, r, margin) for r in readings if "plant" in r.parameters)
+    damping = float(damped.config.plant.sigma1 + damped.config.plant.sigma2)
+    s = config.setup
+    loop = {"mass": s.plant_mass, "viscous": viscous, "period": s.control_period, "substeps": s.substeps}
+    return LoopFacts(radius(book, viscous), radius(fast, viscous), radius(damped, damping),
+                     fast.config.setup.control_period, gain_margin_gain(1.0, **loop), gain_margin_gain(margin, **loop),
+                     kp, damping)
+
+
+#: what the reader reads for each of the paper's errors
+ARTEFACT_NAMES = {"table2.P": "P", "table2.P+FF": "P+FF", "table2.SMC": "SMC", "table3.P+FF": "P+FF with the noise",
+                  "table3.SMC": "SMC with the noise", "bl": "SMC with the layer"}
+
+
+def shapes_table(fx: Forensics) -> pd.DataFrame:
+    """The paper's errors as evidence (µm, shapes, 1/s, N/m), the book's shape beside."""
+    implied = fx.implied.set_index("artefact")
+    book = fx.ours[fx.ours.reading == fx.ours.reading.iloc[0]].set_index("artefact")
+    rows = []
+    for r in fx.paper.itertuples():
+        rows.append({"the paper's error": ARTEFACT_NAMES[r.artefact], "RMS (µm)": r.rms * UM,
+                     "max/RMS": r.shape, "nearest mechanism": fx.mechanisms[r.artefact],
+                     "λ of e = v_d/λ (1/s)": implied.loc[r.artefact, "lambda_v"],
+                     "K_p of e = m a_d/K_p (N/m)": implied.loc[r.artefact, "kp_a"],
+                     "the book's max/RMS": book.loc[r.artefact, "shape"]})
+    return pd.DataFrame(rows).astype({"the paper's error": object, "nearest mechanism": object})
+
+
+def consistency_table(fx: Forensics, labels: dict) -> pd.DataFrame:
+    """The readings' distances to the paper (:func:`~.forensics.consistency`) as the reader reads them."""
+    s = fx.scores
+    return pd.DataFrame({"reading": [labels[r] for r in s.reading], "shape distance": s.shape_distance.to_numpy(),
+                         "level distance": s.level_distance.to_numpy(), "sum": s.distance.to_numpy()}).astype(
+        {"reading": object})
+
+
+def predictions_table(spec: dict, quantities: dict, readings: Readings, columns: dict, paper_numbers) -> pd.DataFrame:
+    """Every claim's verdict under each reading of ``columns`` (header -> reading id), one column each."""
+    out = None
+    for header, rid in columns.items():
+        p = predictions(spec, quantities, readings, rid, paper_numbers)
+        if out is None:
+            out = pd.DataFrame({"claim": p.claim.to_numpy()})
+        out[header] = p.verdict.to_numpy()
+    return out.astype(object)
+
+
+def claim_summaries_table(spec: dict, quantities: dict, readings: Readings, paper_numbers) -> pd.DataFrame:
+    """:func:`claim_summaries` as the reader reads it: the family, the claim, the book's verdict, the summary."""
+    s = claim_summaries(spec, quantities, readings, paper_numbers)
+    text = {c["id"]: c["claim"] for c in claims(spec)}
+    return pd.DataFrame({"family": [FAMILY_NAMES[f] for f in s.family], "claim": [text[c] for c in s.claim_id],
+                         "the book's reading": s.book.to_numpy(), "across the readings": s.summary.to_numpy()}
+                        ).astype(object)
+
+
+__all__ += ["readings_table", "Forensics", "forensics_numbers", "predictions", "LoopFacts", "loop_facts",
+            "ARTEFACT_NAMES", "shapes_table", "consistency_table", "predictions_table", "claim_summaries_table"]
