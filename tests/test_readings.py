@@ -258,3 +258,47 @@ def test_the_reference_derivative_shapes_are_those_of_a_smooth_signal(config):
     for s in ("x_d", "v_d", "a_d"):
         assert 2.0 < by.loc[s, "shape"] < 4.5            # a Gaussian-like signal over a 9 s record
     assert by.loc["v_d", "rms"] / by.loc["x_d", "rms"] > 2 * np.pi * 0.5   # a 2 Hz low-pass
+
+
+# --- the stored products of the step ------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def stored(config):
+    return numbers.ReadingsResult.read(config.results)
+
+
+def test_the_stored_quantities_carry_the_books_own_names(config, declared, stored):
+    import glob
+    book_names = set()
+    for path in glob.glob(str(config.results.folder / "scorecard_*.csv")):
+        if not path.endswith("scorecard_readings.csv"):
+            book_names |= set(pd.read_csv(path).quantity)
+    for name in stored.quantities:
+        prefix, rid, rest = name.split(".", 2)
+        assert prefix == "reading" and rid in declared.ids, name
+        assert rest in book_names or rest.endswith(".diverged"), name
+    for reading in declared:                     # every family a reading changes is in the table
+        for family in reading.families:
+            assert any(n.startswith(f"reading.{reading.id}.{family}.") for n in stored.quantities), (reading.id, family)
+
+
+def test_every_stored_summary_follows_from_its_per_reading_verdicts(config, declared, stored):
+    spec = config.section("scorecard")
+    summaries = numbers.claim_summaries(spec, stored.quantities, declared, config.paper).set_index("claim_id")
+    for family in rd.FAMILIES:
+        table = numbers.verdict_table(spec, stored.quantities, declared, family, config.paper)
+        for claim_id, part in table.groupby("claim_id"):
+            words = dict(zip(part.reading, part.verdict))
+            s = summaries.loc[claim_id]
+            assert s.book == words["book"]
+            holds = [r for r, w in words.items() if w == verdicts.REPRODUCES]
+            assert s.holds == ",".join(holds)
+            assert s.kind == ("all" if len(holds) == len(words) else "none" if not holds else "some")
+
+
+def test_a_reading_that_leaves_a_family_takes_the_books_errors_there(declared, stored):
+    errors = forensics.reading_errors(stored.runs, declared.ids).set_index(["reading", "artefact"])
+    assert not errors.loc[("rms_u", "table2.P"), "own"]
+    assert errors.loc[("rms_u", "table2.P"), "rms"] == errors.loc[("book", "table2.P"), "rms"]
+    assert errors.loc[("rms_u", "table3.P+FF"), "own"]
+    assert not np.isfinite(errors.loc[("measured_ff", "table2.P+FF"), "rms"])
