@@ -245,12 +245,23 @@ def readings_of(config) -> dict[str, str]:
 
 
 def _reading_verdicts(claim, quantities, paper_numbers, tolerance, readings) -> dict[str, str]:
-    """``{reading: verdict}`` for one claim: the book's own and every reading that holds its quantity."""
+    """``{reading: verdict}`` for one claim under every reading that runs its quantity.
+
+    Each reading's quantity is ``reading.<id>.<quantity>`` (the step ``readings`` runs every reading,
+    the book's own included, on the same references); the book's own Table 2 quantity stands in for
+    ``book`` when the step has not run it. A reading whose scheme diverged (``reading.<id>.<family>.
+    <scheme>.diverged``) does not reproduce: a diverged loop has no finite error to match.
+    """
+    family = claim["ours"].split(".", 1)[0]
     out = {}
     for rid in readings:
-        name = claim["ours"] if rid == BOOK_READING else f"reading.{rid}.{claim['ours']}"
+        name = f"reading.{rid}.{claim['ours']}"
+        if name not in quantities and rid == BOOK_READING:
+            name = claim["ours"]
         if name in quantities:
             out[rid] = claim_verdict(claim, quantities[name], paper_numbers, tolerance)
+        elif any(q.startswith(f"reading.{rid}.{family}.") and q.endswith(".diverged") for q in quantities):
+            out[rid] = verdicts.DOES_NOT
     return out if len(out) > 1 else {}
 
 

@@ -22,7 +22,7 @@ import pandas as pd
 from frictionlib import verdicts
 from frictionlib.book.display import EMPTY_CELL, interval_text, round_sig
 
-__all__ = ["BADGES", "KIND_LABELS", "PLANT_LABELS", "badge", "number_text", "ours_text", "counts_table", "better_controllers",
+__all__ = ["BADGES", "KIND_LABELS", "PLANT_LABELS", "badge", "number_text", "ours_text", "counts_table", "better_controllers", "better_controllers_sentence",
            "verdict_table", "beyond_table", "bottom_line", "BOTTOM_HEADINGS", "bottom_line_markdown"]
 
 #: the sphinx-design badge role of each verdict word (green, red, amber)
@@ -232,3 +232,28 @@ def better_controllers(tables: dict, schemes=("PD", "PD_feedforward", "SMC")) ->
                          "Over the SMC's": ("1 (reference)" if scheme == schemes[-1] else
                                             interval_text(r["ratio_rms"], r["ratio_rms_low"], r["ratio_rms_high"]))})
     return pd.DataFrame(rows)
+
+
+def better_controllers_sentence(tables: dict, schemes=("PD", "PD_feedforward")) -> str:
+    """How the conventional loops compare with the SMC, decided on the intervals of their RMS ratio to it.
+
+    Per scheme and plant :func:`frictionlib.verdicts.threshold` at 1: ``below`` (less error than the
+    SMC over the whole interval), ``above``, or within the noise. Returns one plain sentence.
+    """
+    from frictionlib.book.schemes import label
+
+    words = {}
+    for plant, t in tables.items():
+        by = t.set_index("scheme")
+        for scheme in schemes:
+            r = by.loc[scheme]
+            e = verdicts.Estimate(r["ratio_rms"], min(r["ratio_rms_low"], r["ratio_rms"]),
+                                  max(r["ratio_rms_high"], r["ratio_rms"]))
+            below = verdicts.threshold(e, 1.0, verdicts.BELOW)
+            words[(plant, scheme)] = ("less RMS error than the SMC" if below == verdicts.REPRODUCES else
+                                      "more RMS error than the SMC" if below == verdicts.DOES_NOT else
+                                      "an RMS error within the noise of the SMC's")
+    if len(set(words.values())) == 1:
+        return (f"{_join([label(s) for s in schemes])} track with {next(iter(words.values()))} on "
+                f"{_join(list(tables))}")
+    return "; ".join(f"{label(s)} on {p}: {w}" for (p, s), w in words.items())

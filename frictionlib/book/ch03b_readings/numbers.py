@@ -3,11 +3,8 @@
 The claims are those of ``data/scorecard.json`` whose quantity belongs to a
 family the readings run (Table 2, Table 3, the layer). A claim's verdict under
 a reading is decided on the reading's quantity ``reading.<id>.<quantity>``
-(``scorecard_readings.csv``) with the three-valued rule of
-:mod:`frictionlib.verdicts`: a ``value`` claim by :func:`~frictionlib.verdicts.equivalence`
-against the paper's number with the claims file's tolerance, an ``ordering``
-by :func:`~frictionlib.verdicts.threshold` above 1, a ``below_one`` claim
-below 1. A reading that does not run the claim's family has the book's
+(``scorecard_readings.csv``) by the scorecard's one rule,
+:func:`frictionlib.book.scorecard.claim_verdict` (three-valued, :mod:`frictionlib.verdicts`). A reading that does not run the claim's family has the book's
 verdict there; a reading whose scheme diverged does not reproduce (a loop that
 diverges has no finite error to match). :func:`across` summarises a claim
 over the readings (:func:`frictionlib.verdicts.across_readings`).
@@ -22,6 +19,7 @@ import pandas as pd
 
 from frictionlib import verdicts
 from frictionlib.book.display import interval_text
+from frictionlib.book import scorecard
 from frictionlib.book.scorecard import paper_value
 from frictionlib.book.ch03b_readings.experiments import LAYER, RUNS, SCORECARD, TABLE2, TABLE3
 from frictionlib.book.ch03b_readings.readings import FAMILIES, Readings
@@ -90,16 +88,8 @@ def reading_verdict(claim: dict, quantities: dict, reading_id: str, book_id: str
         if any(name.startswith(f"reading.{rid}.{family}.") and name.endswith(".diverged") for name in quantities):
             return verdicts.DOES_NOT, None
         raise KeyError(f"scorecard_readings.csv has no reading.{rid}.{claim['ours']}")
-    rule = claim["rule"]
-    if rule == "value":
-        return verdicts.equivalence(est, paper_value(paper_numbers, claim["paper"]), tolerance), est
-    if rule == "ordering":
-        return verdicts.threshold(est, 1.0, verdicts.ABOVE), est
-    if rule == "below_one":
-        return verdicts.threshold(est, 1.0, verdicts.BELOW), est
-    if rule == "check":
-        return verdicts.check(est.value), est
-    raise ValueError(f"claim {claim['id']!r}: unknown rule {rule!r}")
+    value, low, high = (float(v) for v in quantities[f"reading.{rid}.{claim['ours']}"])
+    return scorecard.claim_verdict(claim, scorecard.Quantity(value, low, high), paper_numbers, tolerance), est
 
 
 def verdict_table(spec: dict, quantities: dict, readings: Readings, family: str, paper_numbers) -> pd.DataFrame:
