@@ -134,17 +134,6 @@ def test_chosen_level_is_the_fraction_of_the_mean_nominal_force(loop, config):
 
 # ----------------------------------------------------------------------------- building blocks
 
-def test_interval_text_shows_the_interval_with_enough_digits():
-    assert nr.interval_text(1.0134, 1.0061, 1.0206) == "1.013 (1.006–1.021)"
-    assert nr.interval_text(1.0215, 1.0088, 1.0342) == "1.02 (1.01–1.03)"     # the half-width's first figure
-    assert nr.interval_text(0.9958, 0.968, 1.023) == "1.00 (0.97–1.02)"
-    assert nr.interval_text(0.687, 0.652, 0.722) == "0.687 (0.652–0.722)"
-    assert nr.interval_text(16.58, 14.97, 18.19) == "16.6 (15.0–18.2)"
-    assert nr.interval_text(4.5, np.nan, np.nan) == "4.5"
-    assert nr.interval_text(np.inf, np.nan, np.nan) == "∞"
-    assert nr.interval_text(np.nan, np.nan, np.nan) == "–"
-
-
 def test_regime_misjudgement_is_zero_with_the_true_state_and_counts_disagreements():
     v1 = 2e-3
     truth = np.array([[0.0, 1e-3, 2e-3, 3e-3, -3e-3, -1e-3, 5e-3, 0.0]])
@@ -327,7 +316,7 @@ def test_table3_display_puts_the_papers_numbers_beside_ours(loop, runs, config):
     for scheme in ("P+FF", "SMC"):
         assert table.loc["RMS, disturbed (µm)", f"{scheme}: the paper's"] == \
             f"{1e3 * paper['table3'][scheme]['rms_error_mm']:.4g}"
-        assert "–" in table.loc["maximum, ratio", f"{scheme}: ours"]
+        assert "\u00a0[" in table.loc["maximum, ratio", f"{scheme}: ours"]       # point [low, high]
     ratio = paper["table3"]["P+FF"]["rms_error_mm"] / paper["table2"]["P+FF"]["rms_error_mm"]
     assert table.loc["RMS, ratio", "P+FF: the paper's"] == f"{ratio:.3g}"
 
@@ -469,12 +458,27 @@ def test_sweep_numbers_on_a_known_sweep(loop):
     q = numbers.sweep_numbers(_known_sweep(), loop, paper_ratio=4.6)
     assert q.smc_flat_level == 2.0 and q.next_level == 4.0 and q.next_verdict == "no"
     assert q.crossover_level == 4.0 and q.top_level == 4.0
+    assert q.relations == ["below", "below", "above"] and q.smc_cross == (1.5, 1.49, 1.51)
     assert q.claim_holds == 0 and q.disturbed_cells == 5
     assert q.pff_top_grows == "no"
     assert sorted(q.smc_band) == [(20.0, 2.0), (nr.WHITE, 1.5)]
     assert q.top_sigma_over_force == pytest.approx(0.2 / loop.nominal_force_mean)
     with pytest.raises(ValueError, match="revisit"):
         numbers.sweep_numbers(_known_sweep(smc_first=1.3), loop, paper_ratio=4.6)     # the text no longer fits
+
+
+def test_the_crossover_is_the_level_from_which_the_intervals_decide_it(loop):
+    # a noisy mean above the P+FF's at the lowest level (1.02 against 1.01, intervals overlapping) is no
+    # crossing; the crossing is where the SMC's interval lies wholly above the P+FF's, to the top
+    sweep = _known_sweep()
+    first = (sweep.scheme == "P+FF") & (sweep.level == 1.0) & np.isinf(sweep.bandwidth_Hz)
+    sweep.loc[first, ["rms_ratio", "rms_ratio_low", "rms_ratio_high"]] = [1.01, 1.0, 1.02]
+    q = numbers.sweep_numbers(sweep, loop, paper_ratio=4.6)
+    assert q.relations == ["within the noise", "below", "above"] and q.crossover_level == 4.0
+    top = (sweep.scheme == "SMC") & (sweep.level == 4.0) & np.isinf(sweep.bandwidth_Hz)
+    sweep.loc[top, ["rms_ratio", "rms_ratio_low", "rms_ratio_high"]] = [1.31, 1.25, 1.4]   # overlaps 1.3 at the top
+    with pytest.raises(ValueError, match="not decidedly above"):
+        numbers.sweep_numbers(sweep, loop, paper_ratio=4.6)
 
 
 def test_table3_numbers_say_what_the_intervals_decide(runs, config):

@@ -24,7 +24,7 @@ import numpy as np
 from frictionlib.book import style
 
 __all__ = ["SIG_FIGS", "setup", "format_float", "round_sig", "fingerprint", "rounded", "EMPTY_CELL",
-           "UNNUMBERED_CLASS", "table", "table_cells", "plus_minus", "interval_text", "interval_parts",
+           "UNNUMBERED_CLASS", "table", "table_cells", "interval_text", "interval_parts", "interval_cell",
            "glue_value", "glue", "glue_interval"]
 
 from frictionlib import units
@@ -237,12 +237,6 @@ def _plain_table(name: str, caption: str, header: list[str], rows: list[list[str
     return "\n".join([f"{name}: {caption.strip()}", fmt(header), *(fmt(r) for r in rows)])
 
 
-def plus_minus(mean: float, low: float, high: float) -> str:
-    """A table cell ``mean ± half-width`` (three significant figures for the mean, two for the half-width;
-    non-breaking spaces, so a narrow column does not split it)."""
-    return f"{mean:#.3g}".rstrip(".") + f"\u00a0±\u00a0{(high - low) / 2:.2g}"
-
-
 def interval_parts(point: float, low: float, high: float) -> tuple[str, str, str]:
     """``point``, ``low`` and ``high`` as three strings at one common decimal step.
 
@@ -294,6 +288,30 @@ def interval_text(point: float, low: float, high: float, unit: str | None = None
     p, lo, hi = interval_parts(point, low, high)
     text = p if lo == hi else f"{p}\u00a0[{lo},\u00a0{hi}]"
     return f"{text}\u00a0{unit}" if unit else text
+
+
+def interval_cell(point: float, low: float = float("nan"), high: float = float("nan"),
+                  unit: str | None = None) -> str:
+    """A table cell (or a glued text) for an estimate that may be undefined: :func:`interval_text` when
+    all three numbers are finite, otherwise what the reader should see instead.
+
+    A NaN ``point`` (not measured) shows :data:`EMPTY_CELL`, an infinite one (a diverged run) ``∞``;
+    a finite point with NaN ends (an exact or single-run value) shows the point alone at
+    :data:`SIG_FIGS` significant figures. Values are in the display unit already; ``unit``, if given,
+    is printed after the text.
+    """
+    try:
+        p, lo, hi = float(point), float(low), float(high)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"point, low and high must be numbers, got {point!r}, {low!r}, {high!r}") from exc
+    if np.isnan(p):
+        return EMPTY_CELL
+    if not np.isfinite(p):
+        return "∞" if p > 0 else "-∞"
+    if np.isnan(lo) and np.isnan(hi):
+        text = f"{round_sig(p):g}"
+        return f"{text}\u00a0{unit}" if unit else text
+    return interval_text(p, lo, hi, unit=unit)
 
 
 def glue_interval(name: str, point: float, low: float, high: float, *, unit: str | None = None) -> None:

@@ -22,7 +22,7 @@ Modules (computation only; the drawing is :mod:`frictionlib.book.ch05_noise_robu
 The chapter reads the products of these steps through ``config.results`` and
 reruns only the example pair behind its figures.
 """
-from frictionlib.book.ch05_noise_robustness.common import SCHEMES, SECTION, WHITE, NoiseExperimentSettings, NoiseLoop, RunBlock, check_seeds, disturbance_cells, interval_text, noise_loop, nominal_control_force, paired_ratios, regime_misjudgement, run_blocks, scaled_smc_parameters, setup_table, summarise, switching_gains
+from frictionlib.book.ch05_noise_robustness.common import SCHEMES, SECTION, WHITE, NoiseExperimentSettings, NoiseLoop, RunBlock, check_seeds, disturbance_cells, noise_loop, nominal_control_force, paired_ratios, regime_misjudgement, run_blocks, scaled_smc_parameters, setup_table, summarise, switching_gains
 from frictionlib.book.ch05_noise_robustness.estimation import VELOCITY_SOURCES, VelocityTraces, estimator_comparison, estimator_runs, estimator_table, make_estimator, sensor_label, velocity_traces
 from frictionlib.book.ch05_noise_robustness.sweeps import claim_cells, claim_table, disturbance_sweep, gain_margin_sweep, onset_cells, onset_table, sweep_cells
 from frictionlib.book.ch05_noise_robustness.table3 import MEASURES, READINGS, Figure8Runs, Table3Result, disturbance_readings, example_ratios, figure8_runs, paper_table3, readings_table, scheme_ratio, scheme_runs, scorecard_rows, table3_display, table3_runs, table3_summary

@@ -68,7 +68,7 @@ from frictionlib.units import MM, UM
 __all__ = ["SECTION", "SCHEMES", "WHITE", "NoiseExperimentSettings", "NoiseLoop", "check_seeds",
            "noise_loop", "nominal_control_force", "setup_table", "switching_gains", "scaled_smc_parameters",
            "RunBlock", "run_blocks", "regime_misjudgement", "labels", "disturbance_cells", "paired_ratios",
-           "summarise", "interval_text"]
+           "summarise"]
 
 #: the chapter's settings file (``data/noise_robustness.json``), read with ``config.section``
 SECTION = "noise_robustness"
@@ -538,23 +538,3 @@ def summarise(runs: pd.DataFrame, by, measures) -> pd.DataFrame:
         rows.append(row)
     return pd.DataFrame(rows)
 
-
-def interval_text(value: float, low: float, high: float, sig: int = 3) -> str:
-    """``"1.013 (1.006–1.021)"``: a mean and its 95 % interval (``–`` if undefined, ``∞`` if diverged).
-
-    Decimals: ``sig`` significant figures of the largest of the three numbers, more if the
-    interval's half-width needs them to show its first significant figure.
-    """
-    if np.isnan(value):
-        return "–"
-    if not np.isfinite(value):
-        return "∞" if value > 0 else "-∞"
-    if not (np.isfinite(low) and np.isfinite(high)):
-        return f"{value:.{sig}g}"
-    size = max(abs(value), abs(low), abs(high))
-    decimals = sig - 1 - int(np.floor(np.log10(size))) if size > 0 else sig - 1
-    half = 0.5 * (high - low)
-    if half > 0:
-        decimals = max(decimals, -int(np.floor(np.log10(half))))
-    decimals = max(decimals, 0)
-    return f"{value:.{decimals}f} ({low:.{decimals}f}–{high:.{decimals}f})"

@@ -22,9 +22,10 @@ import numpy as np
 import pandas as pd
 
 from frictionlib.book import pipeline
+from frictionlib.book.display import interval_cell
 from frictionlib.estimators import BackwardDifference, KalmanVelocity, StateEstimator
 from frictionlib.units import UM
-from frictionlib.book.ch05_noise_robustness.common import SCHEMES, WHITE, NoiseLoop, RunBlock, interval_text, labels, noise_loop, paired_ratios, run_blocks, summarise
+from frictionlib.book.ch05_noise_robustness.common import SCHEMES, WHITE, NoiseLoop, RunBlock, labels, noise_loop, paired_ratios, run_blocks, summarise
 
 __all__ = ["ESTIMATORS_FILE", "TRUE_STATE", "BACKWARD", "KALMAN_2", "KALMAN_3", "VELOCITY_SOURCES",
            "MEASURES", "RECORD", "make_estimator", "scaled_sensor", "estimator_runs", "estimator_comparison",
@@ -123,7 +124,7 @@ def sensor_label(scale: float, noise) -> str:
 def estimator_table(summary: pd.DataFrame, noise, scheme: str = "SMC") -> pd.DataFrame:
     """The comparison for one scheme as the reader reads it (velocity in mm/s, errors in µm)."""
     s = summary[summary.scheme == scheme]
-    text = lambda r, m, f=1.0: interval_text(f * r[m], f * r[m + "_low"], f * r[m + "_high"])  # noqa: E731
+    text = lambda r, m, f=1.0: interval_cell(f * r[m], f * r[m + "_low"], f * r[m + "_high"])  # noqa: E731
     sensors = [sensor_label(v, noise) for v in s.sensor_scale]
     return pd.DataFrame({
         "sensor": [text if i == 0 or text != sensors[i - 1] else "" for i, text in enumerate(sensors)],

@@ -3,7 +3,7 @@
 Each function returns one group of named quantities in SI units (ratios and
 fractions plain, a fraction is not a percentage); a paired ratio is
 ``(ratio, low, high)``. The chapter owns the glue names, applies the display
-units and words the verdicts (``interval_text`` formats a ratio with its
+units and words the verdicts (``display.interval_text`` formats a ratio with its
 interval); nothing here knows either. A function raises ValueError when the
 results no longer have the shape the chapter's text describes, so the prose is
 revisited rather than silently wrong.
@@ -18,6 +18,7 @@ import scipy.stats
 
 from frictionlib import stats
 from frictionlib.metrics import rms_error
+from frictionlib.verdicts import ABOVE, Estimate, compare, first_decided
 from frictionlib.book.ch05_noise_robustness.common import NoiseLoop, switching_gains
 from frictionlib.book.ch05_noise_robustness.estimation import BACKWARD, KALMAN_2, KALMAN_3
 from frictionlib.book.ch05_noise_robustness.sweeps import YES, claim_cells, onset_cells
@@ -177,8 +178,13 @@ class SweepNumbers:
     next_level, next_verdict, next_ratio : float, str, tuple
         The next level, its barely-changed verdict (``yes``/``no``/``undecided``) and the SMC's
         ``(ratio, low, high)`` there; None if the SMC barely changes at every level.
+    levels, relations : list
+        The white sweep's levels and, at each, whether the SMC's ratio is ``above`` or ``below`` the
+        P+FF's or ``within the noise`` of it (:func:`frictionlib.verdicts.compare` on the two intervals).
     crossover_level : float
-        The first level at which the SMC's ratio exceeds P+FF's; ``smc_cross_ratio``, ``pff_cross_ratio`` there.
+        The level from which the SMC's ratio is decidedly above the P+FF's at every higher level
+        (:func:`frictionlib.verdicts.first_decided`); ``smc_cross``, ``pff_cross`` their
+        ``(ratio, low, high)`` there.
     top_level, top_sigma : float
         The largest level and its std [N]; ``top_sigma_over_force`` over the nominal force.
     smc_top_ratio : float
@@ -188,6 +194,9 @@ class SweepNumbers:
         The level of the bandwidth sweep; ``band_levels`` all its levels, sorted.
     smc_band, pff_band : list
         ``(bandwidth [Hz] or inf for white, ratio)`` of each scheme at ``band_level``, as the table holds them.
+    smc_slow_vs_white : str
+        Whether the SMC's ratio for the slowest disturbance at ``band_level`` is ``above``, ``below`` or
+        ``within the noise`` of its ratio for the white one (decided on the two intervals).
     p_loop_frequency : float
         The P+FF's loop frequency ``sqrt(K_p / m) / (2 pi)`` [Hz]; ``filter_order`` the disturbance filter's order.
     """
@@ -200,9 +209,11 @@ class SweepNumbers:
     next_level: float | None
     next_verdict: str | None
     next_ratio: tuple | None
+    levels: list
+    relations: list
     crossover_level: float
-    smc_cross_ratio: float
-    pff_cross_ratio: float
+    smc_cross: tuple
+    pff_cross: tuple
     top_level: float
     top_sigma: float
     top_sigma_over_force: float
@@ -213,13 +224,15 @@ class SweepNumbers:
     band_levels: list
     smc_band: list
     pff_band: list
+    smc_slow_vs_white: str
     p_loop_frequency: float
     filter_order: int
 
 
 def sweep_numbers(summary: pd.DataFrame, loop: NoiseLoop, paper_ratio: float) -> SweepNumbers:
     """The :class:`SweepNumbers` of the sweep's summary; ValueError if the SMC does not barely change at
-    the lowest level or never overtakes the P+FF (the chapter's text would no longer fit)."""
+    the lowest level or its ratio is not decidedly above the P+FF's from some level to the top of the
+    sweep (the chapter's text would no longer fit)."""
     settings = loop.settings
     cells = claim_cells(summary, paper_ratio, settings.barely_changed)
     white = cells[np.isinf(cells.bandwidth_Hz)].sort_values("level").reset_index(drop=True)
@@ -228,10 +241,15 @@ def sweep_numbers(summary: pd.DataFrame, loop: NoiseLoop, paper_ratio: float) ->
         raise ValueError("the SMC does not barely change at the lowest swept level: revisit the chapter's text")
     last = int(np.argmin(flat.to_numpy())) - 1 if not flat.all() else len(white) - 1
     nxt = white.iloc[last + 1] if last + 1 < len(white) else None
-    over = white[white.smc_rms_ratio > white.pff_rms_ratio]
-    if over.empty:
-        raise ValueError("the SMC's ratio never exceeds the P+FF's in the white sweep: revisit the chapter's text")
-    cross, top = over.iloc[0], white.iloc[-1]
+    ratio = lambda r, name: (r[f"{name}_rms_ratio"], r[f"{name}_rms_ratio_low"], r[f"{name}_rms_ratio_high"])  # noqa: E731
+    smc_ratios = [Estimate(*ratio(r, "smc")) for _, r in white.iterrows()]
+    pff_ratios = [Estimate(*ratio(r, "pff")) for _, r in white.iterrows()]
+    levels = [float(x) for x in white.level]
+    decided = first_decided(levels, smc_ratios, pff_ratios, ABOVE)
+    if decided is None:
+        raise ValueError("the SMC's ratio is not decidedly above the P+FF's from any level of the white sweep "
+                         "to its top: revisit the chapter's text")
+    cross, top = white.iloc[decided[0]], white.iloc[-1]
     band_level = max(settings.bandwidth_levels)
     band = summary[(summary.level == band_level)]
 
@@ -239,17 +257,25 @@ def sweep_numbers(summary: pd.DataFrame, loop: NoiseLoop, paper_ratio: float) ->
         rows = band[band.scheme == scheme]
         return list(zip(rows.bandwidth_Hz, rows.rms_ratio))
 
+    smc_rows = band[band.scheme == "SMC"].sort_values("bandwidth_Hz")
+    interval = lambda r: Estimate(r.rms_ratio, r.rms_ratio_low, r.rms_ratio_high)  # noqa: E731
+    white_rows = smc_rows[np.isinf(smc_rows.bandwidth_Hz)]
+    if white_rows.empty or len(smc_rows) < 2:
+        raise ValueError("the bandwidth sweep needs a white and a coloured SMC cell at its level: revisit its levels")
+    smc_slow_vs_white = compare(interval(smc_rows.iloc[0]), interval(white_rows.iloc[0]))
+
     pff = loop.params["P+FF"]
     return SweepNumbers(
         barely_changed=settings.barely_changed, smc_flat_level=white.level[last], smc_flat_sigma=white.std_N[last],
         claim_holds=int((cells.claim_holds == YES).sum()), disturbed_cells=len(cells),
         next_level=None if nxt is None else nxt.level, next_verdict=None if nxt is None else nxt.smc_flat,
         next_ratio=None if nxt is None else (nxt.smc_rms_ratio, nxt.smc_rms_ratio_low, nxt.smc_rms_ratio_high),
-        crossover_level=cross.level, smc_cross_ratio=cross.smc_rms_ratio, pff_cross_ratio=cross.pff_rms_ratio,
+        levels=levels, relations=[compare(a, b) for a, b in zip(smc_ratios, pff_ratios)],
+        crossover_level=cross.level, smc_cross=ratio(cross, "smc"), pff_cross=ratio(cross, "pff"),
         top_level=top.level, top_sigma=top.std_N, top_sigma_over_force=top.std_N / loop.nominal_force_mean,
         smc_top_ratio=top.smc_rms_ratio, pff_top=(top.pff_rms_ratio, top.pff_rms_ratio_low, top.pff_rms_ratio_high),
         pff_top_grows=top.pff_grows, band_level=band_level, band_levels=sorted(settings.bandwidth_levels),
-        smc_band=per_bandwidth("SMC"), pff_band=per_bandwidth("P+FF"),
+        smc_band=per_bandwidth("SMC"), pff_band=per_bandwidth("P+FF"), smc_slow_vs_white=smc_slow_vs_white,
         p_loop_frequency=float(np.sqrt(np.max(pff.proportional_gain) / np.max(loop.plant.mass)) / (2 * np.pi)),
         filter_order=loop.noise.disturbance_filter_order)
 
@@ -319,11 +345,14 @@ def gain_margin_numbers(summary: pd.DataFrame, loop: NoiseLoop) -> GainMarginNum
 @dataclass(frozen=True)
 class SensorNumbers:
     """The SMC with one velocity source on one sensor: the RMS velocity error [m/s], the fraction of
-    the time its regime is misjudged and its tracking cost over the true state."""
+    the time its regime is misjudged and its tracking cost over the true state; ``velocity_interval`` and
+    ``cost_interval`` are the first and the last as ``(mean, low, high)``, for comparisons decided on them."""
 
     velocity_error: float
     misjudged: float
     cost: float
+    velocity_interval: tuple
+    cost_interval: tuple
 
 
 @dataclass(frozen=True)
@@ -371,8 +400,10 @@ def estimator_numbers(summary: pd.DataFrame, loop: NoiseLoop) -> EstimatorNumber
             if row.empty:
                 raise ValueError(f"the comparison has no SMC run with {source} at sensor scale {scale}")
             row = row.iloc[0]
-            sensors[(sensor, short)] = SensorNumbers(velocity_error=float(row.velocity_error_m_per_s),
-                                                     misjudged=float(row.regime_misjudged), cost=float(row.rms_ratio))
+            velocity = tuple(float(row[f"velocity_error_m_per_s{e}"]) for e in ("", "_low", "_high"))
+            cost = tuple(float(row[f"rms_ratio{e}"]) for e in ("", "_low", "_high"))
+            sensors[(sensor, short)] = SensorNumbers(velocity_error=velocity[0], misjudged=float(row.regime_misjudged),
+                                                     cost=cost[0], velocity_interval=velocity, cost_interval=cost)
     k_sliding = float(np.max(switching_gains(loop.params["SMC"])[0]))
     pff = summary[summary.scheme == "P+FF"]
     pff_sensor = {}

@@ -20,7 +20,8 @@ import numpy as np
 import pandas as pd
 
 from frictionlib.book import pipeline
-from frictionlib.book.ch05_noise_robustness.common import SCHEMES, WHITE, NoiseLoop, RunBlock, disturbance_cells, interval_text, noise_loop, paired_ratios, run_blocks, scaled_smc_parameters, summarise, switching_gains
+from frictionlib.book.display import interval_cell
+from frictionlib.book.ch05_noise_robustness.common import SCHEMES, WHITE, NoiseLoop, RunBlock, disturbance_cells, noise_loop, paired_ratios, run_blocks, scaled_smc_parameters, summarise, switching_gains
 
 __all__ = ["SWEEP_FILE", "GAIN_MARGIN_FILE", "RATIO_MEASURES", "YES", "NO", "UNDECIDED", "sweep_cells",
            "disturbance_sweep", "bandwidth_label", "claim_cells", "claim_table", "gain_margin_sweep",
@@ -94,9 +95,8 @@ def claim_cells(summary: pd.DataFrame, paper_ratio: float, barely_changed: float
 
 def claim_table(cells: pd.DataFrame) -> pd.DataFrame:
     """:func:`claim_cells` as the reader reads it."""
-    # one more figure than the interval's width needs, so an interval that straddles a threshold shows it
-    ratio = lambda name: [interval_text(r[f"{name}_rms_ratio"], r[f"{name}_rms_ratio_low"],  # noqa: E731
-                                        r[f"{name}_rms_ratio_high"], sig=4) for _, r in cells.iterrows()]
+    ratio = lambda name: [interval_cell(r[f"{name}_rms_ratio"], r[f"{name}_rms_ratio_low"],  # noqa: E731
+                                        r[f"{name}_rms_ratio_high"]) for _, r in cells.iterrows()]
     return pd.DataFrame({
         "disturbance": [bandwidth_label(b) for b in cells.bandwidth_Hz],
         "level (× ours)": cells.level.to_numpy(),

@@ -20,11 +20,12 @@ import numpy as np
 import pandas as pd
 
 from frictionlib.book import pipeline
+from frictionlib.book.display import interval_cell
 from frictionlib import stats
 from frictionlib.metrics import rms_error
 from frictionlib.book.scorecard import quantity_table
 from frictionlib.units import UM
-from frictionlib.book.ch05_noise_robustness.common import SCHEMES, WHITE, NoiseLoop, RunBlock, disturbance_cells, interval_text, noise_loop, nominal_control_force, paired_ratios, run_blocks, switching_gains
+from frictionlib.book.ch05_noise_robustness.common import SCHEMES, WHITE, NoiseLoop, RunBlock, disturbance_cells, noise_loop, nominal_control_force, paired_ratios, run_blocks, switching_gains
 
 __all__ = ["MEASURES", "SUMMARY_FILE", "READINGS_FILE", "SCORECARD_FILE", "scheme_runs", "table3_runs",
            "table3_summary", "scheme_ratio", "example_ratios", "scorecard_rows", "READINGS",
@@ -207,7 +208,7 @@ def table3_display(summary: pd.DataFrame, paper) -> pd.DataFrame:
             for label in SCHEMES.values():
                 mine, p = ours.loc[(label, measure)], theirs.loc[(label, measure)]
                 if quantity == "ratio":
-                    row[f"{label}: ours"] = interval_text(mine.ratio, mine.ratio_low, mine.ratio_high)
+                    row[f"{label}: ours"] = interval_cell(mine.ratio, mine.ratio_low, mine.ratio_high)
                     row[f"{label}: the paper's"] = f"{p.ratio:.3g}"
                 else:
                     row[f"{label}: ours"] = f"{mine[quantity] * UM:.4g}"
