@@ -16,7 +16,7 @@ import pandas as pd
 
 from frictionlib import uncertainty_band as ub
 from frictionlib.book import pipeline
-from frictionlib.book.display import plus_minus
+from frictionlib.book.display import interval_cell
 from frictionlib.book.ch04_v1_design.design import V1DesignParams, settings
 from frictionlib.controllers import SlidingMode, SlidingModeParams
 from frictionlib.metrics import max_error, rms_error, total_variation_rate
@@ -116,7 +116,7 @@ class ClosedLoopV1Sweep:
         for j, f in enumerate(self.factors):
             mean, low, high = interval(self.rms_error[:, j] * UM)
             ratio = self.ratio_to(self.design_index, of=j)[0]
-            rows.append({"$v_1$ / design": f, "RMS error (µm)": plus_minus(mean, low, high),
+            rows.append({"$v_1$ / design": f, "RMS error (µm)": interval_cell(mean, low, high),
                          "RMS / RMS at design": ratio,
                          "max error (µm)": self.max_error[:, j].mean() * UM,
                          "velocity error (mm/s)": self.velocity_error_rms[:, j].mean() * MM,

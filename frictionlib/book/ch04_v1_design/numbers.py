@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from frictionlib.verdicts import ABOVE, REPRODUCES, Estimate, threshold
 from frictionlib.stats import interval
 
 __all__ = ["ToleranceNumbers", "tolerance_numbers", "LawNumbers", "law_numbers", "PreslidingNumbers",
@@ -231,7 +232,8 @@ class ClosedLoopNumbers:
     same_optimum : int
         The seeds whose own optimum is the common one.
     worse_low, worse_high : float
-        The range of factors below 1 whose RMS error exceeds that at factor 0 (0 if none).
+        The range of factors below 1 whose RMS error is decidedly above that at factor 0: the interval of
+        the paired ratio over the seeds lies wholly above 1 (:func:`frictionlib.verdicts.threshold`); 0 if none.
     largest_factor : float
         The largest factor of the sweep.
     max_error_factor : float
@@ -276,7 +278,8 @@ def closed_loop_numbers(results) -> ClosedLoopNumbers:
     c = results.closed_loop
     rms, mx = c.rms_error.mean(axis=0), c.max_error.mean(axis=0)
     i, j = c.optimum_index, c.design_index
-    worse = c.factors[(c.factors > 0) & (c.factors < 1) & (rms > rms[0])]
+    worse = np.array([f for idx, f in enumerate(c.factors) if 0 < f < 1
+                      and threshold(Estimate(*c.ratio_to(0, of=idx)), 1.0, ABOVE) == REPRODUCES])
     k = int(np.argmin(mx))
     verr = c.velocity_error_rms.mean(axis=0)
     gap = (c.v1[:, i] - c.v1[:, j]).mean()

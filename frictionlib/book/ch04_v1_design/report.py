@@ -16,6 +16,7 @@ import pandas as pd
 
 from frictionlib import uncertainty_band as ub
 from frictionlib.stats import interval
+from frictionlib.book.display import interval_cell
 from frictionlib.units import MM, UM
 from frictionlib.validation import one_of, positive_int
 from frictionlib.book.ch02_friction_models import phenomena as fp
@@ -74,7 +75,9 @@ class V1Results:
                              "R² (free)": s["r_squared_power"], "branch spread": s["max_branch_spread"]})
 
     def fits_table(self) -> pd.DataFrame:
-        """The four fits for the plant and without ageing: value, 95 % half-width, R² (mm-based units)."""
+        """The four fits for the plant and without ageing: value [95 % interval], R² (mm-based units).
+
+        A fit to exact data (an interval narrower than 1e-9 of the value: rounding residue) shows its value alone."""
         rows = []
         for label, unit, get in (
                 ("$a$ of $v_1 = a f$", "mm", lambda f: (f.frequency_fit, "slope", MM, f.frequency_fit.r_squared)),
@@ -87,12 +90,12 @@ class V1Results:
             for name, head in (("plant", "plant"), ("no_ageing", "no ageing")):
                 fit, attr, scale, r2 = get(self.fits[name])
                 low, high = fit.interval() if attr == "slope" else fit.interval(attr)
-                value, half = getattr(fit, attr) * scale, (high - low) / 2 * scale
-                row[head] = value
-                row[f"{head}: ± 95 %"] = half if half > 1e-9 * abs(value) else 0.0   # exact data: rounding residue
+                value, low, high = getattr(fit, attr) * scale, low * scale, high * scale
+                exact = (high - low) / 2 <= 1e-9 * abs(value)
+                row[head] = interval_cell(value) if exact else interval_cell(value, min(low, value), max(high, value))
                 row[f"{head}: R²"] = r2
             rows.append(row)
-        return pd.DataFrame(rows).astype({"coefficient": object, "unit": object})
+        return pd.DataFrame(rows).astype({"coefficient": object, "unit": object, "plant": object, "no ageing": object})
 
     def presliding_table(self) -> pd.DataFrame:
         """The law's presliding distance against the sweep's runs and the virgin curve, both plants (µm)."""
@@ -115,7 +118,7 @@ class V1Results:
         return pd.DataFrame(out).astype({"presliding distance": object})
 
     def design_summary(self) -> pd.DataFrame:
-        """The designed band for the reference: mean with its 95 % interval, least and largest over the seeds."""
+        """The designed band for the reference: mean [95 % interval], least and largest over the seeds."""
         d = self.reference_design
         rows = [("amplitude $A$ (mm)", d["amplitude_m"] * MM)]
         for method in ub.DESIGN_METHODS:
@@ -124,9 +127,9 @@ class V1Results:
         out = []
         for label, values in rows:
             mean, low, high = interval(values.to_numpy(float))
-            out.append({"equivalent sinusoid": label, "mean": mean, "± 95 %": (high - low) / 2,
+            out.append({"equivalent sinusoid": label, "mean [95 %]": interval_cell(mean, low, high),
                         "least": values.min(), "largest": values.max()})
-        return pd.DataFrame(out).astype({"equivalent sinusoid": object})
+        return pd.DataFrame(out).astype({"equivalent sinusoid": object, "mean [95 %]": object})
 
     def residuals(self, plant: str) -> pd.DataFrame:
         """The sweep's runs on ``plant`` with the law's relative residual ``v1 / law - 1`` (column ``residual``)."""

@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 
 from frictionlib.units import MM, UM
+from frictionlib.book.display import interval_cell, interval_parts
 from frictionlib.book.ch07_identification import study as st
 
 __all__ = ["LABELS", "protocol_table", "variables_table", "uncertainty_table", "speed_range_table",
@@ -22,10 +23,20 @@ LABELS = {"F_s": ("$F_s$ (N)", 1.0), "f_p": ("$f_p$, steady (N)", 1.0),
           "kappa": (r"$\kappa$ (mm$^{1/2}$)", MM / np.sqrt(MM)), "v1": ("$v_1$ (mm/s)", MM)}
 
 
-def _range(low: float, high: float, sig: int = 4) -> str:
+def _identified(value: float, low: float, high: float) -> str:
+    """The identified value with its bootstrap interval, ``value [low, high]``; a value the bootstrap's
+    interval does not hold (a maximum at its interval's end, rounding aside) is shown beside it, not inside."""
     if not (np.isfinite(low) and np.isfinite(high)):
-        return ""
-    return f"{low:.{sig}g}–{high:.{sig}g}"
+        return interval_cell(value)
+    if low <= value <= high:
+        return interval_cell(value, low, high)
+    lo, hi = interval_parts(low, low, high)[1:]
+    return f"{interval_cell(value)} (bootstrap [{lo},\u00a0{hi}])"
+
+
+def _spread(mean: float, std: float) -> str:
+    """The mean over the repeats and their standard deviation (a spread, not an interval)."""
+    return f"{interval_cell(mean)}, s\u00a0=\u00a0{interval_cell(std)}"
 
 
 def protocol_table(res) -> pd.DataFrame:
@@ -33,18 +44,19 @@ def protocol_table(res) -> pd.DataFrame:
 
 
 def variables_table(res) -> pd.DataFrame:
-    """Identified (value and 95 % interval), the repeats (mean ± std), noise-free and model-derived, per variable
-    (three significant figures; the bootstrap standard deviations are in :func:`uncertainty_table`)."""
+    """Identified (value [95 % bootstrap interval]), the repeats (mean and standard deviation ``s``), noise-free
+    and model-derived, per variable (the bootstrap standard deviations are in :func:`uncertainty_table`)."""
     rows = []
     for _, r in res.comparison.iterrows():
         label, scale = LABELS[r["variable"]]
-        repeats = "" if not np.isfinite(r["repeats_mean"]) else \
-            f"{r['repeats_mean'] * scale:.3g} ± {r['repeats_std'] * scale:.2g}"
-        rows.append({"variable": label, "identified": r["identified"] * scale,
-                     "95 % interval": _range(r["ci_low"] * scale, r["ci_high"] * scale, 3),
+        repeats = "" if not np.isfinite(r["repeats_mean"]) else _spread(r["repeats_mean"] * scale,
+                                                                          r["repeats_std"] * scale)
+        rows.append({"variable": label,
+                     "identified [95 %]": _identified(r["identified"] * scale, r["ci_low"] * scale,
+                                                      r["ci_high"] * scale),
                      "repeats": repeats, "noise-free": r["noise_free"] * scale,
                      "model-derived": r["model_derived"] * scale})
-    return pd.DataFrame(rows).astype({"variable": object, "95 % interval": object, "repeats": object})
+    return pd.DataFrame(rows).astype({"variable": object, "identified [95 %]": object, "repeats": object})
 
 
 def uncertainty_table(res) -> pd.DataFrame:
@@ -91,17 +103,8 @@ VARIANT_LABELS = {st.MODEL: "model-derived (chapter 3)", st.STEADY: "identified,
                   st.CONSISTENT: "identified, consistent $f_p$"}
 
 
-def _cell(mean: float, low: float, high: float, scale: float = 1.0) -> str:
-    half = 0.5 * (high - low) * scale
-    return f"{mean * scale:.3g} ± {half:.2g}"
-
-
-def _ratio(r: float, low: float, high: float) -> str:
-    return f"{r:.3g} ({low:.3g}–{high:.3g})"
-
-
 def smc_table(res) -> pd.DataFrame:
-    """The closed loop per variant: f_p, v1, RMS and maximum error (mean ± half the 95 % interval) and their
+    """The closed loop per variant: f_p, v1, RMS and maximum error (mean [95 % interval]) and their
     paired ratios to the model-derived SMC with the interval."""
     t = res.smc_table()
     first = res.smc_runs.groupby("variant", sort=False).first()
@@ -111,11 +114,11 @@ def smc_table(res) -> pd.DataFrame:
         base = r["variant"] == st.MODEL
         rows.append({"variables": VARIANT_LABELS[r["variant"]], "$f_p$ (N)": p["f_p_N"],
                      "$v_1$ (mm/s)": p["v1_m_per_s"] * MM,
-                     "RMS error (µm)": _cell(r["rms_error_m"], r["rms_error_m_low"], r["rms_error_m_high"], UM),
-                     "RMS / model-derived": "–" if base else _ratio(
+                     "RMS error (µm)": interval_cell(*(UM * r[f"rms_error_m{e}"] for e in ("", "_low", "_high"))),
+                     "RMS / model-derived": "–" if base else interval_cell(
                          r["rms_error_m_ratio"], r["rms_error_m_ratio_low"], r["rms_error_m_ratio_high"]),
-                     "max error (µm)": _cell(r["max_error_m"], r["max_error_m_low"], r["max_error_m_high"], UM),
-                     "max / model-derived": "–" if base else _ratio(
+                     "max error (µm)": interval_cell(*(UM * r[f"max_error_m{e}"] for e in ("", "_low", "_high"))),
+                     "max / model-derived": "–" if base else interval_cell(
                          r["max_error_m_ratio"], r["max_error_m_ratio_low"], r["max_error_m_ratio_high"])})
     return pd.DataFrame(rows).astype({k: object for k in ("variables", "RMS error (µm)", "RMS / model-derived",
                                                           "max error (µm)", "max / model-derived")})

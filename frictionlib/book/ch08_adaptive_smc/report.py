@@ -6,10 +6,10 @@ window table are cheap computations on references (:mod:`.setup`).
 """
 from __future__ import annotations
 
-import numpy as np
 import pandas as pd
 
 from frictionlib.units import MM, UM, UM_LABEL
+from frictionlib.book.display import interval_cell
 from frictionlib.book.ch08_adaptive_smc.held_out import BASELINE
 from frictionlib.book.ch08_adaptive_smc.settings import CONTROLLERS
 
@@ -21,18 +21,6 @@ RMS_COLUMNS = ("fixed SMC", "adaptive SMC", "fixed SMC, consistent", "adaptive S
 SHORT = {"fixed SMC": "fixed", "adaptive SMC": "adaptive", "fixed SMC, consistent": "fixed, consistent",
          "adaptive SMC, consistent": "adaptive, consistent", "fixed SMC, calibrated": "fixed, calibrated",
          "adaptive SMC, calibrated": "adaptive, calibrated", "P+FF": "P+FF", "whole-record SMC": "whole-record"}
-
-
-def _pm(mean: float, low: float, high: float, scale: float) -> str:
-    if not (np.isfinite(low) and np.isfinite(high)):
-        return f"{mean * scale:.3g}"
-    return f"{mean * scale:.3g} ± {0.5 * (high - low) * scale:.2g}"
-
-
-def _ratio(r: float, low: float, high: float) -> str:
-    if not (np.isfinite(low) and np.isfinite(high)):
-        return f"{r:.2f}"
-    return f"{r:.2f} ({low:.2f}–{high:.2f})"
 
 
 def tracking_table(tracking) -> pd.DataFrame:
@@ -47,21 +35,21 @@ def window_table(window: pd.DataFrame) -> pd.DataFrame:
         row = {"family": fam, "whole-record $v_1$ (mm/s)": g["whole_record_v1_m_per_s"].iloc[0] * MM,
                "fixed / whole-record": g["fixed_over_whole"].iloc[0]}
         for _, r in g.iterrows():
-            row[f"$W$ = {r['window_s']:g} s"] = f"{r['median']:.2f} ({r['q10']:.2f}–{r['q90']:.2f})"
+            row[f"$W$ = {r['window_s']:g} s"] = interval_cell(r["median"], r["q10"], r["q90"])
         out.append(row)
     df = pd.DataFrame(out)
     return df.astype({c: object for c in df.columns if c == "family" or c.startswith("$W$")})
 
 
 def rms_table(held, families, condition: str = "clean") -> pd.DataFrame:
-    """Mean RMS error (± half the 95 % interval) per family, one column per controller of :data:`RMS_COLUMNS`."""
+    """Mean RMS error [95 % interval] per family, one column per controller of :data:`RMS_COLUMNS`."""
     f = held.families[held.families["condition"] == condition].set_index(["family", "controller"])
     rows = []
     for fam in families:
         row = {"family": fam, "runs": int(f.loc[(fam, BASELINE), "runs"])}
         for c in RMS_COLUMNS:
             r = f.loc[(fam, c)]
-            row[f"{SHORT[c]} ({UM_LABEL})"] = _pm(r["rms_error_m"], r["rms_error_m_low"], r["rms_error_m_high"], UM)
+            row[f"{SHORT[c]} ({UM_LABEL})"] = interval_cell(*(UM * r[f"rms_error_m{e}"] for e in ("", "_low", "_high")))
         rows.append(row)
     df = pd.DataFrame(rows)
     return df.astype({c: object for c in df.columns if c != "runs"})
@@ -79,7 +67,7 @@ def overall_table(held) -> pd.DataFrame:
         for condition in ("clean", "disturbed"):
             x = r[(r["controller"] == c) & (r["condition"] == condition)]
             for measure in ("rms", "max"):
-                row[f"{condition}: {'RMS' if measure == 'rms' else 'max'}"] = "" if x.empty else _ratio(
+                row[f"{condition}: {'RMS' if measure == 'rms' else 'max'}"] = "" if x.empty else interval_cell(
                     *x.iloc[0][[f"{measure}_ratio", f"{measure}_low", f"{measure}_high"]].tolist())
         rows.append(row)
     return pd.DataFrame(rows).astype(object)
