@@ -17,7 +17,10 @@ from typing import Mapping
 from frictionlib.params import ParameterSet
 from frictionlib.validation import positive
 
-__all__ = ["PaperErrors", "TABLES", "validate_paper"]
+__all__ = ["PaperErrors", "TABLES", "validate_paper", "as_printed", "PAPER_UNIT"]
+
+#: the unit the paper prints its tracking errors in (``paper_results.json`` holds them so)
+PAPER_UNIT = "mm"
 
 
 @dataclass(frozen=True)
@@ -69,3 +72,27 @@ def validate_paper(raw, source: str = "paper_results.json") -> Mapping:
     if "description" in raw:
         out["description"] = raw["description"]
     return types.MappingProxyType(out)
+
+
+def as_printed(value, unit: str | None = PAPER_UNIT, *, si: bool = False) -> str:
+    """One of the paper's numbers as the paper prints it: its own digits in its own unit (``0.1705 mm``).
+
+    ``paper_results.json`` holds the digits the paper prints, in mm; they are shown as stored, never
+    rounded to the book's figures nor converted to µm, so a quoted number can be found in the paper.
+    ``si=True`` takes a value in metres (as the pipeline's products hold it) and converts it back to the
+    paper's mm at the paper's digits (the conversion's floating-point residue removed). ``unit=None``
+    leaves the unit out (a table column that names it).
+
+    Raises
+    ------
+    TypeError
+        If ``value`` is not a number.
+    ValueError
+        If it is not finite and positive (the paper prints no other kind of error).
+    """
+    v = positive("value", value)
+    if si:
+        v = float(f"{v * 1e3:.12g}")
+    text = repr(float(v))
+    text = text[:-2] if text.endswith(".0") else text
+    return f"{text}\u00a0{unit}" if unit else text

@@ -64,8 +64,8 @@ class GMSFitReport:
         """The scalar GMS parameters with units (speeds in mm/s)."""
         p = self.params
         rows = [("$\\sum k_i$", "initial presliding stiffness", p.stiffness, "N/m"),
-                ("$F_c$", "Coulomb level", p.Fc, "N"), ("$F_s$", "static level", p.Fs, "N"),
-                ("$V_s$", "Stribeck velocity", p.Vs * MM, "mm/s"), ("$\\delta$", "Stribeck exponent", p.delta, "–"),
+                ("$F_c$", "Coulomb level", p.Fc, "N"), ("$F_{\\mathrm{st}}$", "static level", p.Fs, "N"),
+                ("$V_s$", "Stribeck velocity", p.Vs * MM, "mm/s"), ("$\\xi$", "Stribeck exponent", p.delta, "–"),
                 ("$C$", "attraction parameter", p.C, "N/s"), ("$\\sigma_2$", "viscous coefficient", p.sigma2, "N s/m")]
         return pd.DataFrame(rows, columns=["symbol", "parameter", "value", "unit"]).astype(
             {"symbol": object, "parameter": object, "unit": object})

@@ -69,7 +69,7 @@ class V1Results:
     def tolerance_table(self) -> pd.DataFrame:
         """The tolerance scan: the kinematic law, its distance, the free exponents and the branch spread."""
         s = self.tolerance_scan
-        return pd.DataFrame({"tolerance (N)": s["tolerance_N"], "κ (mm$^{1/2}$)": s["kappa_m05"] * np.sqrt(MM),
+        return pd.DataFrame({"tolerance (N)": s["tolerance_N"], "γ (mm$^{1/2}$)": s["kappa_m05"] * np.sqrt(MM),
                              "R² (kinematic)": s["r_squared_kinematic"], "$d$ (µm)": s["presliding_distance_m"] * UM,
                              "$p$": s["frequency_exponent"], "$q$": s["amplitude_exponent"],
                              "R² (free)": s["r_squared_power"], "branch spread": s["max_branch_spread"]})
@@ -83,9 +83,9 @@ class V1Results:
                 ("$a$ of $v_1 = a f$", "mm", lambda f: (f.frequency_fit, "slope", MM, f.frequency_fit.r_squared)),
                 (r"$c$ of $v_1 = c\sqrt{A}$", "mm$^{1/2}$/s",
                  lambda f: (f.amplitude_fit, "slope", np.sqrt(MM), f.amplitude_fit.r_squared)),
-                (r"κ of $v_1 = \kappa f\sqrt{A}$", "mm$^{1/2}$", lambda f: (f.law, "kappa", np.sqrt(MM), f.law.r_squared)),
-                ("$p$ of $v_1 = \\kappa f^p A^q$", "–", lambda f: (f.power, "frequency_exponent", 1.0, f.power.r_squared)),
-                ("$q$ of $v_1 = \\kappa f^p A^q$", "–", lambda f: (f.power, "amplitude_exponent", 1.0, f.power.r_squared))):
+                (r"γ of $v_1 = \gamma f\sqrt{A}$", "mm$^{1/2}$", lambda f: (f.law, "kappa", np.sqrt(MM), f.law.r_squared)),
+                ("$p$ of $v_1 = \\gamma' f^p A^q$", "–", lambda f: (f.power, "frequency_exponent", 1.0, f.power.r_squared)),
+                ("$q$ of $v_1 = \\gamma' f^p A^q$", "–", lambda f: (f.power, "amplitude_exponent", 1.0, f.power.r_squared))):
             row = {"coefficient": label, "unit": unit}
             for name, head in (("plant", "plant"), ("no_ageing", "no ageing")):
                 fit, attr, scale, r2 = get(self.fits[name])

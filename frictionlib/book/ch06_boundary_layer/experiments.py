@@ -15,8 +15,8 @@ Conventions
   0.02 mm is read as ``Phi/lambda``, i.e. ``Phi = lambda * 0.02 mm``
   (:func:`paper_boundary_layer`, the bound from the setup input ``tracking.json`` ``tuning.layer_error_bound``).
 - The switched estimate and gain are the SMC's own
-  (:meth:`SlidingModeParams.estimate_and_band`): ``K_p = f_p + m*eta`` in
-  sliding (``|w| >= v1``), ``K_s = f_s + m*eta`` in presliding.
+  (:meth:`SlidingModeParams.estimate_and_band`): ``K_sl = f_p + m*eta`` in
+  sliding (``|w| >= v1``), ``K_pre = f_s + m*eta`` in presliding.
 - Sampling (period ``T``, zero-order hold, plant ``m*xddot = u + d``): over one
   period the law changes ``s`` by
   ``s[k+1] - s[k] = -(1 + lambda*T/2)*(T/m)*K*switch(s[k]) + (1 + lambda*T/2)*(T/m)*d

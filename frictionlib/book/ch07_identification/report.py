@@ -14,16 +14,16 @@ from frictionlib.units import MM, UM
 from frictionlib.book.display import interval_cell, interval_parts
 from frictionlib.book.ch07_identification import study as st
 
-__all__ = ["LABELS", "protocol_table", "variables_table", "uncertainty_table", "speed_range_table",
+__all__ = ["LABELS", "identified_text", "protocol_table", "variables_table", "uncertainty_table", "speed_range_table",
            "break_away_table", "premise_table", "VARIANT_LABELS", "smc_table"]
 
 #: display label and scale of each variable of the comparison table
 LABELS = {"F_s": ("$F_s$ (N)", 1.0), "f_p": ("$f_p$, steady (N)", 1.0),
           "f_p consistent": ("$f_p$, consistent (N)", 1.0), "f_s": ("$f_s$ (N)", 1.0),
-          "kappa": (r"$\kappa$ (mm$^{1/2}$)", MM / np.sqrt(MM)), "v1": ("$v_1$ (mm/s)", MM)}
+          "kappa": (r"$\gamma$ (mm$^{1/2}$)", MM / np.sqrt(MM)), "v1": ("$v_1$ (mm/s)", MM)}
 
 
-def _identified(value: float, low: float, high: float) -> str:
+def identified_text(value: float, low: float, high: float) -> str:
     """The identified value with its bootstrap interval, ``value [low, high]``; a value the bootstrap's
     interval does not hold (a maximum at its interval's end, rounding aside) is shown beside it, not inside."""
     if not (np.isfinite(low) and np.isfinite(high)):
@@ -52,7 +52,7 @@ def variables_table(res) -> pd.DataFrame:
         repeats = "" if not np.isfinite(r["repeats_mean"]) else _spread(r["repeats_mean"] * scale,
                                                                           r["repeats_std"] * scale)
         rows.append({"variable": label,
-                     "identified [95 %]": _identified(r["identified"] * scale, r["ci_low"] * scale,
+                     "identified [95 %]": identified_text(r["identified"] * scale, r["ci_low"] * scale,
                                                       r["ci_high"] * scale),
                      "repeats": repeats, "noise-free": r["noise_free"] * scale,
                      "model-derived": r["model_derived"] * scale})

@@ -127,7 +127,7 @@ class ControllerSetup:
         """The numbers that define the comparison, one row each, with their source."""
         s, ff = self.fixed, self.inputs.feedforward
         tuned = "controllers_tuned.json (chapter 3)"
-        rows = [("law $\\kappa$ (mm$^{1/2}$)", self.law.kappa * MM / np.sqrt(MM), "v1_law.json (chapter 4)"),
+        rows = [("law $\\gamma$ (mm$^{1/2}$)", self.law.kappa * MM / np.sqrt(MM), "v1_law.json (chapter 4)"),
                 ("fixed $v_1$ (mm/s)", self.fixed_v1 * MM, "the design rule on the paper's reference"),
                 ("$v_1$ of the tuned set (mm/s)", self.stored_v1 * MM, tuned + ", not used"),
                 ("calibration factor", self.inputs.calibration, "v1_calibration.json (chapter 4)"),

@@ -86,7 +86,7 @@ def elements_display(elements: pd.DataFrame) -> pd.DataFrame:
 #: the GMS parameters shown, with their symbol and unit
 GMS_ROWS = (("k_1", "$k_1$", "kN/m", 1e-3), ("k_2", "$k_2$", "kN/m", 1e-3), ("alpha_1", "$\\alpha_1$", "–", 1.0),
             ("alpha_2", "$\\alpha_2$", "–", 1.0), ("stiffness", "$k_1 + k_2$", "kN/m", 1e-3),
-            ("Fc", "$F_c = F_s$", "N", 1.0), ("offset", "offset", "N", 1.0), ("C", "$C$", "N/s", 1.0),
+            ("Fc", "$F_c = F_{\\mathrm{st}}$", "N", 1.0), ("offset", "offset", "N", 1.0), ("C", "$C$", "N/s", 1.0),
             ("sigma2", "$\\sigma_2$", "N s/m", 1.0))
 
 
@@ -105,7 +105,7 @@ def gms_display(params: pd.DataFrame) -> pd.DataFrame:
 
 #: the tribometer's SMC variables: (variable, symbol, unit label, scale)
 SMC_ROWS = (("F_s", "$F_s$", "N", 1.0), ("f_p", "$f_p$", "N", 1.0), ("f_s", "$f_s$", "N", 1.0),
-            ("d", "$d$", "µm", UM), ("kappa", "$\\kappa$", "m^0.5", 1.0))
+            ("d", "$d$", "µm", UM), ("kappa", "$\\gamma$", "m^0.5", 1.0))
 UNIT_LABELS = {"m^0.5": "m$^{1/2}$"}
 
 

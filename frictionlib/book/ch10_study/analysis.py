@@ -25,6 +25,7 @@ import scipy.stats
 from frictionlib.stats import CONFIDENCE
 from frictionlib.book.ch10_study.claims import Claims, holds, verdicts
 from frictionlib.book.ch10_study.evaluate import quantities
+from frictionlib.book.paper import as_printed
 from frictionlib.book.scorecard import paper_value
 
 __all__ = ["BINS", "TARGETS", "paper_targets", "inverse_objective", "setup_table", "shares", "wilson",
@@ -191,14 +192,15 @@ def share_table(share: pd.DataFrame, book: pd.DataFrame, claims: Claims) -> pd.D
 
 
 def inverse_table(inverse: dict) -> pd.DataFrame:
-    """The ten numbers of the inverse search's best setup beside the paper's (mm) and their ratio."""
+    """The ten numbers of the inverse search's best setup beside the paper's (mm, as the paper prints them)
+    and their ratio."""
     rows = []
     for n in inverse["numbers"]:
         table, scheme, measure = n["quantity"].split(".")
         rows.append({"Paper's": "Table 2" if table == "table2" else "Table 3", "Scheme": scheme,
-                     "Error": "RMS" if measure == "rms" else "maximum", "Paper (mm)": n["paper_m"] * 1e3,
+                     "Error": "RMS" if measure == "rms" else "maximum", "Paper (mm)": as_printed(n["paper_m"], None, si=True),
                      "Best setup (mm)": n["ours_m"] * 1e3, "Ratio": n["ours_m"] / n["paper_m"]})
-    return pd.DataFrame(rows)
+    return pd.DataFrame(rows).astype({"Paper (mm)": object})
 
 
 def setup_values_table(space, setups: dict) -> pd.DataFrame:

@@ -39,7 +39,7 @@ def piecewise_path(corners, step: float) -> np.ndarray:
 #: the plant's parameters as the reader reads them: field -> (symbol, unit, meaning)
 PARAMETERS = {
     "n_junctions": ("$N$", "–", "number of junction slots"),
-    "stiffness_total": ("$K$", "N/m", "expected sum of the junction stiffnesses"),
+    "stiffness_total": ("$k_\\Sigma$", "N/m", "expected sum of the junction stiffnesses"),
     "stiffness_cv": ("$c_k$", "–", "coefficient of variation of $k_i$ (lognormal)"),
     "yield_deflection_min": ("$D_{min}$", "µm", "smallest fresh elastic limit (uniform)"),
     "yield_deflection_max": ("$D_{max}$", "µm", "largest fresh elastic limit"),
