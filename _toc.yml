@@ -1,8 +1,9 @@
 format: jb-book
 root: intro
-# Three parts: the scorecard at a glance (unnumbered), the numbered chapters, and the library's API
-# reference (unnumbered, last). Per-chapter numbers (Figure 3.2, Table 3.1, eq. (3.4)) come from
-# `numbered: true` on the chapters part; the paper's numbers are written "the paper's Figure 7".
+# Three parts: the scorecard at a glance (unnumbered), the numbered chapters, and the reference
+# (unnumbered, last): the notation page and the library's API. Per-chapter numbers (Figure 3.2,
+# Table 3.1, eq. (3.4)) come from `numbered: true` on the chapters part; the paper's numbers are
+# written "the paper's Figure 7".
 parts:
   - caption: At a glance
     chapters:
@@ -22,4 +23,5 @@ parts:
       - file: chapters/10_study
   - caption: Reference
     chapters:
+      - file: notation
       - file: api

@@ -60,7 +60,7 @@ def test_interval_text_refuses_a_point_outside_or_non_finite_numbers(point, low,
 def test_interval_cell_shows_undefined_estimates_as_the_reader_should_see_them():
     assert display.interval_cell(math.nan, math.nan, math.nan) == display.EMPTY_CELL
     assert display.interval_cell(math.inf) == "∞"
-    assert display.interval_cell(4.5) == "4.5"
+    assert display.interval_cell(4.5) == "4.5" and display.interval_cell(7.7081, sig=3) == "7.71"
     assert display.interval_cell(1.0134, 1.0061, 1.0206) == display.interval_text(1.0134, 1.0061, 1.0206)
     assert display.interval_cell(3.61, 3.53, 3.69, unit="µm") == "3.61\u00a0[3.53,\u00a03.69]\u00a0µm"
     with pytest.raises(TypeError, match="numbers"):

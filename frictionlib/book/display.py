@@ -291,13 +291,13 @@ def interval_text(point: float, low: float, high: float, unit: str | None = None
 
 
 def interval_cell(point: float, low: float = float("nan"), high: float = float("nan"),
-                  unit: str | None = None) -> str:
+                  unit: str | None = None, sig: int = SIG_FIGS) -> str:
     """A table cell (or a glued text) for an estimate that may be undefined: :func:`interval_text` when
     all three numbers are finite, otherwise what the reader should see instead.
 
     A NaN ``point`` (not measured) shows :data:`EMPTY_CELL`, an infinite one (a diverged run) ``∞``;
-    a finite point with NaN ends (an exact or single-run value) shows the point alone at
-    :data:`SIG_FIGS` significant figures. Values are in the display unit already; ``unit``, if given,
+    a finite point with NaN ends (an exact or single-run value) shows the point alone at ``sig``
+    significant figures (the interval's ends set the digits otherwise, :func:`interval_parts`). Values are in the display unit already; ``unit``, if given,
     is printed after the text.
     """
     try:
@@ -309,7 +309,7 @@ def interval_cell(point: float, low: float = float("nan"), high: float = float("
     if not np.isfinite(p):
         return "∞" if p > 0 else "-∞"
     if np.isnan(lo) and np.isnan(hi):
-        text = f"{round_sig(p):g}"
+        text = f"{round_sig(p, sig):g}"
         return f"{text}\u00a0{unit}" if unit else text
     return interval_text(p, lo, hi, unit=unit)
 

@@ -6,10 +6,9 @@ chapter from ``config.results``) and returns a DataFrame for
 """
 from __future__ import annotations
 
-import numpy as np
 import pandas as pd
 
-from frictionlib.book.display import round_sig
+from frictionlib.book.display import interval_cell, round_sig
 from frictionlib.units import MM, UM
 from frictionlib.book.schemes import label
 
@@ -20,24 +19,10 @@ __all__ = ["interval_text", "pure_p", "tuned_gains", "smc_variables", "table2_er
 _HALVING = {1: "first", 2: "second", 3: "third"}
 
 
-def _decimals(value: float, sig: int) -> int:
-    """Decimals that show ``value`` to ``sig`` significant figures (0 for large values)."""
-    if value == 0 or not np.isfinite(value):
-        return 0
-    return max(0, sig - 1 - int(np.floor(np.log10(abs(value)))))
-
-
-def interval_text(mean: float, low: float, high: float, sig: int = 3, scale: float = 1.0) -> str:
-    """``mean [low, high]``: the mean to ``sig`` significant figures, or to more decimals where the interval
-    needs them to show its width (one significant figure of the half-width); the bounds to the same decimals."""
-    mean, low, high = (scale * v for v in (mean, low, high))
-    if not np.isfinite(mean):
-        return "∞" if mean > 0 else "–"
-    d = _decimals(round_sig(mean, sig), sig)
-    half = 0.5 * (high - low)
-    if np.isfinite(half) and half > 0:
-        d = min(max(d, _decimals(round_sig(half, 1), 1)), d + 2)
-    return f"{mean:.{d}f}\u00a0[{low:.{d}f},\u00a0{high:.{d}f}]"   # no-break spaces: one line per cell
+def interval_text(mean: float, low: float, high: float, scale: float = 1.0) -> str:
+    """``mean [low, high]`` after ``scale`` (a unit factor), in the book's one notation
+    (:func:`frictionlib.book.display.interval_cell`)."""
+    return interval_cell(scale * mean, scale * low, scale * high)
 
 
 def pure_p(stability: pd.DataFrame) -> pd.DataFrame:
@@ -81,22 +66,21 @@ def smc_variables(variables) -> pd.DataFrame:
 
 
 def _precision_cell(precision) -> str:
-    place = precision.place * UM
-    d = max(0, -int(np.floor(np.log10(place) + 1e-9)))
-    return f"{precision.rounded * UM:.{d}f}\u00a0±\u00a0{precision.step_uncertainty * UM:.{d}f}"
+    value, step = precision.rounded * UM, precision.step_uncertainty * UM
+    return interval_text(value, value - step, value + step)
 
 
 def table2_errors(table: pd.DataFrame, precision=None, sig: int = 3) -> pd.DataFrame:
     """The paper's Table 2, errors in µm: ours (mean [95 % interval] over the seeds) beside the paper's.
 
     ``precision`` (:class:`.table2.StepPrecision`) replaces its entry by the
-    value to the precision the plant step supports (``value ± step change``).
+    value to the precision the plant step supports (``value [value - step change, value + step change]``).
     """
     rows = []
     for _, r in table.iterrows():
         row = {"scheme": label(r["scheme"])}
         for measure, name in (("rms", "RMS"), ("max", "maximum")):
-            ours = interval_text(r[measure], r[f"{measure}_low"], r[f"{measure}_high"], sig, UM)
+            ours = interval_text(r[measure], r[f"{measure}_low"], r[f"{measure}_high"], UM)
             if precision is not None and (precision.scheme, precision.measure) == (r["scheme"], measure):
                 ours = _precision_cell(precision)
             row[f"{name}, ours (µm)"] = ours
@@ -114,7 +98,7 @@ def table2_ratios(table: pd.DataFrame, sig: int = 3) -> pd.DataFrame:
         row = {"scheme": label(r["scheme"])}
         for measure, name in (("rms", "RMS"), ("max", "max.")):
             row[f"{name}, ours"] = interval_text(r[f"ratio_{measure}"], r[f"ratio_{measure}_low"],
-                                                 r[f"ratio_{measure}_high"], sig)
+                                                 r[f"ratio_{measure}_high"])
             row[f"{name}, paper"] = r[f"paper_ratio_{measure}"]
         rows.append(row)
     return pd.DataFrame(rows)
@@ -129,7 +113,7 @@ def step_size(check: pd.DataFrame, base: int) -> pd.DataFrame:
                      "halving of $h$": _HALVING.get(halving, str(halving)),
                      "change of the mean (%)": 100 * r["mean_change"],
                      "per-reference change (%)": interval_text(r["seed_change"], r["seed_change_low"],
-                                                          r["seed_change_high"], 2, 100),
+                                                          r["seed_change_high"], 100),
                      "largest per-reference change (%)": 100 * r["largest_seed_change"]})
     return pd.DataFrame(rows)
 

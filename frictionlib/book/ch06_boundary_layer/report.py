@@ -17,7 +17,8 @@ import pandas as pd
 from frictionlib.stats import interval, paired_ratio
 from frictionlib.units import MM, UM
 from frictionlib.validation import one_of, positive
-from frictionlib.book.display import plus_minus
+from frictionlib.book.display import interval_cell
+from frictionlib.book.paper import as_printed
 from frictionlib.book.ch06_boundary_layer.experiments import BOUND, COMPARISON, CONDITIONS, SCORECARD, SWEEP, BoundaryLayerSettings, Figure9Result, _scalar, after, paper_boundary_layer, paper_thickness, recommended_boundary_layer, regime_velocity, sampling_step, settings, switching_gains, switching_smc
 
 __all__ = ["SHORT_LABELS", "pareto_mask", "BoundaryLayerResults", "load_results", "switching_band_table",
@@ -110,8 +111,8 @@ class BoundaryLayerResults:
             {"quantity": object, "unit": object, "from": object})
 
     def figure9_table(self) -> pd.DataFrame:
-        """The paper's Figure 9 numbers beside ours (µm; ours as mean ± 95 % half-width over the comparison
-        seeds), the control's total variation (N/s), and the paired ratios to the switching law."""
+        """The paper's Figure 9 numbers (mm, as the paper prints them) beside ours (µm; mean [95 % interval] over
+        the comparison seeds), the control's total variation (N/s), and the paired ratios to the switching law."""
         paper, sw = self.paper, self.law_runs("switching")
         rows = []
         for law, label, key in (("switching", "sign(s)", "switching"), ("paper", "paper's layer", "boundary_layer"),
@@ -119,9 +120,10 @@ class BoundaryLayerResults:
             runs = self.law_runs(law)
             cells = {"law": label}
             for col, short in (("rms_error_m", "RMS"), ("max_error_m", "max")):
-                cells[f"paper {short} (µm)"] = UM * paper[key][f"{short.lower()}_error_mm"] / MM if key else np.nan
-                cells[f"ours {short} (µm)"] = plus_minus(*interval(UM * runs[col].to_numpy()))
-            cells["ours TV (N/s)"] = plus_minus(*interval(runs["control_tv_N_per_s"].to_numpy()))
+                cells[f"paper {short} (mm)"] = as_printed(paper[key][f"{short.lower()}_error_mm"], None) if key \
+                    else np.nan
+                cells[f"ours {short} (µm)"] = interval_cell(*interval(UM * runs[col].to_numpy()))
+            cells["ours TV (N/s)"] = interval_cell(*interval(runs["control_tv_N_per_s"].to_numpy()))
             rows.append(cells)
         for law, label, key in (("paper", "paper's / sign(s)", "boundary_layer"),
                                 ("recommended", "$\\delta_s$ / sign(s)", None)):
@@ -129,13 +131,13 @@ class BoundaryLayerResults:
             cells = {"law": label}
             for col, short in (("rms_error_m", "RMS"), ("max_error_m", "max")):
                 name = f"{short.lower()}_error_mm"
-                cells[f"paper {short} (µm)"] = paper[key][name] / paper["switching"][name] if key else np.nan
-                cells[f"ours {short} (µm)"] = plus_minus(*paired_ratio(runs[col].to_numpy(), sw[col].to_numpy()))
-            cells["ours TV (N/s)"] = plus_minus(*paired_ratio(runs["control_tv_N_per_s"].to_numpy(),
-                                                       sw["control_tv_N_per_s"].to_numpy()))
+                cells[f"paper {short} (mm)"] = paper[key][name] / paper["switching"][name] if key else np.nan
+                cells[f"ours {short} (µm)"] = interval_cell(*paired_ratio(runs[col].to_numpy(), sw[col].to_numpy()))
+            cells["ours TV (N/s)"] = interval_cell(*paired_ratio(runs["control_tv_N_per_s"].to_numpy(),
+                                                          sw["control_tv_N_per_s"].to_numpy()))
             rows.append(cells)
-        return pd.DataFrame(rows).astype({"law": object, "ours RMS (µm)": object, "ours max (µm)": object,
-                                          "ours TV (N/s)": object})
+        return pd.DataFrame(rows).astype({"law": object, "paper RMS (mm)": object, "paper max (mm)": object,
+                                          "ours RMS (µm)": object, "ours max (µm)": object, "ours TV (N/s)": object})
 
     def sweep_table(self) -> pd.DataFrame:
         """Means over the seeds per width, both conditions side by side, the switching law first."""

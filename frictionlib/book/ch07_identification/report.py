@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 
 from frictionlib.units import MM, UM
-from frictionlib.book.display import interval_cell, interval_parts
+from frictionlib.book.display import interval_cell, interval_parts, round_sig
 from frictionlib.book.ch07_identification import study as st
 
 __all__ = ["LABELS", "identified_text", "protocol_table", "variables_table", "uncertainty_table", "speed_range_table",
@@ -36,7 +36,7 @@ def identified_text(value: float, low: float, high: float) -> str:
 
 def _spread(mean: float, std: float) -> str:
     """The mean over the repeats and their standard deviation (a spread, not an interval)."""
-    return f"{interval_cell(mean)}, s\u00a0=\u00a0{interval_cell(std)}"
+    return f"{round_sig(mean, 3):g}, s\u00a0=\u00a0{round_sig(std, 2):g}"
 
 
 def protocol_table(res) -> pd.DataFrame:

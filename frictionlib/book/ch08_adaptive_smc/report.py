@@ -49,7 +49,8 @@ def rms_table(held, families, condition: str = "clean") -> pd.DataFrame:
         row = {"family": fam, "runs": int(f.loc[(fam, BASELINE), "runs"])}
         for c in RMS_COLUMNS:
             r = f.loc[(fam, c)]
-            row[f"{SHORT[c]} ({UM_LABEL})"] = interval_cell(*(UM * r[f"rms_error_m{e}"] for e in ("", "_low", "_high")))
+            values = (UM * r[f"rms_error_m{e}"] for e in ("", "_low", "_high"))
+            row[f"{SHORT[c]} ({UM_LABEL})"] = interval_cell(*values, sig=3)
         rows.append(row)
     df = pd.DataFrame(rows)
     return df.astype({c: object for c in df.columns if c != "runs"})

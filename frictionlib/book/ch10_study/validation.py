@@ -41,6 +41,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from frictionlib.book.display import interval_cell
 from frictionlib.book.ch10_study.analysis import claim_label, wilson
 from frictionlib.book.ch10_study.claims import holds, stored_claims
 from frictionlib.book.ch10_study.engine import run_setups
@@ -237,8 +238,7 @@ def agreement_table(checked: StoredValidation) -> pd.DataFrame:
     plant = checked.comparison("plant").loc[record.index]
 
     def agree(t):
-        return [f"{100 * a:.3g} ({100 * lo:.0f}–{100 * hi:.0f})" for a, lo, hi in
-                zip(t["agreement"], t["low"], t["high"])]
+        return [interval_cell(100 * a, 100 * lo, 100 * hi) for a, lo, hi in zip(t["agreement"], t["low"], t["high"])]
 
     def counts(t):
         return [f"{a} → {b}" for a, b in zip(t["holds_shortcut"], t["holds_check"])]
