@@ -77,7 +77,7 @@ _NUM = r"-?\d+(?:\.\d+)?"
 #: ``x [a, b]`` (brackets possibly escaped for markdown, spaces possibly no-break)
 _INTERVAL = re.compile(rf"(?<![\w.\]])({_NUM})\s*\\?\[\s*({_NUM})\s*,\s*({_NUM})\s*\\?\]")
 #: the notations the book no longer uses for an estimate: ``x ± h`` and ``x (a–b)``
-_OTHER = [re.compile(rf"(?<![\w.])\d+(?:\.\d+)?\s*±\s*\d"), re.compile(rf"\d\s*\({_NUM}\s*–\s*{_NUM}\)")]
+_OTHER = [re.compile(rf"(?<![\w.])\d+(?:\.\d+)?[ \u00a0]?±[ \u00a0]?\d"), re.compile(rf"\d\s*\({_NUM}\s*–\s*{_NUM}\)")]
 
 
 def _texts(nb: dict):
