@@ -127,9 +127,9 @@ class V1Results:
         out = []
         for label, values in rows:
             mean, low, high = interval(values.to_numpy(float))
-            out.append({"equivalent sinusoid": label, "mean [95 %]": interval_cell(mean, low, high),
+            out.append({"equivalent sinusoid": label, "mean [interval]": interval_cell(mean, low, high),
                         "least": values.min(), "largest": values.max()})
-        return pd.DataFrame(out).astype({"equivalent sinusoid": object, "mean [95 %]": object})
+        return pd.DataFrame(out).astype({"equivalent sinusoid": object, "mean [interval]": object})
 
     def residuals(self, plant: str) -> pd.DataFrame:
         """The sweep's runs on ``plant`` with the law's relative residual ``v1 / law - 1`` (column ``residual``)."""
