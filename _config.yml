@@ -25,6 +25,8 @@ sphinx:
   extra_extensions:
     - sphinx.ext.autodoc
     - sphinx.ext.napoleon
+    # every figure's image gets its caption as alt text (myst-nb leaves the file's hash)
+    - frictionlib.book.alt_text
   config:
     # --- the API reference (api.md) ---
     # members in the order of each module's __all__; signatures without type hints (the docstrings
