@@ -1,7 +1,9 @@
 """The reader conventions of a converted chapter, read from its stored notebook (tests/book.py).
 
 - machinery hidden: a cell that prints a figure fingerprint carries ``remove-stdout``
-  (nbval still compares the text); nothing is written to stderr;
+  (nbval still compares the text); a cell that only glues numbers for the prose (its outputs
+  are glue records and check lines) carries ``remove-input`` and ``remove-stdout``, so the page
+  shows no glue code; nothing is written to stderr;
 - figures: every image is a numbered, captioned figure (``mystnb.figure`` with
   ``name`` and ``caption``), stored at twice the size it is shown and no wider
   than the figure column (frictionlib.book.style);
@@ -32,6 +34,16 @@ def _png_width(data: str) -> int:
     return struct.unpack(">I", raw[16:20])[0]
 
 
+def _only_glues(cell: dict) -> bool:
+    """Whether a code cell's outputs are glue records and glue check lines only (at least one)."""
+    outputs = cell.get("outputs", [])
+    printed = [line for line in book.stdout(cell).splitlines() if line.strip()]
+    return bool(printed) and all(book.GLUE_LINE.match(line) for line in printed) and all(
+        (o.get("output_type") == "stream" and o.get("name") == "stdout") or
+        (o.get("output_type") == "display_data" and o.get("metadata", {}).get("scrapbook"))
+        for o in outputs)
+
+
 def convention_problems(nb: dict) -> list[str]:
     problems, names, unnumbered = [], [], []
     prose = "\n".join(book.text(c["source"]) for c in nb["cells"] if c["cell_type"] == "markdown")
@@ -42,6 +54,8 @@ def convention_problems(nb: dict) -> list[str]:
         printed = book.stdout(cell).splitlines()
         if any(book.FINGERPRINT_LINE.match(line) for line in printed) and "remove-stdout" not in book.tags(cell):
             problems.append(f"{where}: prints a figure fingerprint but is not tagged remove-stdout")
+        if _only_glues(cell) and not {"remove-input", "remove-stdout"} <= book.tags(cell):
+            problems.append(f"{where}: only glues numbers but shows its code (tag it remove-input, remove-stdout)")
         for output in cell.get("outputs", []):
             if output.get("output_type") == "stream" and output.get("name") == "stderr" \
                     and "remove-stderr" not in book.tags(cell):
@@ -90,6 +104,9 @@ def test_an_unhidden_fingerprint_and_an_uncited_figure_are_reported():
     for c in nb["cells"]:
         if c["cell_type"] == "markdown":
             c["source"] = book.text(c["source"]).replace(f"{{numref}}`{figure_name}`", "the figure")
+    glue_cell = next(c for c in nb["cells"] if c["cell_type"] == "code" and _only_glues(c))
+    glue_cell["metadata"]["tags"] = ["remove-stdout"]
     problems = convention_problems(nb)
     assert any("fingerprint" in p for p in problems), problems
     assert any(figure_name in p and "never cited" in p for p in problems), problems
+    assert any("only glues numbers but shows its code" in p for p in problems), problems
