@@ -1,4 +1,5 @@
 """display.table, display.glue and the figure style: what a chapter shows, and the errors for bad input."""
+import re
 from pathlib import Path
 
 import matplotlib
@@ -42,6 +43,32 @@ def test_table_is_a_named_captioned_list_table_with_the_same_cells_as_text():
     assert plain[0] == "tab-schemes: Tracking error of each scheme."
     assert plain[2].split() == ["P", "61.04", "3"] and plain[3].split() == ["SMC", "–", "12"]
     assert "NaN" not in md + data["text/plain"] and "..." not in md
+
+
+@pytest.mark.parametrize("empty", ["", "   ", "\u00a0", None, np.nan, pd.NA, "nan", "None"])
+def test_every_empty_cell_shows_the_dash_in_both_forms(empty):
+    df = pd.DataFrame({"quantity": ["gain", "seeds"], "unit": ["N/m", empty]}, dtype=object)
+    header, rows = display.table_cells(df)
+    assert rows == [["gain", "N/m"], ["seeds", display.EMPTY_CELL]]
+    data = _shown(df, name="tab-units", caption="Units.")
+    assert f"* - seeds\n  - {display.EMPTY_CELL}\n" in data["text/markdown"]
+    assert data["text/plain"].splitlines()[-1].split() == ["seeds", display.EMPTY_CELL]
+
+
+def test_every_stored_table_shows_no_blank_cell():
+    """The chapters as stored: no list-table cell of a display.table output is blank (a stale chapter
+    re-executed after display.table learned the dash passes)."""
+    import book
+
+    blank = re.compile(r"^(\* -|  -)\s*$", re.M)
+    found = []
+    for name in book.chapter_names():
+        for cell in book.load(book.notebook_path(name))["cells"]:
+            for output in cell.get("outputs", []):
+                md = book.text(output.get("data", {}).get("text/markdown", ""))
+                if md.startswith("```{list-table}") and blank.search(md):
+                    found.append(f"{name}: {md.splitlines()[0][:70]}")
+    assert not found, "tables with blank cells (re-execute the chapter):\n  " + "\n  ".join(found)
 
 
 def test_an_unnumbered_table_carries_the_class_that_hides_its_number():

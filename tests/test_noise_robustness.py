@@ -405,7 +405,7 @@ def test_estimator_comparison_contract(loop, runs, estimators):
     assert summary.sensor_scale.isna().sum() == 2
     table = nr.estimator_table(summary, loop.noise)
     assert table.sensor.iloc[0] == "true state" and len(table) == 1 + 3 * len(loop.settings.sensor_scales)
-    assert list(table.sensor.iloc[1:4]) == ["exact position", "", ""]      # a sensor is named once
+    assert list(table.sensor.iloc[1:4]) == ["exact position"] * 3   # named on each of its rows, no blank
 
 
 def test_velocity_traces_are_the_comparison_runs_of_the_example_pair(loop, estimators):

@@ -128,7 +128,8 @@ def table(df, sig: int = SIG_FIGS, *, name: str | None = None, caption: str | No
     ``name`` (``tab-...``) is the label ``{numref}`name``` cites; ``caption`` is
     MyST text (``$...$`` math, ``{cite}``). The index is shown as the first
     column only if it carries meaning (``index=None``: any index but a plain
-    0..n-1 range). NaN cells show :data:`EMPTY_CELL`. Headers use µm, typeset
+    0..n-1 range). An empty cell (NaN, None, an empty or blank string) shows
+    :data:`EMPTY_CELL`, the dash. Headers use µm, typeset
     symbols (``$\\lambda$`` or λ) and superscripts; ASCII spellings (``um``,
     ``lambda``, ``m/s^2``) raise ValueError. ``markup`` names columns whose
     cells are MyST markup kept as written (cross-references such as
@@ -194,7 +195,8 @@ def _cell(value, sig: int) -> str:
         v = round_sig(float(value), sig)
         return str(int(v)) if v == int(v) and abs(v) < 1e15 else f"{v:.{sig}g}"
     text = str(value)
-    if text.strip().lower() in ("nan", "none", "<na>", "nat"):
+    # a cell with nothing to show (no value, or only blanks) shows the dash, never a blank
+    if not text.strip() or text.strip().lower() in ("nan", "none", "<na>", "nat"):
         return EMPTY_CELL
     return text
 

@@ -126,7 +126,7 @@ def estimator_table(summary: pd.DataFrame, noise, scheme: str = "SMC") -> pd.Dat
     text = lambda r, m, f=1.0: interval_text(f * r[m], f * r[m + "_low"], f * r[m + "_high"])  # noqa: E731
     sensors = [sensor_label(v, noise) for v in s.sensor_scale]
     return pd.DataFrame({
-        "sensor": [text if i == 0 or text != sensors[i - 1] else "" for i, text in enumerate(sensors)],
+        "sensor": sensors,  # on every row: a blank would read as no sensor (display.table shows a dash)
         "velocity": s.source.to_numpy(),
         "velocity error RMS (mm/s)": (1e3 * s.velocity_error_m_per_s).to_numpy(),
         "regime misjudged (%)": (100 * s.regime_misjudged).to_numpy(),
