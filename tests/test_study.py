@@ -308,3 +308,17 @@ def test_bad_validation_settings_rejected_naming_the_entry(change, words):
     del raw["settings"]["validation"]["plant"]
     with pytest.raises(ValueError, match=r"settings\.validation lacks \['plant'\]"):
         va.validation_settings(sp.parse_space(raw))
+
+
+def test_the_live_check_says_what_each_setup_is_not_its_record_hash():
+    from frictionlib.book.ch10_study import report
+
+    live = report.live_check(CONFIG, CONFIG.study, count=1)
+    assert list(live.columns) == ["setup", "control_period", "mass", "reference_amplitude",
+                                  "largest_difference"]
+    row = live.iloc[0]
+    setups = sp.sample(sp.space_from_config(CONFIG), report.read_manifest(CONFIG.study)["n_setups"])
+    setup = setups[int(live.loc[0, "setup"])]
+    assert (row.mass, row.reference_amplitude, row.control_period) == \
+        (setup["mass"], setup["reference_amplitude"], setup["control_period"])
+    assert row.largest_difference == 0.0  # the stored record is what the code computes here

@@ -156,8 +156,10 @@ def _inverse_products(space, base, store, targets, result, tried, table, inv) ->
 def live_check(config, folder, count=None, seed=None) -> pd.DataFrame:
     """Re-evaluate a seeded random subset of the stored setups here and now; compare with the store.
 
-    Returns one row per setup: its key (first 12 hex digits), control period, and the largest relative
-    difference of any stored measure (0 when the rerun reproduces the record bit for bit).
+    Returns one row per setup: its number in the sample, what it is (control period [s], mass [kg], RMS
+    reference amplitude [m]), and the largest relative difference of any stored measure (0 when the
+    rerun reproduces the record bit for bit). Each setup's record key is checked against the manifest
+    (ValueError when the inputs changed) but not returned: a hash tells the reader nothing.
     """
     space = space_from_config(config)
     base = base_from_config(config, space)
@@ -182,7 +184,8 @@ def live_check(config, folder, count=None, seed=None) -> pd.DataFrame:
             with np.errstate(invalid="ignore", divide="ignore"):
                 both = np.isfinite(a) & np.isfinite(b)
                 diff = np.where(both, np.abs(a - b) / np.maximum(np.abs(b), 1e-300), (a != b).astype(float))
-            rows.append({"setup": i, "key": key[:12], "control_period": period,
+            rows.append({"setup": i, "control_period": period, "mass": setups[i]["mass"],
+                         "reference_amplitude": setups[i]["reference_amplitude"],
                          "largest_difference": float(np.max(diff))})
     return pd.DataFrame(rows).sort_values("setup").reset_index(drop=True)
 
