@@ -206,3 +206,30 @@ def test_every_display_unit_names_its_si_unit_and_a_positive_factor():
     assert units.DISPLAY_UNITS[units.MM_LABEL][1] == units.MM
     for unit, (si, factor) in units.DISPLAY_UNITS.items():
         assert isinstance(si, str) and si and factor > 0, unit
+
+
+def _log_figure(low, high, plain: bool):
+    fig, ax = style.figure(aspect=0.5)
+    ax.loglog([low, high], [low, high])
+    ax.set_xlim(low, high)
+    ax.set_ylim(low, high)
+    if plain:
+        style.plain_log_ticks(ax)
+    return fig, ax
+
+
+def test_plain_log_ticks_label_with_plain_numbers_that_do_not_collide():
+    # matplotlib's own labels of a log axis over 1.6 decades collide (3×10¹ next to 4×10¹): the check sees it
+    fig, _ = _log_figure(22.0, 900.0, plain=False)
+    assert style.overlapping_tick_labels(fig)
+    plt.close(fig)
+    for low, high in ((22.0, 900.0), (0.004, 0.6), (0.07, 150.0), (1.5, 4.0)):
+        fig, ax = _log_figure(low, high, plain=True)
+        assert style.overlapping_tick_labels(fig) == [], (low, high)
+        shown = [t.get_text() for t in ax.get_xticklabels(which="both") + ax.get_yticklabels(which="both")
+                 if t.get_text() and low <= t.get_position()[0 if t in ax.get_xticklabels(which="both") else 1]
+                 <= high]
+        assert shown and all(re.fullmatch(r"\d+(\.\d+)?", t) for t in shown), shown
+        plt.close(fig)
+    with pytest.raises(ValueError, match="which"):
+        style.plain_log_ticks(ax, which="z")

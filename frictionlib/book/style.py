@@ -22,6 +22,7 @@ mathtext (``$\\lambda$``, ``$\\Phi$``, ``$v_1$``), never spelled out.
 """
 from __future__ import annotations
 
+import math
 import re
 
 import matplotlib
@@ -29,7 +30,7 @@ import matplotlib.pyplot as plt
 from matplotlib.text import Text
 
 __all__ = ["COLUMN_WIDTH_PX", "FIGURE_PADDING_PX", "FIGURE_WIDTH_PX", "DPI", "MIN_FONT_PT", "RC", "apply",
-           "figure", "is_styled", "problems", "check"]
+           "figure", "plain_log_ticks", "overlapping_tick_labels", "is_styled", "problems", "check"]
 
 #: width of the book's text column in CSS px at a 1280 px window (measured in Chromium)
 COLUMN_WIDTH_PX = 676
@@ -101,6 +102,78 @@ def figure(nrows: int = 1, ncols: int = 1, *, aspect: float = 0.55, width: float
                              **subplots_kw)
     setattr(fig, _STYLED, True)
     return fig, axes
+
+
+#: the multiples of a decade a log axis may label besides the decades, densest first, with the
+#: smallest gap (in decades) between neighbouring labels each leaves
+_LOG_SUBS = (((2, 3, 5), math.log10(3 / 2)), ((2, 5), math.log10(2)), ((), 1.0))
+
+
+def plain_log_ticks(ax, which: str = "both") -> None:
+    """Label the log axes of ``ax`` with plain numbers (0.1, 1, 10, 200), not ``2×10²``.
+
+    Matplotlib's default labels the minor ticks of a log axis spanning few decades with
+    scientific mathtext (``3×10¹``, ``4×10¹``), which collide and whose exponents are too small
+    to read. Here the decades are labelled as numbers, and also 2, 3 and 5 (or 2 and 5) times
+    each decade where the axis, as drawn, has room for them without two labels touching.
+    ``which``: ``"x"``, ``"y"`` or ``"both"``. Set the tick labels' size (``tick_params``) first.
+    """
+    from matplotlib.ticker import FuncFormatter, LogLocator
+
+    if which not in ("x", "y", "both"):
+        raise ValueError(f"which must be 'x', 'y' or 'both', got {which!r}")
+    for axis in {"x": [ax.xaxis], "y": [ax.yaxis], "both": [ax.xaxis, ax.yaxis]}[which]:
+        if axis.get_scale() != "log":
+            continue
+
+        ticks = axis.get_major_ticks()
+        size = ticks[0].label1.get_fontsize() if ticks else matplotlib.rcParams["font.size"]
+
+        def minor(value, _pos, axis=axis, size=size):
+            return f"{value:g}" if f"{value:.0e}"[0] in _log_subs(axis, size) else ""
+
+        axis.set_major_locator(LogLocator(base=10.0))
+        axis.set_major_formatter(FuncFormatter(lambda value, _pos: f"{value:g}"))
+        axis.set_minor_locator(LogLocator(base=10.0, subs=tuple(range(2, 10))))
+        axis.set_minor_formatter(FuncFormatter(minor))
+
+
+def _log_subs(axis, size: float) -> str:
+    """The multiples (as digits) a log axis has room to label, from its drawn length and the labels'
+    font ``size`` (points)."""
+    low, high = sorted(axis.get_view_interval())
+    if low <= 0:
+        return ""
+    box, dpi = axis.axes.bbox, axis.figure.dpi
+    vertical = axis.axis_name == "y"
+    length_pt = (box.height if vertical else box.width) / dpi * 72.0
+    per_decade = length_pt / max(math.log10(high / low), 1e-9)
+    widest = max(len(f"{v:g}") for v in (low, high))
+    needed = 1.5 * size if vertical else (0.65 * widest + 1.0) * size
+    for subs, gap in _LOG_SUBS:
+        if gap * per_decade >= needed:
+            return "".join(str(d) for d in subs)
+    return ""
+
+
+def overlapping_tick_labels(fig) -> list[str]:
+    """Pairs of tick labels of one axis that overlap once ``fig`` is drawn (each as ``'a' and 'b'``)."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    found = []
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            low, high = sorted(axis.get_view_interval())
+            ticks = list(zip(axis.get_majorticklocs(), axis.get_major_ticks())) + \
+                list(zip(axis.get_minorticklocs(), axis.get_minor_ticks()))
+            labels = [tick.label1 for loc, tick in ticks if low <= loc <= high and tick.label1.get_visible()
+                      and tick.label1.get_text()]
+            boxes = [t.get_window_extent(renderer) for t in labels]
+            for i in range(len(labels)):
+                for j in range(i + 1, len(labels)):
+                    if boxes[i].overlaps(boxes[j]):
+                        found.append(f"{labels[i].get_text()!r} and {labels[j].get_text()!r}")
+    return found
 
 
 def is_styled(fig) -> bool:

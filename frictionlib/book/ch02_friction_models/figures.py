@@ -55,12 +55,13 @@ def steady_sliding(res) -> None:
     ax1.semilogx(v, f - res.viscous[pos], "k:", lw=1.2, label="without $\\sigma_2 v$")
     ax1.set_xlabel("speed $|v|$ (mm/s)")
     ax1.set_ylabel("friction force (N)")
-    ax1.legend(loc="upper right")
     ax2.plot(res.speed * MM, res.force, "o-", ms=3, color="C0")
     ax2.axhline(0.0, color="k", lw=0.5)
     ax2.set_xlabel("speed $v$ (mm/s)")
     ax2.set_title("both signs, linear axis")
     ax1.set_title("log axis, both signs folded")
+    # below both panels: inside the left one the legend covered a point of the curve
+    fig.legend(*ax1.get_legend_handles_labels(), loc="outside lower center", ncol=2)
     show(fig)
 
 

@@ -72,11 +72,13 @@ def sweep(results) -> None:
         _mark_bands(ax, results)
         ax.set_xscale("log")
         ax.set_yscale("log")
+        ax.tick_params(labelsize=10)
+        style.plain_log_ticks(ax)
         ax.set_ylabel(label)
     for ax in axes[1]:
         ax.set_xlabel(r"layer $\Phi$ on $s$ (mm/s)")
     handles, labels = axes[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncol=2)
+    fig.legend(handles, labels, loc="outside lower center", ncol=2, fontsize=10)
     show(fig)
 
 
@@ -108,6 +110,7 @@ def pareto(results) -> None:
                 Line2D([], [], ls="", marker="o", ms=11, mfc="none", mec="k", label=r"$\Phi = \delta_s$")]
     ax.set_xscale("log")
     ax.set_yscale("log")
+    style.plain_log_ticks(ax)
     ax.set_xlabel("chattering: control total variation (N/s)")
     ax.set_ylabel("RMS tracking error (µm)")
     ax.legend(handles=handles, loc="upper right")
