@@ -15,6 +15,15 @@ and checks what a reader sees:
   is documentation, not a value). ``FRICTIONLIB_BROWSER_ALL=1`` applies these
   to every page (to survey the chapters not yet converted).
 
+Every screen, at 1280 px and at a phone's 390 px (:data:`WIDTHS`), on every page:
+the page itself never scrolls sideways (``scrollWidth`` of the document within
+the window: a wide table scrolls inside its own box, long code and math wrap or
+scroll in place); every table caption, once scrolled to, lies inside the
+window's width and inside any box that clips it; every table whose columns run
+past the window sits in a box that scrolls to them; the page title and the
+sidebar hold no TeX (no ``\\`` or ``\\(``); every image has alt text, not a file
+name or a hash, taken from its figure's caption.
+
 Chromium is Debian's ``chromium`` and ``chromium-driver`` (``.ci/run`` installs
 them). Where they are missing the test skips and says so; in CI (``CI=true``)
 it fails instead.
@@ -40,6 +49,8 @@ CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic
                   "--window-size=1280,1000",
                   # no network: names do not resolve, and every http(s) request goes to a dead proxy
                   "--host-resolver-rules=MAP * ~NOTFOUND", "--proxy-server=127.0.0.1:9"]
+#: the window widths every page is checked at: the desktop the figure style is drawn for, and a phone
+WIDTHS = (1280, 390)
 #: index.html only redirects to intro.html (checked by test_the_book_has_its_pages)
 SKIPPED_PAGES = {"genindex.html", "search.html", "index.html"}
 #: the library's API reference (api.md), the book's last page, outside the numbered chapters
@@ -66,7 +77,7 @@ const settle = async () => {
   const left = ar.left + parseFloat(acs.paddingLeft), right = ar.right - parseFloat(acs.paddingRight);
   const describe = el => el.tagName.toLowerCase() + (el.className && typeof el.className === 'string' ?
       '.' + el.className.trim().split(/\s+/).slice(0, 2).join('.') : '') + ' "' +
-      (el.innerText || el.getAttribute('src') || '').trim().slice(0, 60).replace(/\s+/g, ' ') + '"';
+      [...(el.innerText || el.getAttribute('src') || '').trim()].slice(0, 60).join('').replace(/\s+/g, ' ') + '"';
   const wide = [];
   const selector = 'table, pre, img, figure, .cell_output, .output, div.math, mjx-container[display="true"], ' +
       '.pst-scrollable-table-container, div.highlight, p, li, dl, blockquote';
@@ -95,7 +106,41 @@ const settle = async () => {
       return n && n.getClientRects().length ? n.innerText.trim() : null; };
   const tables = [...art.querySelectorAll('table')].map(t => number(t, 'caption .caption-number'));
   const figures = [...art.querySelectorAll('figure')].map(f => number(f, 'figcaption .caption-number'));
+  // (texts are cut by whole characters: half a surrogate pair, as in a math letter, breaks WebDriver)
+  // every screen: the page's own sideways scroll, the captions once scrolled to, the tables' reach
+  const view = document.documentElement.clientWidth;
+  const clippers = el => { const out = []; for (let p = el.parentElement; p; p = p.parentElement) {
+      if (getComputedStyle(p).overflowX !== 'visible') out.push(p); } return out; };
+  const captions = [];
+  for (const c of art.querySelectorAll('table > caption')) {
+    c.scrollIntoView({block: 'center'});
+    const b = c.getBoundingClientRect();
+    const clipped = clippers(c).some(p => { const r = p.getBoundingClientRect();
+        return b.left < r.left - 1 || b.right > r.right + 1; });
+    captions.push({text: [...c.innerText.trim().replace(/\s+/g, ' ')].slice(0, 50).join(''), left: b.left, right: b.right,
+                   width: b.width, clipped});
+  }
+  const unreachable = [];
+  for (const t of art.querySelectorAll('table')) {
+    const b = t.getBoundingClientRect();
+    if (b.right <= view + 1 && b.left >= -1) continue;
+    const box = clippers(t).find(p => ['auto', 'scroll'].includes(getComputedStyle(p).overflowX) &&
+        p.scrollWidth > p.clientWidth);
+    const r = box && box.getBoundingClientRect();
+    if (!box || r.left < -1 || r.right > view + 1) unreachable.push(describe(t));
+  }
+  window.scrollTo(0, 0);
+  const captionOf = img => { const f = img.closest('figure'); const c = f && f.querySelector('figcaption');
+      if (!c) return null; const copy = c.cloneNode(true);
+      copy.querySelectorAll('.caption-number, a.headerlink').forEach(n => n.remove());
+      return copy.textContent.trim(); };
+  const alts = [...document.images].map(i => ({src: i.getAttribute('src'), alt: i.getAttribute('alt'),
+      caption: captionOf(i)}));
+  const sidebar = [...document.querySelectorAll('.bd-sidebar-primary a, .prev-next-area a, .bd-breadcrumbs')]
+      .map(a => a.textContent.trim()).filter(t => /\\/.test(t));
   done({column: right - left, figureWidth, wide, images, cells, tables, figures,
+        view, scrollWidth: document.documentElement.scrollWidth, captions, unreachable, alts,
+        title: document.title, sidebarTex: sidebar,
         mathNodes: document.querySelectorAll('span.math, div.math').length,
         mathRendered: document.querySelectorAll('mjx-container').length,
         mathErrors: document.querySelectorAll('mjx-merror').length,
@@ -152,9 +197,9 @@ def _content_checked(page: str) -> bool:
         any(page == f"chapters/{name}.html" for name in CONVERTED)
 
 
-@pytest.fixture(scope="module")
-def seen(html_dir) -> dict[str, dict]:
-    """What Chromium shows on every page: page (relative path) -> collected facts."""
+def _collect(html_dir: Path, width: int) -> dict[str, dict]:
+    """What Chromium shows on every page in a window ``width`` CSS px wide: page -> collected facts.
+    The width is set by device-metrics emulation (a headless window cannot be narrower than 500 px)."""
     browser, driver_path = _chromium()
     from selenium import webdriver
     from selenium.webdriver.chrome.service import Service
@@ -168,13 +213,35 @@ def seen(html_dir) -> dict[str, dict]:
         driver = webdriver.Chrome(service=Service(driver_path), options=options)
         try:
             driver.set_script_timeout(60)
+            if width != 1280:
+                driver.execute_cdp_cmd("Emulation.setDeviceMetricsOverride",
+                                       {"width": width, "height": 844, "deviceScaleFactor": 1, "mobile": False})
             for page in _pages(html_dir):
                 driver.get((html_dir / page).as_uri())
                 results[page] = driver.execute_async_script(COLLECT_JS)
                 assert "error" not in results[page], f"{page}: {results[page]['error']}"
+                assert results[page]["view"] <= width, f"{page}: the window is {results[page]['view']} px wide"
         finally:
             driver.quit()
     return results
+
+
+@pytest.fixture(scope="module")
+def seen(html_dir) -> dict[str, dict]:
+    """What Chromium shows on every page at 1280 px: page (relative path) -> collected facts."""
+    return _collect(html_dir, 1280)
+
+
+@pytest.fixture(scope="module")
+def narrow(html_dir) -> dict[str, dict]:
+    """The same at a phone's 390 px."""
+    return _collect(html_dir, WIDTHS[1])
+
+
+@pytest.fixture(params=WIDTHS, ids=lambda w: f"{w}px")
+def screen(request) -> dict[str, dict]:
+    """Every page's facts at each width of :data:`WIDTHS`."""
+    return request.getfixturevalue("seen" if request.param == WIDTHS[0] else "narrow")
 
 
 def _report(problems: dict[str, list[str]]) -> str:
@@ -338,3 +405,90 @@ def test_every_internal_link_resolves_and_nothing_comes_from_the_network(html_di
                     if tag == "a" and not urlsplit(url).scheme and not url.startswith("#")
                     and "_static" not in url and "genindex" not in url and "search" not in url]
         assert internal, f"{page} links to no section of the book"
+
+
+def _sideways(s) -> list[str]:
+    return [f"the page scrolls sideways: {s['scrollWidth']} px wide in a {s['view']} px window"] \
+        if s["scrollWidth"] > s["view"] else []
+
+
+def test_no_page_scrolls_sideways(screen):
+    _assert_every_page(screen, _sideways)
+
+
+def _captions(s) -> list[str]:
+    found = [f"caption {c['text']!r} at {c['left']:.0f}-{c['right']:.0f} px, the window is {s['view']} px"
+             for c in s["captions"] if c["width"] == 0 or c["left"] < -1 or c["right"] > s["view"] + 1]
+    found += [f"caption {c['text']!r} is cut by the box around it" for c in s["captions"] if c["clipped"]]
+    return found + [f"{t} runs past the window in no box that scrolls to it" for t in s["unreachable"]]
+
+
+def test_every_table_caption_is_in_view_and_every_column_within_reach(screen):
+    _assert_every_page(screen, _captions)
+
+
+def _titles(s) -> list[str]:
+    found = [f"page title with TeX: {s['title']!r}"] if "\\" in s["title"] else []
+    return found + [f"sidebar or navigation text with TeX: {t!r}" for t in s["sidebarTex"]]
+
+
+def test_page_titles_and_the_sidebar_show_no_tex(screen, html_dir):
+    _assert_every_page(screen, _titles)
+    from bs4 import BeautifulSoup
+
+    for page in screen:  # the source too: the sidebar of a page is its neighbours' titles, typeset or not
+        soup = BeautifulSoup((html_dir / page).read_text(), "html.parser")
+        nav = soup.select_one(".bd-sidebar-primary")
+        assert "\\" not in soup.title.get_text() and (nav is None or "\\(" not in nav.get_text()), page
+
+
+#: an alt text that is a file's name or a hash, not a description
+FILE_LIKE = re.compile(r"[0-9a-f]{16,}|\.(png|jpe?g|svg|gif)$", re.I)
+
+
+def _words(text: str) -> set[str]:
+    return {w.lower() for w in re.findall(r"[A-Za-z]{4,}", text or "")}
+
+
+def alt_problems(images: list[dict]) -> list[str]:
+    """Images whose alt text is missing, a file name or hash, or not taken from their figure's caption
+    (``images``: ``{src, alt, caption}``, caption None outside a figure)."""
+    found = []
+    for i in images:
+        alt = (i["alt"] or "").strip()
+        if not alt or FILE_LIKE.search(alt):
+            found.append(f"{i['src']}: alt text {alt!r} (a file name or hash, or none)")
+        elif i["caption"] is not None:
+            words, caption = _words(alt), _words(i["caption"])
+            if len(words) < 3 or len(words & caption) < 0.8 * len(words):
+                found.append(f"{i['src']}: alt text {alt[:60]!r} is not its caption {i['caption'][:60]!r}")
+    return found
+
+
+def test_every_image_has_its_caption_as_alt_text(screen):
+    _assert_every_page(screen, lambda s: alt_problems(s["alts"]))
+
+
+def test_the_alt_text_check_sees_a_hash_and_a_foreign_text():
+    caption = "The width sweep: RMS and maximum error against the layer"
+    assert alt_problems([{"src": "a.png", "alt": "The width sweep: RMS and maximum error against the layer",
+                          "caption": caption}]) == []
+    assert alt_problems([{"src": "a.png", "alt": "../_images/e492fb633ac3a275c0881125c1527290.png",
+                          "caption": caption}])
+    assert alt_problems([{"src": "a.png", "alt": "", "caption": None}])
+    assert alt_problems([{"src": "a.png", "alt": "Chattering against the tracking error", "caption": caption}])
+
+
+def test_the_paper_map_sends_each_figure_to_the_chapter_that_redoes_it(html_dir):
+    """The landing page's map: the section a row names and the figure or table it cites are on one page."""
+    from bs4 import BeautifulSoup
+
+    soup = BeautifulSoup((html_dir / "intro.html").read_text(), "html.parser")
+    table = soup.find("table", id="tab-paper-map")
+    assert table is not None, "intro.html has no table tab-paper-map"
+    for row in table.find_all("tr")[1:]:
+        cells = row.find_all("td")
+        first = lambda cell: next((a["href"].split("#")[0] for a in cell.find_all("a", href=True)), None)  # noqa: E731
+        section, redone = first(cells[2]), first(cells[3])
+        if section and redone:
+            assert section == redone, f"{cells[0].get_text()}: section on {section}, figure on {redone}"
