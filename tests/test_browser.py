@@ -117,8 +117,8 @@ const settle = async () => {
     const b = c.getBoundingClientRect();
     const clipped = clippers(c).some(p => { const r = p.getBoundingClientRect();
         return b.left < r.left - 1 || b.right > r.right + 1; });
-    captions.push({text: [...c.innerText.trim().replace(/\s+/g, ' ')].slice(0, 50).join(''), left: b.left, right: b.right,
-                   width: b.width, clipped});
+    captions.push({text: [...c.innerText.trim().replace(/\s+/g, ' ')].slice(0, 50).join(''),
+                   left: b.left, right: b.right, width: b.width, clipped});
   }
   const unreachable = [];
   for (const t of art.querySelectorAll('table')) {

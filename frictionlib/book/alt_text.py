@@ -55,7 +55,7 @@ def tex_to_text(tex: str) -> str:
             return _COMMANDS[name]
         return _greek(name) or name
 
-    text = re.sub(r"\\([A-Za-z]+)\s?", command, text)
+    text = re.sub(r"\\([A-Za-z]+)", command, text)
     text = re.sub(r"[_^]\{([^{}]*)\}", r"\1", text)
     text = re.sub(r"[_^](\S)", r"\1", text)
     text = text.replace("{", "").replace("}", "").replace("\\", "")
