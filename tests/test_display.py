@@ -1,4 +1,5 @@
 """display.table, display.glue and the figure style: what a chapter shows, and the errors for bad input."""
+import re
 from pathlib import Path
 
 import matplotlib
@@ -42,6 +43,32 @@ def test_table_is_a_named_captioned_list_table_with_the_same_cells_as_text():
     assert plain[0] == "tab-schemes: Tracking error of each scheme."
     assert plain[2].split() == ["P", "61.04", "3"] and plain[3].split() == ["SMC", "–", "12"]
     assert "NaN" not in md + data["text/plain"] and "..." not in md
+
+
+@pytest.mark.parametrize("empty", ["", "   ", "\u00a0", None, np.nan, pd.NA, "nan", "None"])
+def test_every_empty_cell_shows_the_dash_in_both_forms(empty):
+    df = pd.DataFrame({"quantity": ["gain", "seeds"], "unit": ["N/m", empty]}, dtype=object)
+    header, rows = display.table_cells(df)
+    assert rows == [["gain", "N/m"], ["seeds", display.EMPTY_CELL]]
+    data = _shown(df, name="tab-units", caption="Units.")
+    assert f"* - seeds\n  - {display.EMPTY_CELL}\n" in data["text/markdown"]
+    assert data["text/plain"].splitlines()[-1].split() == ["seeds", display.EMPTY_CELL]
+
+
+def test_every_stored_table_shows_no_blank_cell():
+    """The chapters as stored: no list-table cell of a display.table output is blank (a stale chapter
+    re-executed after display.table learned the dash passes)."""
+    import book
+
+    blank = re.compile(r"^(\* -|  -)\s*$", re.M)
+    found = []
+    for name in book.chapter_names():
+        for cell in book.load(book.notebook_path(name))["cells"]:
+            for output in cell.get("outputs", []):
+                md = book.text(output.get("data", {}).get("text/markdown", ""))
+                if md.startswith("```{list-table}") and blank.search(md):
+                    found.append(f"{name}: {md.splitlines()[0][:70]}")
+    assert not found, "tables with blank cells (re-execute the chapter):\n  " + "\n  ".join(found)
 
 
 def test_an_unnumbered_table_carries_the_class_that_hides_its_number():
@@ -179,3 +206,30 @@ def test_every_display_unit_names_its_si_unit_and_a_positive_factor():
     assert units.DISPLAY_UNITS[units.MM_LABEL][1] == units.MM
     for unit, (si, factor) in units.DISPLAY_UNITS.items():
         assert isinstance(si, str) and si and factor > 0, unit
+
+
+def _log_figure(low, high, plain: bool):
+    fig, ax = style.figure(aspect=0.5)
+    ax.loglog([low, high], [low, high])
+    ax.set_xlim(low, high)
+    ax.set_ylim(low, high)
+    if plain:
+        style.plain_log_ticks(ax)
+    return fig, ax
+
+
+def test_plain_log_ticks_label_with_plain_numbers_that_do_not_collide():
+    # matplotlib's own labels of a log axis over 1.6 decades collide (3×10¹ next to 4×10¹): the check sees it
+    fig, _ = _log_figure(22.0, 900.0, plain=False)
+    assert style.overlapping_tick_labels(fig)
+    plt.close(fig)
+    for low, high in ((22.0, 900.0), (0.004, 0.6), (0.07, 150.0), (1.5, 4.0)):
+        fig, ax = _log_figure(low, high, plain=True)
+        assert style.overlapping_tick_labels(fig) == [], (low, high)
+        shown = [t.get_text() for t in ax.get_xticklabels(which="both") + ax.get_yticklabels(which="both")
+                 if t.get_text() and low <= t.get_position()[0 if t in ax.get_xticklabels(which="both") else 1]
+                 <= high]
+        assert shown and all(re.fullmatch(r"\d+(\.\d+)?", t) for t in shown), shown
+        plt.close(fig)
+    with pytest.raises(ValueError, match="which"):
+        style.plain_log_ticks(ax, which="z")
