@@ -13,7 +13,7 @@ from frictionlib.book import paper
 RETIRED = [
     (r"\\kappa(?![a-zA-Z])", {"01_derivation"}, "the paper's switching gain: the v1 law's coefficient is \\gamma"),
     (r"\\delta(?![a-zA-Z])", {"06_boundary_layer"}, "the sampling step: Stribeck exponent \\xi, v1 tolerance \\epsilon"),
-    (r"K_p(?![a-zA-Z])", {"03_smc_tuning", "05_noise_robustness", "10_study"},
+    (r"K_p(?![a-zA-Z])", {"03_smc_tuning", "03b_readings", "05_noise_robustness", "10_study"},
      "the proportional gain: the sliding switching gain is K_{\\mathrm{sl}}"),
     (r"K_s(?![a-zA-Z])", set(), "K_s: the presliding switching gain is K_{\\mathrm{pre}}"),
 ]

@@ -201,7 +201,18 @@ class BookConfig:
 
     def with_results(self, results: str | Path) -> "BookConfig":
         """The same configuration writing and reading derived results in another folder."""
-        return dataclasses.replace(self, results=ResultStore(Path(results)))
+        return self.variant(results=ResultStore(Path(results)))
+
+    def variant(self, **changes) -> "BookConfig":
+        """A copy with the fields ``changes`` replaced (``dataclasses.replace`` would take every field,
+        so an access log would note every input file as read). Taking the copy reads nothing; what its
+        user then takes from it is logged as usual. An unknown field is a TypeError naming it."""
+        values = {f.name: object.__getattribute__(self, f.name) for f in dataclasses.fields(self)}
+        unknown = sorted(set(changes) - set(values))
+        if unknown:
+            raise TypeError(f"BookConfig has no field(s) {unknown}")
+        values.update(changes)
+        return type(self)(**values)
 
     @property
     def plant_kind(self) -> PlantKind:

@@ -261,7 +261,7 @@ def loop_variant(config, tuned: dict, reading: Reading, gain_margin: float) -> L
         plant_params = LuGreParams.from_dict(config.section(stem), source=f"{stem}.json")
         setup = dataclasses.replace(setup, plant=LUGRE_PLANT)
         changes["plant"] = stem
-    variant = dataclasses.replace(config, setup=setup, plant=plant_params)
+    variant = config.variant(setup=setup, plant=plant_params)
     out = dict(tuned)
     if "friction_substeps" in reading.parameters:
         n = int(reading.get("friction_substeps"))
