@@ -289,8 +289,10 @@ def test_table2_summary_intervals_ratios_and_the_papers_columns():
     table = table2.summary(runs, paper).set_index("scheme")
     assert list(table.index) == list(table2_keys())
     p = runs[(runs["scheme"] == "P") & (runs["substeps"] == 10)]
+    mean, low, high = stats.interval(p["rms"].to_numpy())
+    bias = 0.1 * mean                                   # P rerun 10 % higher at the halved step
     assert (table.loc["P", "rms"], table.loc["P", "rms_low"], table.loc["P", "rms_high"]) == pytest.approx(
-        stats.interval(p["rms"].to_numpy()))
+        (mean, low - bias, high + bias))
     smc = runs[(runs["scheme"] == "SMC") & (runs["substeps"] == 10)]
     assert table.loc["P", "ratio_rms"] == pytest.approx(np.mean(p["rms"].to_numpy() / smc["rms"].to_numpy()))
     assert table.loc["SMC", "ratio_rms"] == 1.0 and table.loc["SMC", "ratio_rms_high"] == 1.0
@@ -321,6 +323,44 @@ def test_step_size_check_and_the_precision_it_supports():
         table2.step_precision(runs, "PD", "rms")
     with pytest.raises(ValueError, match="measure"):
         table2.step_precision(runs, "SMC", "median")
+
+
+def test_table2_intervals_carry_the_plant_step_bias():
+    # P+FF 20 % higher at the finest step on the first three seeds; the SMC converged; P never rerun
+    runs = _fake_runs([(20, 1.1, ("P_feedforward", "SMC")), (40, 1.2, ("P_feedforward",))])
+    runs = runs[~((runs["substeps"] == 40) & (runs["seed"] == 4))]
+    table = table2.summary(runs, CONFIG.paper["table2"]).set_index("scheme")
+    base = runs[(runs["scheme"] == "P_feedforward") & (runs["substeps"] == 10)].set_index("seed")["rms"]
+    bias = 0.2 * base.loc[[1, 2, 3]].mean()              # over the seeds the finest step ran on
+    assert table.loc["P_feedforward", "rms_step_bias"] == pytest.approx(bias)
+    mean, low, high = stats.interval(base.to_numpy())
+    assert (table.loc["P_feedforward", "rms_low"], table.loc["P_feedforward", "rms_high"]) == pytest.approx(
+        (low - bias, high + bias))
+    smc_bias = table.loc["SMC", "rms_step_bias"]
+    assert smc_bias == pytest.approx(0.1 * runs[(runs["scheme"] == "SMC") & (runs["substeps"] == 10)]["rms"].mean())
+    ratio = table.loc["P_feedforward", "ratio_rms"]
+    smc = runs[(runs["scheme"] == "SMC") & (runs["substeps"] == 10)]["rms"].to_numpy()
+    _, r_low, r_high = stats.paired_ratio(base.to_numpy(), smc)
+    widen = ratio * (bias / mean + smc_bias / smc.mean())
+    assert (table.loc["P_feedforward", "ratio_rms_low"], table.loc["P_feedforward", "ratio_rms_high"]) == \
+        pytest.approx((r_low - widen, r_high + widen))
+    # a scheme the check did not rerun keeps its interval over the references, and says its bias is 0
+    p = runs[(runs["scheme"] == "P") & (runs["substeps"] == 10)]["rms"].to_numpy()
+    assert table.loc["P", "rms_step_bias"] == 0.0
+    assert (table.loc["P", "rms_low"], table.loc["P", "rms_high"]) == pytest.approx(stats.interval(p)[1:])
+    assert table.loc["SMC", "ratio_rms_low"] == table.loc["SMC", "ratio_rms_high"] == 1.0
+    with pytest.raises(ValueError, match="measure"):
+        table2.step_bias(runs, "P", "median")
+
+
+def test_stored_table2_carries_the_measured_step_bias_of_p_ff():
+    runs = CONFIG.results.read_csv("table2_runs.csv")
+    row = table2.summary(runs, CONFIG.paper["table2"]).set_index("scheme").loc["P_feedforward"]
+    finest = runs[(runs["scheme"] == "P_feedforward")]["substeps"].max()
+    assert finest > table2.base_substeps(runs)
+    # the bias is the change the step-size check measured, and it is the widest of the schemes'
+    assert row["max_step_bias"] == pytest.approx(table2.step_precision(runs, "P_feedforward", "max").step_uncertainty)
+    assert row["rms_high"] - row["rms_low"] > 2 * row["rms_step_bias"] > 0
 
 
 def test_band_statistics_counts_by_regime():

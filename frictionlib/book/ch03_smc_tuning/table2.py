@@ -29,7 +29,7 @@ from frictionlib.validation import positive, positive_int, seeds as check_seeds
 from frictionlib.book.loop import SETTINGS, TrackingLoop
 from frictionlib.book.schemes import PAPER_KEYS, label, parameters, table2_keys
 
-__all__ = ["RUN_COLUMNS", "StepCheck", "Table2Settings", "band_statistics", "run_schemes", "base_substeps",
+__all__ = ["RUN_COLUMNS", "StepCheck", "Table2Settings", "band_statistics", "run_schemes", "base_substeps", "step_bias",
            "summary", "step_size_check", "StepPrecision", "step_precision", "control_table", "half_widths",
            "relative_half_widths", "scorecard_rows"]
 
@@ -189,15 +189,46 @@ def base_substeps(runs: pd.DataFrame) -> int:
 # ---------------------------------------------------------------------------------------------
 # Table 2
 
+def step_bias(runs: pd.DataFrame, scheme: str, measure: str) -> float:
+    """The plant-step bias carried into a Table 2 interval: ``|mean at the finest step - mean at the base step|``.
+
+    Both means are over the seeds the finest step was run on (the step-size
+    check's seeds), so the difference is the step's effect, not a different
+    set of references. 0 for a scheme the check did not rerun (its bias is not
+    measured: the chapter says which schemes the check covers). Returns metres.
+
+    Raises
+    ------
+    ValueError
+        ``measure`` not ``'rms'`` or ``'max'``, or no run of ``scheme`` at the base step
+    """
+    if measure not in ("rms", "max"):
+        raise ValueError(f"measure must be 'rms' or 'max', got {measure!r}")
+    levels = sorted(s for s in runs["substeps"].unique()
+                    if not runs[(runs["scheme"] == scheme) & (runs["substeps"] == s)].empty)
+    base = _runs(runs, scheme, base_substeps(runs))
+    if len(levels) < 2:
+        return 0.0
+    fine = _runs(runs, scheme, levels[-1])
+    common = np.intersect1d(base["seed"], fine["seed"])
+    return float(abs(fine[fine["seed"].isin(common)][measure].mean() - base[base["seed"].isin(common)][measure].mean()))
+
+
 def summary(runs: pd.DataFrame, paper: dict, schemes=None) -> pd.DataFrame:
     """Table 2 from the runs at the base plant step (SI units), one row per scheme, the paper's values beside.
 
     Columns: ``scheme, seeds, rms, rms_low, rms_high, max, max_low, max_high,
     ratio_rms, ratio_rms_low, ratio_rms_high, ratio_max, ratio_max_low,
     ratio_max_high, diverged, paper_rms, paper_max, paper_ratio_rms,
-    paper_ratio_max``: means with their 95 % intervals; the ratios are the
-    per-seed ratios to the SMC run on the same reference. The paper's columns
-    (in m) are empty for the schemes it does not have.
+    paper_ratio_max, rms_step_bias, max_step_bias``: means with their 95 %
+    intervals; the ratios are the per-seed ratios to the SMC run on the same
+    reference. The paper's columns (in m) are empty for the schemes it does not have.
+
+    The intervals carry the plant-step bias (:func:`step_bias`, the columns
+    ``*_step_bias`` in m): a mean's interval is widened on both sides by its
+    scheme's bias, a ratio's by its relative bias plus the SMC's (first order
+    in the two), so an entry not converged in the plant step (P+FF's) states
+    its step error in its interval instead of beside it.
     """
     schemes = table2_keys() if schemes is None else tuple(schemes)
     substeps = base_substeps(runs)
@@ -210,9 +241,15 @@ def summary(runs: pd.DataFrame, paper: dict, schemes=None) -> pd.DataFrame:
             raise ValueError(f"{key!r} and 'SMC' were not run on the same seeds")
         row = {"scheme": key, "seeds": len(r)}
         for measure in ("rms", "max"):
-            row[measure], row[f"{measure}_low"], row[f"{measure}_high"] = stats.interval(r[measure].to_numpy())
-            ratio = stats.paired_ratio(r[measure].to_numpy(), smc[measure].to_numpy())
-            row[f"ratio_{measure}"], row[f"ratio_{measure}_low"], row[f"ratio_{measure}_high"] = ratio
+            bias = step_bias(runs, key, measure)
+            mean, low, high = stats.interval(r[measure].to_numpy())
+            row[measure], row[f"{measure}_low"], row[f"{measure}_high"] = mean, low - bias, high + bias
+            row[f"{measure}_step_bias"] = bias
+            ratio, low, high = stats.paired_ratio(r[measure].to_numpy(), smc[measure].to_numpy())
+            if key != "SMC":
+                widen = ratio * (bias / mean + step_bias(runs, "SMC", measure) / smc[measure].mean())
+                low, high = low - widen, high + widen
+            row[f"ratio_{measure}"], row[f"ratio_{measure}_low"], row[f"ratio_{measure}_high"] = ratio, low, high
         row["diverged"] = int(r["diverged"].sum())
         p = paper.get(label(key)) if key in PAPER_KEYS else None
         row.update({"paper_rms": p["rms_error_mm"] * 1e-3 if p else np.nan,
