@@ -49,6 +49,7 @@ from frictionlib.book.ch09_real_friction.tribometer import MODELS_FILE, StoredMo
 from frictionlib.book.ch09_real_friction.tables import asymmetry_display, band_display, drive_band_display, elements_display, gms_display, phenomena_display, smc_variable_display, start_stop_display, layer_display, table2_comparison, table3_display, validation_display, verdict_changes, verdict_display, with_interval, COMPARISON_CLAIMS
 from frictionlib.book.ch09_real_friction import identification  # noqa: F401,E402  (declares the pipeline step)
 from frictionlib.book.ch09_real_friction import loop  # noqa: F401,E402  (declares the pipeline step real_friction: the paper's comparison on real friction)
+from frictionlib.book.ch09_real_friction import limits  # noqa: F401,E402  (declares the pipeline step real_plant_limits)
 
 __all__ = ["DriveIdentification", "asymmetry_table", "drive_curves", "drive_map_table", "drive_points",
            "drive_runs", "identify_drive", "payload_torque", "start_stop_attempts", "PHENOMENA",
@@ -60,4 +61,4 @@ __all__ = ["DriveIdentification", "asymmetry_table", "drive_curves", "drive_map_
            "elements_display", "gms_display", "phenomena_display", "smc_variable_display",
            "start_stop_display", "layer_display", "table2_comparison", "table3_display",
            "validation_display", "verdict_changes", "verdict_display", "with_interval", "COMPARISON_CLAIMS",
-           "identification", "loop"]
+           "identification", "loop", "limits"]
