@@ -46,7 +46,7 @@ from frictionlib.book.ch09_real_friction.drives import DriveIdentification, asym
 from frictionlib.book.ch09_real_friction.phenomena import PHENOMENA, asperity_along, dwell_curves, phenomena_numbers, phenomena_table, transition_curves
 from frictionlib.book.ch09_real_friction.settings import SECTION, RealDataSettings, load_settings  # noqa: F401
 from frictionlib.book.ch09_real_friction.tribometer import MODELS_FILE, StoredModel, TribometerIdentification, element_table, identify_tribometer, model_parameter_table, models_json, overlay_windows, parts, record_summary, stored_model, tribometer_file, tribometer_record, v1_design_table
-from frictionlib.book.ch09_real_friction.tables import asymmetry_display, band_display, drive_band_display, elements_display, gms_display, phenomena_display, smc_variable_display, start_stop_display, layer_display, table2_comparison, table3_display, validation_display, verdict_changes, verdict_display, with_interval, COMPARISON_CLAIMS
+from frictionlib.book.ch09_real_friction.tables import asymmetry_display, band_display, drive_band_display, elements_display, gms_display, phenomena_display, smc_variable_display, start_stop_display, layer_display, limits_display, table2_comparison, table3_display, validation_display, verdict_changes, verdict_display, with_interval, COMPARISON_CLAIMS
 from frictionlib.book.ch09_real_friction import identification  # noqa: F401,E402  (declares the pipeline step)
 from frictionlib.book.ch09_real_friction import loop  # noqa: F401,E402  (declares the pipeline step real_friction: the paper's comparison on real friction)
 from frictionlib.book.ch09_real_friction import limits  # noqa: F401,E402  (declares the pipeline step real_plant_limits)
@@ -59,6 +59,6 @@ __all__ = ["DriveIdentification", "asymmetry_table", "drive_curves", "drive_map_
            "models_json", "overlay_windows", "parts", "record_summary", "stored_model", "tribometer_file",
            "tribometer_record", "v1_design_table", "asymmetry_display", "band_display", "drive_band_display",
            "elements_display", "gms_display", "phenomena_display", "smc_variable_display",
-           "start_stop_display", "layer_display", "table2_comparison", "table3_display",
+           "start_stop_display", "layer_display", "limits_display", "table2_comparison", "table3_display",
            "validation_display", "verdict_changes", "verdict_display", "with_interval", "COMPARISON_CLAIMS",
            "identification", "loop", "limits"]

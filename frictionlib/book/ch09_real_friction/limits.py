@@ -58,12 +58,14 @@ from frictionlib.params import ParameterSet
 from frictionlib.plant import Plant
 from frictionlib.validation import fraction, positive, positive_int
 
-__all__ = ["LIMITS", "PRODUCT", "CLAIMS", "PlantLimitSettings", "Variant", "plant_variants", "variant_ratios",
-           "limit_table", "produce_plant_limits"]
+__all__ = ["LIMITS", "PRODUCT", "REFERENCE_PERCENTILE", "CLAIMS", "PlantLimitSettings", "Variant", "plant_variants", "variant_ratios",
+           "limit_table", "LimitInputs", "limit_inputs", "produce_plant_limits"]
 
 #: the limits of the plant, in the order the table and the chapter state them
 LIMITS = ("as identified", "normal load", "instrument compliance", "attraction constant", "Stribeck extrapolation")
 PRODUCT = "real_plant_limits.csv"
+#: the percentile of the references' speed the strengthening curve is placed at
+REFERENCE_PERCENTILE = 95.0
 #: the ratio claims decided per variant: scheme key -> the name of its column
 CLAIMS = {"P": "P/SMC", "P_feedforward": "P+FF/SMC"}
 
@@ -215,21 +217,43 @@ def limit_table(loop, tuned: dict, variants, seeds, paper: dict, tolerance: floa
     return out.astype({c: object for c in out.columns if out[c].dtype == object})
 
 
+@dataclass(frozen=True)
+class LimitInputs:
+    """What the variants are placed by (SI): the record's median normal force [N] and sliding speed (its speed
+    scale) [m/s], the stage's weight ``m g`` [N] and its ratio to that force, the references' 95th-percentile
+    speed [m/s], and the references (Table 2's first ``seeds``)."""
+
+    normal_force: float
+    stage_weight: float
+    speed_scale: float
+    reference_speed: float
+    seeds: tuple
+
+    @property
+    def load_ratio(self) -> float:
+        return self.stage_weight / self.normal_force
+
+
+def limit_inputs(config, loop, settings: PlantLimitSettings) -> LimitInputs:
+    """The :class:`LimitInputs` of the configuration: the tribometer record's summary and ``loop``'s references."""
+    data, records = load_settings(config)
+    record = record_summary(config, data, records["tribometer"])
+    seeds = tuple(Table2Settings.from_config(config).seeds[:settings.seeds])
+    speed = float(np.percentile(np.abs(loop.reference(seeds).velocity), REFERENCE_PERCENTILE))
+    return LimitInputs(normal_force=float(record["normal_force"]), stage_weight=loop.mass * data.gravity,
+                       speed_scale=float(record["speed_scale"]), reference_speed=speed, seeds=seeds)
+
+
 @pipeline.step("real_plant_limits", needs=["real_friction_identification", "real_friction"], produces=[PRODUCT])
 def produce_plant_limits(config) -> None:
     """What chapter 9's plant limits (load, compliance, C, the Stribeck curve) do to its P/SMC and P+FF/SMC verdicts."""
     config.results.require(MODELS_FILE)
     config.results.require(TUNED_FILE)
     settings = config.section(SECTION, PlantLimitSettings, key="plant_limits")
-    data, records = load_settings(config)
-    record = record_summary(config, data, records["tribometer"])
     loop = real_loop(config, load_loop_settings(config))
-    seeds = Table2Settings.from_config(config).seeds[:settings.seeds]
-    reference = loop.reference(seeds)
-    reference_speed = float(np.percentile(np.abs(reference.velocity), 95))
-    load_ratio = loop.mass * data.gravity / record["normal_force"]
-    variants = plant_variants(loop.plant.friction.params, loop.friction_estimate.params, load_ratio,
-                              record["speed_scale"], reference_speed, settings)
+    inputs = limit_inputs(config, loop, settings)
+    variants = plant_variants(loop.plant.friction.params, loop.friction_estimate.params, inputs.load_ratio,
+                              inputs.speed_scale, inputs.reference_speed, settings)
     tolerance = fraction("tolerance", config.section("scorecard").get("tolerance"))
-    table = limit_table(loop, tuned_sets(config.results), variants, seeds, config.paper["table2"], tolerance)
+    table = limit_table(loop, tuned_sets(config.results), variants, inputs.seeds, config.paper["table2"], tolerance)
     config.results.write_csv(PRODUCT, table)

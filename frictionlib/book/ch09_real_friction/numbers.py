@@ -11,7 +11,8 @@ from dataclasses import dataclass
 import pandas as pd
 
 __all__ = ["MapNumbers", "map_numbers", "PreslidingNumbers", "presliding_numbers", "RecordNumbers", "record_numbers", "ModelNumbers",
-           "model_numbers", "DesignNumbers", "design_numbers", "LoopNumbers", "loop_numbers"]
+           "model_numbers", "DesignNumbers", "design_numbers", "LoopNumbers", "loop_numbers", "LimitNumbers",
+           "limit_numbers"]
 
 
 @dataclass(frozen=True)
@@ -176,3 +177,47 @@ def loop_numbers(tuned: dict, book_tuned: dict, table2: pd.DataFrame, book_table
         static_friction_over_book=tuned["SMC"].static_friction / book_tuned["SMC"].static_friction,
         smc_max_over_book=t2.loc["SMC", "max"] / b2.loc["SMC", "max"],
         smc_max_over_paper=t2.loc["SMC", "max"] / t2.loc["SMC", "paper_max"])
+
+
+@dataclass(frozen=True)
+class LimitNumbers:
+    """What the plant's limits do to its ratios (``real_plant_limits.csv``; dicts keyed by the variant's name).
+
+    Attributes
+    ----------
+    p_ratio, ff_ratio : dict
+        P/SMC and P+FF/SMC (paired mean of the per-reference RMS ratios) per variant.
+    smc_rms : dict
+        The SMC's mean RMS error per variant [m].
+    changed : int
+        The variants (the identified plant left out) under which at least one of the two verdicts changes.
+    variants : int
+        The variants, the identified plant left out.
+    p_changed, ff_changed : int
+        The variants under which P/SMC's, or P+FF/SMC's, verdict changes.
+    c_effect : float
+        The largest relative change of a ratio when only C changes on the identified (flat) curve.
+    """
+
+    p_ratio: dict
+    ff_ratio: dict
+    smc_rms: dict
+    changed: int
+    variants: int
+    p_changed: int
+    ff_changed: int
+    c_effect: float
+
+
+def limit_numbers(limits: pd.DataFrame) -> LimitNumbers:
+    """The :class:`LimitNumbers` of the plant-limit table."""
+    by = limits.set_index("variant")
+    rest = limits.iloc[1:]
+    p_changed, ff_changed = rest["P/SMC verdict changed"], rest["P+FF/SMC verdict changed"]
+    flat_c = limits[(limits["limit"] == "attraction constant") & ~limits["variant"].str.contains("weakening")]
+    base = limits.iloc[0]
+    c_effect = max(float((flat_c[name] / base[name] - 1).abs().max()) for name in ("P/SMC", "P+FF/SMC"))
+    return LimitNumbers(p_ratio=by["P/SMC"].to_dict(), ff_ratio=by["P+FF/SMC"].to_dict(),
+                        smc_rms=by["SMC rms"].to_dict(), changed=int((p_changed | ff_changed).sum()),
+                        variants=len(rest), p_changed=int(p_changed.sum()), ff_changed=int(ff_changed.sum()),
+                        c_effect=c_effect)

@@ -5,10 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from frictionlib.book.display import interval_text
 from frictionlib.book.schemes import label
 from frictionlib.units import UM
 
-__all__ = ["MILLI", "with_interval", "asymmetry_display", "band_display", "phenomena_display",
+__all__ = ["MILLI", "with_interval", "limits_display", "asymmetry_display", "band_display", "phenomena_display",
            "validation_display", "elements_display", "GMS_ROWS", "gms_display", "SMC_ROWS", "UNIT_LABELS",
            "smc_variable_display", "drive_band_display", "start_stop_display", "COMPARISON_CLAIMS",
            "TABLE3_CLAIMS", "LAYER_CLAIMS", "verdict_display", "verdict_changes", "table2_comparison",
@@ -248,3 +249,15 @@ def layer_display(layer: pd.DataFrame, card: pd.DataFrame) -> pd.DataFrame:
                      "real: layer / switching": with_interval(r["ratio"], r["ratio_low"], r["ratio_high"]),
                      "book's plant": claims.loc[claim, "ours"], "paper": claims.loc[claim, "paper"]})
     return _text(pd.DataFrame(rows))
+
+
+def limits_display(limits: pd.DataFrame) -> pd.DataFrame:
+    """The plant limits (``real_plant_limits.csv``): per variant the SMC's RMS error [µm], the two ratios with
+    their intervals and verdicts, a mark where a verdict differs from the identified plant's."""
+    out = {"limit": limits["limit"], "variant": limits["variant"], "SMC RMS (µm)": limits["SMC rms"] * UM}
+    for name in ("P/SMC", "P+FF/SMC"):
+        out[name] = [interval_text(v, lo, hi) for v, lo, hi in
+                     zip(limits[name], limits[f"{name} low"], limits[f"{name} high"])]
+        out[f"{name} verdict"] = [f"{v} (changed)" if c else v for v, c in
+                                  zip(limits[f"{name} verdict"], limits[f"{name} verdict changed"])]
+    return _text(pd.DataFrame(out))
