@@ -74,15 +74,15 @@ def test_a_flat_curve_dissipates_on_every_step_of_any_path(halves):
     x, n = closed(dx, 2)
     for reading in ("clamp", "slip", "unclamped"):
         b = energy_balance(GMS(FLAT, reading), x, H)
-        assert creation_bound(GMS(FLAT, reading))[0] == 0.0 or reading == "slip"
         if reading != "slip":
+            assert creation_bound(GMS(FLAT, reading))[0] == 0.0
             assert b.created.max() <= rounding(FLAT), reading
             assert b.work[n:].sum() >= -rounding(FLAT) * n, reading     # every closed cycle: >= 0
 
 
 @settings(max_examples=40, deadline=None)
 @given(st.lists(segments, min_size=2, max_size=6), st.sampled_from(["book", "test"]),
-       st.sampled_from(["clamp", "slip", "unclamped"]))
+       st.sampled_from(["clamp", "unclamped"]))
 def test_the_created_energy_stays_within_the_bound_per_slip_phase(halves, which, reading):
     params = BOOK if which == "book" else PARAMS
     model = GMS(params, reading)
@@ -123,3 +123,55 @@ def test_the_balance_refuses_what_it_does_not_cover():
         energy_balance(GMS(PARAMS), [0.0, 1e-4], H)
     with pytest.raises(TypeError, match="model"):
         creation_bound(PARAMS)
+    with pytest.raises(ValueError, match="slip"):
+        creation_bound(GMS(PARAMS, "slip"))
+
+
+def test_the_slip_reading_has_no_per_phase_bound():
+    # dragged against its force at 20 mm/s (C*alpha_i << k_i*v), an element gives out energy in proportion to
+    # the distance: a longer reverse stroke after the same slow slide creates more than any per-phase bound
+    created = []
+    for stroke in (1e-5, 4e-5):
+        dx = np.concatenate([half_cycle(1, 2e-4, 1e-4, 1.0, 0.0), half_cycle(-1, 2e-2, stroke, 1.0, 0.0)])
+        created.append(energy_balance(GMS(PARAMS, "slip"), np.concatenate([[0.0], np.cumsum(dx)]), H).created.sum())
+    assert created[1] > 2 * created[0] > 0
+
+
+# --- the spring-limited slip law: the passive variant ---------------------------------------------
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(segments, min_size=2, max_size=6), st.sampled_from(["book", "test"]),
+       st.sampled_from(["clamp", "unclamped"]))
+def test_the_spring_limited_slip_law_dissipates_on_every_step_and_every_closed_cycle(halves, which, reading):
+    params = BOOK if which == "book" else PARAMS
+    model = GMS(params, reading, slip_law="spring-limited")
+    assert creation_bound(model)[0] == 0.0
+    dx = np.concatenate([half_cycle((-1) ** i, *h) for i, h in enumerate(halves)])
+    x, n = closed(dx, 3)
+    b = energy_balance(model, x, H)
+    assert b.created.max() <= rounding(params)
+    for c in range(3):
+        assert b.work[c * n:(c + 1) * n].sum() >= -rounding(params) * n     # every closed cycle: >= 0
+
+
+def test_the_spring_limited_law_removes_the_creation_of_the_slide_creep_reverse_cycle():
+    forward = half_cycle(1, 2e-2, 1e-5, 5e-7, 2.0)
+    x, n = closed(np.concatenate([forward, half_cycle(-1, 2e-2, forward.sum(), 1.0, 0.0)]), 6)
+    published = energy_balance(GMS(BOOK), x, H)
+    limited = energy_balance(GMS(BOOK, slip_law="spring-limited"), x, H)
+    last = slice(5 * n, 6 * n)
+    assert published.work[last].sum() < 0 < limited.work[last].sum()
+    assert limited.created.max() <= rounding(BOOK)
+
+
+def test_the_spring_limited_law_is_the_published_one_where_the_limit_does_not_bind():
+    rng = np.random.default_rng(3)
+    x = np.cumsum(rng.normal(0, 2e-7, 20_000))                   # an irregular path, reversals everywhere
+    np.testing.assert_array_equal(GMS(FLAT, slip_law="spring-limited").drive(x, H), GMS(FLAT).drive(x, H))
+    speeds = np.array([1e-4, 1e-3, 1e-2, -3e-3])                  # steady sliding: the relaxation has arrived
+    xs = speeds[:, None] * H * np.arange(20_001)[None, :]
+    np.testing.assert_allclose(GMS(PARAMS, slip_law="spring-limited").drive(xs, H)[:, -1],
+                               PARAMS.steady_sliding(speeds), rtol=1e-12)
+    assert GMS(PARAMS).slip_law == "published"
+    with pytest.raises(ValueError, match="slip_law"):
+        GMS(PARAMS, slip_law="passive")

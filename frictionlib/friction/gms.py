@@ -41,6 +41,18 @@ chapter 2 of the book shows what the choice changes); the default
 (``Fs == Fc``) the capacity never changes, the case cannot arise and the three
 agree.
 
+Energy. The published slip law is not passive: when the target ``alpha_i*s(v)``
+rises (the speed falls through the Stribeck range into a creep) and the speed is
+low, the relaxation loads a slipping element faster than the motion does,
+``dF_i/dt > k_i*v``, its block slides back against its own force and the element
+gives energy out; a closed slide -> creep -> reverse cycle can then dissipate
+less than zero. :mod:`.gms_energy` measures it and bounds it per slip phase.
+``GMS(params, slip_law="spring-limited")`` removes it: on every slip step the
+relaxation's increment is limited to the spring's, ``k_i*dx``, so the block
+never slides back (with ``sigma1 = 0`` and the clamp every step then dissipates
+``>= 0``). That is a change of the published model, so it is not the default:
+``"published"`` is what every experiment of the book uses.
+
 The friction force is ``F = sum_i (F_i + sigma1_i * dF_i/dt / k_i) + sigma2 * v``;
 the per-element micro-damping ``sigma1`` is zero by default. In steady sliding
 every element sits at ``alpha_i * s(v)``, so ``F = s(v) + sigma2 * v`` exactly,
@@ -65,7 +77,7 @@ from ..validation import nonnegative, nonnegative_array, one_of, positive, posit
 from .base import FrictionModel, parameter_rows
 from .stribeck import stribeck, stribeck_magnitude
 
-__all__ = ["GMSParams", "GMS", "WEIGHT_SUM_TOL", "AGAINST_MOTION"]
+__all__ = ["GMSParams", "GMS", "WEIGHT_SUM_TOL", "AGAINST_MOTION", "SLIP_LAWS"]
 
 #: tolerance on ``sum(alpha) == 1``
 WEIGHT_SUM_TOL = 1e-9
@@ -165,15 +177,19 @@ class GMSParams(ParameterSet):
 
 #: what an element that saturates while loaded against the motion does (see the module docstring)
 AGAINST_MOTION = ("clamp", "slip", "unclamped")
+#: the slip laws (module docstring): the published relaxation, or the relaxation limited to the spring's increment
+SLIP_LAWS = ("published", "spring-limited")
 
 
 @numba.njit(cache=True)
 def _gms_kernel(params, state, dx, v, h, force):
-    k, alpha, sigma1, Fc, Fs, Vs, delta, C, sigma2, against = params
+    k, alpha, sigma1, Fc, Fs, Vs, delta, C, sigma2, modes = params
     elem_force, slipping, direction = state
     batch, n_el = elem_force.shape
     # 0: clamp and keep stuck (the book's GMS), 1: slip (|F_i| reading), 2: no clamp (signed reading)
-    mode = int(against[0, 0])
+    mode = int(modes[0, 0])
+    # the slip law: 0 published, 1 limited to the spring's increment
+    limited = modes[0, 1] != 0.0
     for b in range(batch):
         r = b if k.shape[0] > 1 else 0
         vb = v[b]
@@ -193,6 +209,10 @@ def _gms_kernel(params, state, dx, v, h, force):
             if slipping[b, i]:
                 target = alpha[r, i] * s
                 f_new = target + (f_old - target) * decay
+                if limited:
+                    spring = f_old + k[r, i] * dx[b]
+                    if sgn * (f_new - spring) > 0.0:
+                        f_new = spring      # the block may not slide back against its force
             else:
                 f_new = f_old + k[r, i] * dx[b]
                 cap = alpha[r, i] * mag
@@ -221,6 +241,8 @@ class GMS(FrictionModel):
     ``against_motion`` says what an element does when it saturates while loaded
     against the motion (module docstring): ``"clamp"`` (default, the book's GMS),
     or one of the two literal readings, ``"slip"`` and ``"unclamped"``.
+    ``slip_law`` is ``"published"`` (default, the book's GMS) or ``"spring-limited"``,
+    the passive variant (module docstring).
 
     State: ``(element_force (B, N), slipping (B, N) bool, direction (B,))``,
     where ``direction`` is the sign of the last non-zero velocity.
@@ -228,18 +250,20 @@ class GMS(FrictionModel):
 
     kernel = _gms_kernel
 
-    def __init__(self, params: GMSParams | Sequence[GMSParams], against_motion: str = "clamp"):
+    def __init__(self, params: GMSParams | Sequence[GMSParams], against_motion: str = "clamp",
+                 slip_law: str = "published"):
         self.rows, self.n_elements = parameter_rows(params, GMSParams, "n_elements")
         self.params = params if isinstance(params, GMSParams) else self.rows
         self.n_param_rows = len(self.rows)
         self.against_motion = one_of("against_motion", against_motion, AGAINST_MOTION)
+        self.slip_law = one_of("slip_law", slip_law, SLIP_LAWS)
 
         def stack(name):
             return np.ascontiguousarray(np.array([np.atleast_1d(getattr(p, name)) for p in self.rows], dtype=float))
 
         self._params = tuple(stack(name) for name in
                              ("k", "alpha", "sigma1", "Fc", "Fs", "Vs", "delta", "C", "sigma2")) + (
-            np.full((1, 1), float(AGAINST_MOTION.index(self.against_motion))),)
+            np.array([[float(AGAINST_MOTION.index(self.against_motion)), float(SLIP_LAWS.index(self.slip_law))]]),)
 
     def params_tuple(self):
         return self._params

@@ -34,14 +34,18 @@ stored energy, so the created energy per such phase is at most ::
     E_bound = sum_i alpha_i**2 * |Fs**2 - Fc**2| / (2 k_i)
 
 (:func:`creation_bound`). With a flat curve (``Fs == Fc``, the GMS of
-chapter 9) the bound is 0: that model never creates energy. With the
-``"slip"`` reading an element loaded against the motion is dragged through zero
-to ``+alpha_i*s(v)``; the part above zero can create up to
-``alpha_i**2 * max(Fc, Fs)**2 / (2 k_i)`` per phase, which the bound then uses.
+chapter 9) the bound is 0: that model never creates energy. The ``"slip"``
+reading has no such bound: an element loaded against the motion is dragged
+through zero toward ``+alpha_i*s(v)`` at the rate ``C``, and while its force is
+still against the motion its block slides *with* the motion whenever
+``C*alpha_i < k_i*|v|``, so the energy it gives out grows with the distance it is
+dragged (the reading is for comparison only; the book uses the clamp).
 
-Removing the creation would mean changing the slip law (limiting the relaxation
-to the spring's rate ``k_i*|v|``, i.e. a different model from the published GMS),
-so the library keeps the published law and states the bound.
+Removing the creation means changing the slip law: ``GMS(params,
+slip_law="spring-limited")`` limits each slip step's increment to the spring's,
+``k_i*dx``, so no block slides back, and with the clamp (or the signed
+reading) every step dissipates ``>= 0``; its bound is 0. The book keeps the
+published law (the default) and states the bound.
 """
 from __future__ import annotations
 
@@ -156,19 +160,21 @@ def energy_balance(model: GMS, x, h: float) -> EnergyBalance:
 def creation_bound(model: GMS) -> np.ndarray:
     """The largest energy the slip law can give out in one slip phase with a monotone ``|s(v)|`` [J] per row.
 
-    ``sum_i alpha_i**2 * |Fs**2 - Fc**2| / (2 k_i)``, or with the ``"slip"`` reading
-    ``sum_i alpha_i**2 * max(Fs, Fc)**2 / (2 k_i)`` (module docstring). 0 for a flat Stribeck curve
-    under the clamp.
+    ``sum_i alpha_i**2 * |Fs**2 - Fc**2| / (2 k_i)`` (module docstring): 0 for a flat Stribeck curve,
+    and 0 for the spring-limited slip law.
 
     Raises
     ------
     TypeError
         ``model`` not a GMS
+    ValueError
+        ``model`` with the ``"slip"`` reading, whose created energy has no per-phase bound (module docstring)
     """
     instance("model", model, GMS)
-    out = []
-    for p in model.rows:
-        hi, lo = max(p.Fs, p.Fc), min(p.Fs, p.Fc)
-        span = hi ** 2 if model.against_motion == "slip" else hi ** 2 - lo ** 2
-        out.append(float(np.sum(p.alpha ** 2 / (2.0 * p.k))) * span)
-    return np.array(out)
+    if model.against_motion == "slip":
+        raise ValueError("model: the 'slip' reading drags elements against their force; its created energy grows "
+                         "with the distance dragged and has no per-phase bound")
+    if model.slip_law == "spring-limited":
+        return np.zeros(len(model.rows))
+    return np.array([float(np.sum(p.alpha ** 2 / (2.0 * p.k))) * abs(p.Fs ** 2 - p.Fc ** 2)
+                     for p in model.rows])
