@@ -31,6 +31,8 @@ DISPLAY_UNITS = {
     "mN": ("N", 1e3),
     "mN m": ("N m", 1e3),
     "µN": ("N", 1e6),
+    "µJ": ("J", 1e6),
+    "nJ": ("J", 1e9),
     "mm^½": ("m^½", math.sqrt(MM)),
     "mm^½/s": ("m^½/s", math.sqrt(MM)),
     "%": ("a fraction", 100.0),

@@ -175,3 +175,14 @@ def test_the_spring_limited_law_is_the_published_one_where_the_limit_does_not_bi
     assert GMS(PARAMS).slip_law == "published"
     with pytest.raises(ValueError, match="slip_law"):
         GMS(PARAMS, slip_law="passive")
+
+
+def test_chapter_2s_energy_numbers_follow_from_the_balance():
+    from frictionlib.book.ch02_friction_models import energy
+    n = energy.energy_numbers(BOOK)
+    assert n.bound == creation_bound(GMS(BOOK))[0]
+    assert n.creep_net < 0 < n.creep_net_limited           # energy out of the closed cycle, and not with the limit
+    assert abs(n.creep_net) < n.creep_created <= 2 * n.bound
+    assert 0 < n.sliding_share < 0.03
+    dx = energy.cycle([(1e-5, 1e-2), (-3e-5, 2e-2)])
+    assert abs(dx.sum()) < 1e-18 and np.abs(dx).max() <= 2e-2 * energy.STEP * (1 + 1e-12)
