@@ -16,7 +16,7 @@ BOOK = BookConfig.load().results.identified_gms()
 
 def half_cycle(direction, v_slide, d_slide, creep_fraction, t_creep):
     """Position increments of a slide at ``v_slide`` over ``d_slide`` then a creep at ``creep_fraction*v_slide``."""
-    n = max(1, int(round(d_slide / (v_slide * H))))
+    n = max(1, int(np.ceil(d_slide / (v_slide * H))))      # no step longer than v_slide * H
     slide = np.full(n, d_slide / n)
     creep = np.full(int(round(t_creep / H)), creep_fraction * v_slide * H)
     return direction * np.concatenate([slide, creep])
