@@ -336,6 +336,9 @@ def test_table2_intervals_carry_the_plant_step_bias():
     mean, low, high = stats.interval(base.to_numpy())
     assert (table.loc["P_feedforward", "rms_low"], table.loc["P_feedforward", "rms_high"]) == pytest.approx(
         (low - bias, high + bias))
+    # the statistical half-width (what a step change is held against) leaves the bias out
+    assert table2.half_widths(table.reset_index())[("P_feedforward", "rms")] == pytest.approx(
+        0.5 * (high - low) / mean)
     smc_bias = table.loc["SMC", "rms_step_bias"]
     assert smc_bias == pytest.approx(0.1 * runs[(runs["scheme"] == "SMC") & (runs["substeps"] == 10)]["rms"].mean())
     ratio = table.loc["P_feedforward", "ratio_rms"]

@@ -344,8 +344,10 @@ def control_table(runs: pd.DataFrame) -> pd.DataFrame:
 
 
 def half_widths(table: pd.DataFrame) -> dict:
-    """``{(scheme, measure): half-width / mean}`` of the RMS and maximum intervals of :func:`summary`."""
-    return {(r["scheme"], m): 0.5 * (r[f"{m}_high"] - r[f"{m}_low"]) / r[m]
+    """``{(scheme, measure): half-width / mean}`` of the RMS and maximum intervals of :func:`summary` over the
+    references alone (the plant-step bias the intervals carry taken out, so a step change can be held against
+    the statistical precision)."""
+    return {(r["scheme"], m): (0.5 * (r[f"{m}_high"] - r[f"{m}_low"]) - r.get(f"{m}_step_bias", 0.0)) / r[m]
             for _, r in table.iterrows() for m in ("rms", "max")}
 
 
