@@ -22,7 +22,7 @@ import pandas as pd
 from frictionlib import verdicts
 from frictionlib.book.display import EMPTY_CELL, interval_text, round_sig
 
-__all__ = ["BADGES", "KIND_LABELS", "PLANT_LABELS", "badge", "number_text", "ours_text", "counts_table", "better_controllers", "better_controllers_sentence",
+__all__ = ["BADGES", "KIND_LABELS", "PLANT_LABELS", "badge", "number_text", "ours_text", "counts_table", "better_controllers", "better_controllers_sentence", "better_controllers_tables",
            "verdict_table", "beyond_table", "bottom_line", "BOTTOM_HEADINGS", "bottom_line_markdown"]
 
 #: the sphinx-design badge role of each verdict word (green, red, amber)
@@ -257,3 +257,24 @@ def better_controllers_sentence(tables: dict, schemes=("PD", "PD_feedforward")) 
         return (f"{_join([label(s) for s in schemes])} track with {next(iter(words.values()))} on "
                 f"{_join(list(tables))}")
     return "; ".join(f"{label(s)} on {p}: {w}" for (p, s), w in words.items())
+
+
+def better_controllers_tables(table2: pd.DataFrame, real_table2: pd.DataFrame | None = None,
+                              readings_table2: pd.DataFrame | None = None,
+                              reading_labels: dict | None = None) -> dict[str, pd.DataFrame]:
+    """The Table 2s :func:`better_controllers` compares, labelled with their plant and reading: the book's
+    (``table2.csv``), real friction's (``real_table2.csv``) and, from the step ``readings``
+    (``readings_table2.csv``), the book's plant under each other reading that runs Table 2 with the PD
+    references in it."""
+    out = {"the book's plant, the book's reading": table2}
+    if real_table2 is not None:
+        out["real friction, the book's reading"] = real_table2
+    if readings_table2 is not None:
+        labels = reading_labels or {}
+        for rid, part in readings_table2.groupby("reading", sort=False):
+            if rid == "book":
+                continue
+            schemes = set(part["scheme"])
+            if {"PD", "PD_feedforward", "SMC"} <= schemes and part["rms"].notna().all():
+                out[f"the book's plant, {labels.get(rid, rid)}"] = part.drop(columns="reading")
+    return out

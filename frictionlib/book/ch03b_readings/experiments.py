@@ -46,7 +46,7 @@ from frictionlib.units import MM
 from frictionlib.book.ch03b_readings.controllers import MeasuredFeedforward, MultiplicativeNoise
 from frictionlib.book.ch03b_readings.readings import Reading, Readings, load_readings, loop_variant
 
-__all__ = ["TABLE2", "TABLE3", "LAYER", "RUNS", "SCORECARD", "MeasuredFeedforwardLoop", "ReadingLoop",
+__all__ = ["TABLE2", "TABLE3", "LAYER", "RUNS", "SCORECARD", "REFERENCE_KEYS", "MeasuredFeedforwardLoop", "ReadingLoop",
            "reading_loop", "noise_signals", "noise_level", "table2_rows", "table3_rows", "layer_rows",
            "shape_interval", "run_reading", "scorecard_rows", "run_all", "produce_readings"]
 
@@ -134,21 +134,27 @@ def _diverged_rows(family: str, runs: pd.DataFrame, scheme_column: str, names) -
     return rows
 
 
+#: the conventional loops run beside the paper's schemes in every reading's Table 2 (a reference, not a claim:
+#: the scorecard's "beyond the paper" table)
+REFERENCE_KEYS = ("PD", "PD_feedforward")
+
+
 def table2_rows(rl: ReadingLoop, seeds, paper) -> tuple[pd.DataFrame, pd.DataFrame, list]:
-    """Table 2 of the reading (the paper's schemes): the book's summary plus the shape, the per-run rows and the
-    scorecard rows. A scheme with diverged runs gets a row of its divergence only (no mean of an infinite error)."""
-    runs, _ = t2.run_schemes(rl.tracking, rl.tuned, seeds, schemes=PAPER_KEYS)
+    """Table 2 of the reading (the paper's schemes and the PD references of :data:`REFERENCE_KEYS`): the book's
+    summary plus the shape, the per-run rows and the scorecard rows (the paper's schemes only). A scheme with diverged runs gets a row of its divergence only (no mean of an infinite error)."""
+    every = PAPER_KEYS + REFERENCE_KEYS
+    runs, _ = t2.run_schemes(rl.tracking, rl.tuned, seeds, schemes=every)
     diverged = _diverged_rows("table2", runs, "scheme", {k: label(k) for k in PAPER_KEYS})
-    finite = [k for k in PAPER_KEYS if not runs[runs.scheme == k].diverged.any()]
+    finite = [k for k in every if not runs[runs.scheme == k].diverged.any()]
     if "SMC" not in finite:
         raise ValueError(f"reading {rl.reading.id!r}: the SMC diverged, no ratio to it")
     table = t2.summary(runs, paper["table2"], schemes=finite)
     table["shape"], table["shape_low"], table["shape_high"] = np.array(
         [shape_interval(*(runs[runs.scheme == k][m].to_numpy() for m in ("rms", "max"))) for k in finite]).T
     lost = [{"scheme": k, "seeds": int((runs.scheme == k).sum()), "diverged": int(runs[runs.scheme == k].diverged.sum())}
-            for k in PAPER_KEYS if k not in finite]
+            for k in every if k not in finite]
     table = pd.concat([table, pd.DataFrame(lost)], ignore_index=True) if lost else table
-    rows = _scorecard_finite(table, finite)
+    rows = _scorecard_finite(table, [k for k in finite if k in PAPER_KEYS])
     per_run = pd.DataFrame({"family": "table2", "scheme": [label(k) for k in runs.scheme], "seed": runs.seed,
                             "condition": "noise-free", "rms": runs["rms"], "max": runs["max"],
                             "diverged": runs["diverged"]})
