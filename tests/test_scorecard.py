@@ -5,6 +5,7 @@ import re
 import shutil
 
 import numpy as np
+import pandas as pd
 import pytest
 
 import book
@@ -204,3 +205,26 @@ def test_better_controllers_refuse_a_missing_scheme():
     assert list(out["Scheme"]) == ["PD", "PD+FF", "SMC"]
     with pytest.raises(KeyError, match="PD_feedforward"):
         page.better_controllers({"here": t[t["scheme"] != "PD_feedforward"]})
+
+
+def test_better_controllers_sentence_decides_on_intervals():
+    def t2(pd_ratio, pdff_ratio):
+        rows = [("PD", *pd_ratio), ("PD_feedforward", *pdff_ratio), ("SMC", 1.0, 1.0, 1.0)]
+        return pd.DataFrame([{"scheme": k, "rms": 1e-6, "rms_low": 1e-6, "rms_high": 1e-6, "ratio_rms": v,
+                              "ratio_rms_low": lo, "ratio_rms_high": hi} for k, v, lo, hi in rows])
+    tables = {"here": t2((0.5, 0.4, 0.6), (0.1, 0.05, 0.15)), "there": t2((1.5, 1.2, 1.8), (0.9, 0.7, 1.1))}
+    text = page.better_controllers_sentence(tables)
+    assert text == ("PD has less RMS error than the SMC in 1 of 2 cases, more with there; "
+                    "PD+FF has less RMS error than the SMC in 1 of 2 cases, within the noise with there")
+
+
+def test_better_controllers_tables_skip_a_reading_without_the_references():
+    config = BookConfig.load()
+    r = config.results.read_csv("readings_table2.csv")
+    out = page.better_controllers_tables(config.results.read_csv("table2.csv"), None, r, scorecard.readings_of(config))
+    assert list(out)[0] == "the book's plant, the book's reading"
+    broken = r.copy()
+    broken.loc[(broken.reading == "fast_period") & (broken.scheme == "PD"), "rms"] = float("nan")
+    fewer = page.better_controllers_tables(config.results.read_csv("table2.csv"), None, broken,
+                                           scorecard.readings_of(config))
+    assert len(fewer) == len(out) - 1

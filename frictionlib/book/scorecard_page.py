@@ -237,26 +237,29 @@ def better_controllers(tables: dict, schemes=("PD", "PD_feedforward", "SMC")) ->
 def better_controllers_sentence(tables: dict, schemes=("PD", "PD_feedforward")) -> str:
     """How the conventional loops compare with the SMC, decided on the intervals of their RMS ratio to it.
 
-    Per scheme and plant :func:`frictionlib.verdicts.threshold` at 1: ``below`` (less error than the
-    SMC over the whole interval), ``above``, or within the noise. Returns one plain sentence.
+    Per scheme and table (plant and reading) :func:`frictionlib.verdicts.threshold` at 1: less error
+    than the SMC over the whole interval, more, or within the noise. Returns one plain sentence, a clause
+    per scheme: on how many of the tables it has less error, and which tables are the exceptions.
     """
     from frictionlib.book.schemes import label
 
-    words = {}
-    for plant, t in tables.items():
-        by = t.set_index("scheme")
-        for scheme in schemes:
-            r = by.loc[scheme]
+    clauses = []
+    for scheme in schemes:
+        groups = {verdicts.REPRODUCES: [], verdicts.DOES_NOT: [], verdicts.UNDECIDED: []}
+        for plant, t in tables.items():
+            r = t.set_index("scheme").loc[scheme]
             e = verdicts.Estimate(r["ratio_rms"], min(r["ratio_rms_low"], r["ratio_rms"]),
                                   max(r["ratio_rms_high"], r["ratio_rms"]))
-            below = verdicts.threshold(e, 1.0, verdicts.BELOW)
-            words[(plant, scheme)] = ("less RMS error than the SMC" if below == verdicts.REPRODUCES else
-                                      "more RMS error than the SMC" if below == verdicts.DOES_NOT else
-                                      "an RMS error within the noise of the SMC's")
-    if len(set(words.values())) == 1:
-        return (f"{_join([label(s) for s in schemes])} track with {next(iter(words.values()))} on "
-                f"{_join(list(tables))}")
-    return "; ".join(f"{label(s)} on {p}: {w}" for (p, s), w in words.items())
+            groups[verdicts.threshold(e, 1.0, verdicts.BELOW)].append(plant)
+        less, more, noise = groups[verdicts.REPRODUCES], groups[verdicts.DOES_NOT], groups[verdicts.UNDECIDED]
+        text = (f"{label(scheme)} has less RMS error than the SMC in all {len(tables)} cases" if not more and not noise
+                else f"{label(scheme)} has less RMS error than the SMC in {len(less)} of {len(tables)} cases")
+        if more:
+            text += f", more with {_join(more)}"
+        if noise:
+            text += f", within the noise with {_join(noise)}"
+        clauses.append(text)
+    return "; ".join(clauses)
 
 
 def better_controllers_tables(table2: pd.DataFrame, real_table2: pd.DataFrame | None = None,
@@ -274,7 +277,7 @@ def better_controllers_tables(table2: pd.DataFrame, real_table2: pd.DataFrame | 
         for rid, part in readings_table2.groupby("reading", sort=False):
             if rid == "book":
                 continue
-            schemes = set(part["scheme"])
-            if {"PD", "PD_feedforward", "SMC"} <= schemes and part["rms"].notna().all():
+            needed = part[part["scheme"].isin(("PD", "PD_feedforward", "SMC"))]
+            if len(needed) == 3 and needed["rms"].notna().all():
                 out[f"the book's plant, {labels.get(rid, rid)}"] = part.drop(columns="reading")
     return out
