@@ -51,7 +51,6 @@ import numpy as np
 import pandas as pd
 
 from frictionlib import verdicts
-from frictionlib.book.display import EMPTY_CELL
 from frictionlib.validation import fraction
 
 __all__ = ["VERDICTS", "RULES", "KINDS", "BOOK_READING", "QUANTITY_TABLES", "QUANTITY_COLUMNS", "Quantity",

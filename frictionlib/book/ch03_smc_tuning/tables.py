@@ -6,6 +6,7 @@ chapter from ``config.results``) and returns a DataFrame for
 """
 from __future__ import annotations
 
+import numpy as np
 import pandas as pd
 
 from frictionlib.book.display import interval_cell, round_sig
