@@ -7,7 +7,7 @@ backward difference with its low-pass, or the 2-/3-state Kalman filter with
 the shared precomputed gain sequence), control (the two laws of
 :class:`~frictionlib.controllers.base.LawTable`: P/PD plus a precomputed
 feedforward, and switching/boundary-layer SMC with an optional per-sample
-band; the divergence guard), add the input disturbance, record, then hold the
+band; the actuator's force saturation; the divergence guard), add the input disturbance, record, then hold the
 force over ``substeps`` plant steps (:func:`frictionlib.plant.plant_step`
 and the friction kernel).
 
@@ -49,6 +49,7 @@ _KP, _KD, _M, _LAM, _ETA = RC["proportional_gain"], RC["derivative_gain"], RC["m
     RC["reaching_rate"]
 _FS, _FSU, _FPU, _V1, _PHI, _LIM = RC["static_friction"], RC["presliding_uncertainty"], \
     RC["sliding_uncertainty"], RC["presliding_velocity"], RC["boundary_layer"], RC["divergence_limit"]
+_SAT = RC["force_limit"]
 _LAW, _FF, _BAND, _REFREG = FC["law"], FC["feedforward_row"], FC["band_row"], FC["reference_regime"]
 
 
@@ -134,6 +135,11 @@ def closed_loop(friction_params, friction_state, mass, h, substeps,
                 else:
                     switch = min(max(s / p[_PHI], -1.0), 1.0)
                 u = p[_M] * (ref_a[r, k] - p[_LAM] * edot) + estimate - gain * switch
+            # the actuator's saturation (an infinite limit leaves u as it is)
+            if u > p[_SAT]:
+                u = p[_SAT]
+            elif u < -p[_SAT]:
+                u = -p[_SAT]
             if np.abs(x_fb - xd) > p[_LIM]:
                 diverged[b] = True
             if diverged[b]:

@@ -4,7 +4,7 @@ Modules: :mod:`.base` (the :class:`~frictionlib.controllers.base.Controller` int
 compiled form of a law), :mod:`.pd` (P/PD), :mod:`.feedforward` (P(D) plus the
 inverse model), :mod:`.sliding_mode` (switching and boundary-layer SMC),
 :mod:`.adaptive` (the SMC whose band follows the reference), :mod:`.guard`
-(the divergence guard of the tuning), :mod:`.stacked` (several controllers
+(the divergence guard of the tuning, the actuator's force limit), :mod:`.stacked` (several controllers
 in one batch).
 
 Parameters are frozen dataclasses (:class:`~frictionlib.params.ParameterSet`)
@@ -17,10 +17,10 @@ from .pd import P, PD, PDParams
 from .feedforward import PFeedforward, PFeedforwardParams, hermite_upsample
 from .sliding_mode import REGIME_VELOCITIES, SlidingMode, SlidingModeParams
 from .adaptive import AdaptiveSlidingMode, AdaptiveSlidingModeParams
-from .guard import DivergenceGuard
+from .guard import DivergenceGuard, ForceLimit
 from .stacked import StackedController
 
 __all__ = ["Controller", "LawTable", "build_controller", "load_parameter_sets", "parameter_class",
            "register", "registered_types", "P", "PD", "PDParams", "PFeedforward", "PFeedforwardParams",
            "hermite_upsample", "REGIME_VELOCITIES", "SlidingMode", "SlidingModeParams", "AdaptiveSlidingMode",
-           "AdaptiveSlidingModeParams", "DivergenceGuard", "StackedController"]
+           "AdaptiveSlidingModeParams", "DivergenceGuard", "ForceLimit", "StackedController"]

@@ -93,7 +93,7 @@ SMC_LAW = 1
 #: the float columns of a :class:`LawTable` (its array ``real``)
 REAL_COLUMNS = ("proportional_gain", "derivative_gain", "mass", "bandwidth", "reaching_rate", "static_friction",
                 "presliding_uncertainty", "sliding_uncertainty", "presliding_velocity", "boundary_layer",
-                "divergence_limit")
+                "divergence_limit", "force_limit")
 #: the integer columns of a :class:`LawTable` (its array ``flags``)
 FLAG_COLUMNS = ("law", "feedforward_row", "band_row", "reference_regime")
 #: column index of each name of :data:`REAL_COLUMNS`
@@ -110,7 +110,7 @@ class LawTable:
     ----------
     real
         (B, len(REAL_COLUMNS)) floats (``boundary_layer`` 0 = ``sign(s)``;
-        ``divergence_limit`` inf = no guard)
+        ``divergence_limit`` inf = no guard; ``force_limit`` inf = no actuator saturation)
     flags
         (B, len(FLAG_COLUMNS)) ints: the law (``PD_LAW``/``SMC_LAW``), the
         row of ``feedforward`` and of ``band`` the run reads (-1 = none),
@@ -135,6 +135,7 @@ class LawTable:
         """A table of ``batch`` runs of the law ``law`` with every number 0, no guard and no per-sample rows."""
         real = np.zeros((batch, len(REAL_COLUMNS)))
         real[:, RC["divergence_limit"]] = np.inf
+        real[:, RC["force_limit"]] = np.inf
         flags = np.full((batch, len(FLAG_COLUMNS)), -1, dtype=np.int64)
         flags[:, FC["law"]] = law
         flags[:, FC["reference_regime"]] = 0

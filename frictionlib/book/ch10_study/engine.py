@@ -31,7 +31,7 @@ import contextlib
 import os
 import socket
 
-from frictionlib.book.ch10_study.evaluate import RUNS, StudyBase, evaluate_chunk, gain_grid
+from frictionlib.book.ch10_study.evaluate import RUNS, StudyBase, evaluate_chunk
 from frictionlib.book.ch10_study.store import StudyStore, setup_key
 
 __all__ = ["SCHEDULER_ENV", "SERIAL", "CONNECT_TIMEOUT", "SchedulerUnreachable", "check_scheduler", "chunks", "client_for",
@@ -81,7 +81,7 @@ def _samples(setup: dict, base: StudyBase) -> int:
 
 def chunks(setups, base: StudyBase) -> list[list[dict]]:
     """The setups grouped by control period (in their order), each group cut to the memory bound."""
-    runs = 2 * gain_grid(base, 1.0, 1.0).size * len(base.settings["tuning_seeds"])
+    runs = 2 * int(base.settings["gain_bound"]["points"]) * len(base.settings["tuning_seeds"])
     runs = max(runs, len(RUNS) * len(base.settings["evaluation_seeds"]))
     groups: dict[float, list] = {}
     for s in setups:

@@ -3,20 +3,25 @@
 Every setup of a chunk shares its control period (the plant step and the
 sample count follow from it), so a chunk is one batch:
 
-1. **Tuning** (study grade). The book (chapter 3) tunes P and P+FF with a
-   bounded scalar optimiser over ``log10 Kp``; every candidate runs with its
-   gain and with ``gain_margin`` times its gain, and a candidate is admissible
-   only if neither diverges. Here the same admissibility is evaluated on a
-   log grid of Kp with ratio ``sqrt(gain_margin)`` (in units of ``m/T^2``, so
-   the grid moves with the mass and the sampling), so the margin run of grid
-   point ``k`` is grid point ``k + 2`` of the same batch: every candidate of
-   every setup and both schemes in ONE batched simulation. The tuned gain is
-   the admissible grid point of least mean RMS error on the tuning seeds. The
-   grid's resolution (a factor ``sqrt 2``) is the price of batching.
+1. **Tuning** (bounded). The admissible gains of P and P+FF are those whose
+   sampled linear loop (:func:`frictionlib.stability.zoh_model`: the setup's
+   mass, its plant's viscous coefficient, the control period) stays stable
+   with ``gain_margin`` times the gain (``settings.gain_bound``): ``Kp <=
+   gain_bound_of(setup)``. The tuning grid is ``points`` gains with ratio
+   ``ratio`` ending at that bound; each grid gain runs on the tuning seeds
+   (one batched simulation for every setup and both schemes) and the tuned gain
+   is the grid gain of least mean RMS error among those whose runs stay
+   bounded. A setup whose linear loop admits no gain, or whose every grid gain
+   diverges, has **no admissible gain** for that scheme: its runs are not
+   evaluated (their measures are NaN, so every claim on them has no number).
 2. **Evaluation**: on the evaluation seeds, P, P+FF and the switching SMC
    without noise (the paper's Table 2), P+FF and SMC with the setup's input
    disturbance (Table 3), and the SMC with the paper's 0.02 mm boundary layer
    (``Phi = lambda * 0.02 mm``, Figure 9's comparison): one batched simulation.
+
+Every loop's force is saturated at the setup's actuator limit
+(:func:`force_limit`, ``settings.actuator``), simulated in the loop
+(:class:`frictionlib.controllers.ForceLimit`).
 
 The SMC's variables follow the book's rule on the setup's own plant: ``v1``
 is the book's design law (``v1 = kappa f sqrt(A)`` at each reference's
@@ -34,7 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from frictionlib import stats
-from frictionlib.controllers import PD, PDParams, PFeedforward, PFeedforwardParams, SlidingMode, SlidingModeParams, StackedController
+from frictionlib.controllers import PD, ForceLimit, PDParams, PFeedforward, PFeedforwardParams, SlidingMode, SlidingModeParams, StackedController
 from frictionlib.disturbances import gaussian_input_disturbance
 from frictionlib.book.loop import error_measures, run_guarded
 from frictionlib.book.ch03_smc_tuning.smc_design import friction_variables, sliding_mode_params
@@ -42,6 +47,7 @@ from frictionlib.book.schemes import label
 from frictionlib.friction.asperity import AsperityModel, AsperityParams
 from frictionlib.friction.gms import GMS, GMSParams
 from frictionlib.metrics import total_variation_rate
+from frictionlib.stability import zoh_model
 from frictionlib.plant import Plant
 from frictionlib.references import FilteredRandomParams, Reference, filtered_random
 from frictionlib.uncertainty_band import V1Law, design_v1
@@ -50,7 +56,7 @@ from frictionlib.book.ch03_smc_tuning.tuning import TuningProtocol
 from frictionlib.book.loop import SETTINGS, LoopSettings
 
 __all__ = ["StudyBase", "AsperityStudyBase", "VALIDATION_ONLY", "base_from_config", "substeps_for",
-           "gain_grid", "plant_params", "asperity_params", "plant_friction", "feedforward_params",
+           "gain_bound_of", "gain_grid", "force_limit", "plant_params", "asperity_params", "plant_friction", "feedforward_params",
            "reference_params", "smc_params", "tune", "P", "PFF", "SMC", "RUNS", "evaluate_chunk",
            "quantities"]
 
@@ -89,8 +95,8 @@ class AsperityStudyBase(StudyBase):
     asperity: AsperityParams | None = None
 
 
-#: settings of the space file that only the validation reads (kept out of the base: they do not change a record)
-VALIDATION_ONLY = ("validation",)
+#: settings of the space file that only the validation and the inverse search read (kept out of the base: they do not change a record)
+VALIDATION_ONLY = ("validation", "inverse")
 
 
 def base_from_config(config, space) -> StudyBase:
@@ -110,10 +116,44 @@ def substeps_for(period: float, plant_step: float) -> int:
     return max(1, int(round(period / plant_step)))
 
 
-def gain_grid(base: StudyBase, mass: float, period: float) -> np.ndarray:
-    """The tuning grid of Kp [N/m] plus its two margin points: ``m/T^2 * low * sqrt(margin)**k``."""
-    n = int(base.settings["gain_grid_points"]) + 2
-    return mass / period ** 2 * float(base.settings["gain_grid_low"]) * np.sqrt(base.gain_margin) ** np.arange(n)
+#: the bound search of :func:`gain_bound_of`: candidate gains in units of m/T^2 (ratio about 1.06)
+_BOUND_SEARCH = np.geomspace(1e-9, 10.0, 400)
+
+
+def gain_bound_of(setup: dict, base: StudyBase) -> float:
+    """The largest Kp [N/m] whose sampled linear loop (ZOH mass with the plant's viscous term, the setup's
+    period) is stable with ``gain_margin`` x Kp, to the search's resolution; 0 if no gain is (no admissible gain)."""
+    period, mass = setup["control_period"], setup["mass"]
+    margin = float(base.settings["gain_bound"]["gain_margin"])
+    z = zoh_model(mass, plant_params(setup, base).sigma2, period)
+    A, B = np.asarray(z.A), np.asarray(z.B)
+    gains = mass / period ** 2 * _BOUND_SEARCH
+    closed = A[None] - B[None, :, :1] * np.stack([margin * gains, np.zeros_like(gains)], axis=1)[:, None, :]
+    stable = np.abs(np.linalg.eigvals(closed)).max(axis=1) < 1.0
+    if not stable[0]:
+        return 0.0
+    return float(gains[-1] if stable.all() else gains[int(np.argmin(stable)) - 1])
+
+
+def gain_grid(base: StudyBase, setup: dict) -> np.ndarray:
+    """The tuning grid of Kp [N/m]: ``points`` gains of ratio ``ratio`` ending at :func:`gain_bound_of`
+    (empty when no gain is admissible)."""
+    bound = gain_bound_of(setup, base)
+    g = base.settings["gain_bound"]
+    n = int(g["points"])
+    if bound <= 0:
+        return np.zeros(0)
+    return bound * float(g["ratio"]) ** (np.arange(n) - (n - 1.0))
+
+
+def force_limit(setup: dict, base: StudyBase, reference: Reference) -> float:
+    """The setup's actuator limit [N]: ``factor`` x the largest force the reference demands of its plant,
+    ``m max|xddot_d| + F_s + c max|xdot_d|`` over the evaluation references (``settings.actuator``)."""
+    plant = plant_params(setup, base)
+    window = reference.t >= 0.0
+    demand = (setup["mass"] * float(np.abs(reference.acceleration[:, window]).max()) + float(np.max(plant.Fs))
+              + float(plant.sigma2) * float(np.abs(reference.velocity[:, window]).max()))
+    return float(base.settings["actuator"]["factor"]) * demand
 
 
 def plant_params(setup: dict, base: StudyBase) -> GMSParams:
@@ -193,12 +233,13 @@ def _stack_refs(refs, layout) -> Reference:
     return Reference(refs[0].t, take("position"), take("velocity"), take("acceleration"))
 
 
-def _simulate(setups, base, parts, refs, layout, disturbance=None, record=()):
-    """One guarded batched simulation of the stacked ``parts`` [(controller, runs)] on the per-run plant."""
+def _simulate(setups, base, parts, refs, layout, limits, disturbance=None, record=()):
+    """One guarded batched simulation of the stacked ``parts`` [(controller, runs)] on the per-run plant,
+    every run's force saturated at its ``limits`` [N] (one per run)."""
     period = setups[0]["control_period"]
     owners = [i for i, _ in layout]
     plant = Plant(np.array([setups[i]["mass"] for i in owners]), plant_friction(setups, base, owners))
-    controller = StackedController([c for c, _ in parts], [n for _, n in parts])
+    controller = ForceLimit(StackedController([c for c, _ in parts], [n for _, n in parts]), np.asarray(limits))
     result, diverged = run_guarded(plant, controller, _stack_refs(refs, layout), base.divergence_limit,
                                    substeps_for(period, base.settings["plant_step"]), record=record,
                                    input_disturbance=disturbance)
@@ -214,31 +255,45 @@ def _feedforward(setups, base, owners, gains, period):
                                            friction_substeps=substeps), GMS([ff[i] for i in owners]))
 
 
-def tune(setups, base) -> list[dict]:
-    """Stage 1 of the module docstring for a chunk: ``[{"P": Kp, "P+FF": Kp, "admissible": {...}}]``."""
+def tune(setups, base, limits) -> list[dict]:
+    """Stage 1 of the module docstring for a chunk (``limits``: each setup's actuator limit [N]).
+
+    Per setup: ``bound`` (:func:`gain_bound_of`) and per scheme ``<scheme>`` the tuned Kp (NaN: no admissible
+    gain), ``<scheme>.admissible``, ``<scheme>.grid_index`` (-1 without a gain; ``points - 1`` is the bound).
+    """
     period = setups[0]["control_period"]
     seeds = list(base.settings["tuning_seeds"])
-    refs = [filtered_random(dataclasses.replace(reference_params(s, base), seeds=tuple(seeds)), period=period)
-            for s in setups]
-    grids = [gain_grid(base, s["mass"], period) for s in setups]
-    G, S = grids[0].size, len(seeds)
-    layout = [(i, r) for i in range(len(setups)) for _ in range(G) for r in range(S)]
-    gains = np.concatenate([np.repeat(g, S) for g in grids])
-    owners = [i for i, _ in layout]
-    parts = [(PD(PDParams(gains, 0.0)), len(layout)), (_feedforward(setups, base, owners, gains, period), len(layout))]
-    _, rms, _ = _simulate(setups, base, parts, refs, layout + layout)
-    out = []
+    S = len(seeds)
+    grids = [gain_grid(base, s) for s in setups]
+    layout, gains, starts = [], [], []
+    for i, g in enumerate(grids):
+        starts.append(len(layout))
+        for k in g:
+            layout += [(i, r) for r in range(S)]
+            gains += [k] * S
     n = len(layout)
-    for i in range(len(setups)):
-        pick = {}
+    rms = np.zeros(0)
+    if n:
+        refs = [filtered_random(dataclasses.replace(reference_params(s, base), seeds=tuple(seeds)), period=period)
+                for s in setups]
+        owners = [i for i, _ in layout]
+        gains = np.array(gains)
+        run_limits = np.array([limits[i] for i in owners])
+        parts = [(PD(PDParams(gains, 0.0)), n), (_feedforward(setups, base, owners, gains, period), n)]
+        _, rms, _ = _simulate(setups, base, parts, refs, layout + layout, np.concatenate([run_limits, run_limits]))
+    out = []
+    for i, s in enumerate(setups):
+        G = grids[i].size
+        pick = {"bound": gain_bound_of(s, base)}
         for j, scheme in enumerate((P, PFF)):
-            block = rms[j * n + i * G * S: j * n + (i + 1) * G * S].reshape(G, S)
-            bad = ~np.isfinite(block).all(axis=1)
-            admissible = ~bad[:-2] & ~bad[2:]
-            mean = np.where(admissible, block[:-2].mean(axis=1), np.inf)
-            k = int(np.argmin(mean)) if admissible.any() else 0
-            pick[scheme] = float(grids[i][k])
-            pick[f"{scheme}.admissible"] = bool(admissible.any())
+            k = -1
+            if G:
+                block = rms[j * n + starts[i]: j * n + starts[i] + G * S].reshape(G, S)
+                bounded = np.isfinite(block).all(axis=1)
+                if bounded.any():
+                    k = int(np.argmin(np.where(bounded, block.mean(axis=1), np.inf)))
+            pick[scheme] = float(grids[i][k]) if k >= 0 else math.nan
+            pick[f"{scheme}.admissible"] = k >= 0
             pick[f"{scheme}.grid_index"] = k
         out.append(pick)
     return out
@@ -265,10 +320,11 @@ def evaluate_chunk(setups, base: StudyBase) -> list[dict]:
     if len(periods) != 1:
         raise ValueError(f"a chunk must share one control period, got {sorted(periods)}")
     period = periods.pop()
-    tuned = tune(setups, base)
     seeds = list(base.settings["evaluation_seeds"])
     S = len(seeds)
     refs = [filtered_random(reference_params(s, base), period=period) for s in setups]
+    limits = [force_limit(s, base, r) for s, r in zip(setups, refs)]
+    tuned = tune(setups, base, limits)
     n = refs[0].n_samples
     smc = [smc_params(s, base, r) for s, r in zip(setups, refs)]
     parts, layout, noise = [], [], []
@@ -277,27 +333,31 @@ def evaluate_chunk(setups, base: StudyBase) -> list[dict]:
         bandwidth = None if s["noise_bandwidth"] >= 0.25 / period else s["noise_bandwidth"]
         d = gaussian_input_disturbance(std, n, period, base.settings["disturbance_seeds"], bandwidth=bandwidth)
         for name, scheme, disturbed in RUNS:
+            gain = tuned[i].get(scheme, 0.0)
+            gain = gain if math.isfinite(gain) else 0.0        # no admissible gain: run, then drop (NaN)
             if scheme == P:
-                c = PD(PDParams(np.full(S, tuned[i][P]), 0.0))
+                c = PD(PDParams(np.full(S, gain), 0.0))
             elif scheme == PFF:
-                c = _feedforward([s], base, [0] * S, np.full(S, tuned[i][PFF]), period)
+                c = _feedforward([s], base, [0] * S, np.full(S, gain), period)
             else:
                 layer = smc[i].bandwidth * base.layer_thickness if name == "SMC.layer" else None
                 c = SlidingMode(dataclasses.replace(smc[i], boundary_layer=layer))
             parts.append((c, S))
             layout += [(i, r) for r in range(S)]
             noise.append(d if disturbed else np.zeros_like(d))
-    result, rms, mx = _simulate(setups, base, parts, refs, layout, disturbance=np.concatenate(noise),
-                                record=("control",))
+    result, rms, mx = _simulate(setups, base, parts, refs, layout, [limits[i] for i, _ in layout],
+                                disturbance=np.concatenate(noise), record=("control",))
     tv = total_variation_rate(result.control, period, base.settings["transient"])
     records = []
     per = len(RUNS) * S
     for i, s in enumerate(setups):
         runs = {}
-        for j, (name, _, _) in enumerate(RUNS):
+        for j, (name, scheme, _) in enumerate(RUNS):
             a = i * per + j * S
             runs[name] = {"rms": rms[a:a + S].tolist(), "max": mx[a:a + S].tolist(), "tv": tv[a:a + S].tolist()}
-        records.append({"tuned": tuned[i], "v1": float(smc[i].presliding_velocity),
+            if scheme in (P, PFF) and not tuned[i][f"{scheme}.admissible"]:
+                runs[name] = {m: [math.nan] * S for m in ("rms", "max", "tv")}
+        records.append({"tuned": tuned[i], "force_limit": limits[i], "v1": float(smc[i].presliding_velocity),
                         "static_friction": float(smc[i].static_friction), "runs": runs})
     return records
 
@@ -342,7 +402,8 @@ def quantities(record: dict) -> dict:
     q["bl.ratio_max"] = _ratio(r[layer]["max"], r[SMC]["max"])
     q["bl.chattering_ratio"] = _ratio(r[layer]["tv"], r[SMC]["tv"])
     first = {k: r[k]["rms"][0] for k in (P, PFF, SMC)}
-    q["fig7.drawn"] = (float(first[P] >= max(first.values()) and math.isfinite(first[P])),)
-    fig8 = (r[f"{PFF}.noisy"]["rms"][0] / r[PFF]["rms"][0]) > (r[f"{SMC}.noisy"]["rms"][0] / r[SMC]["rms"][0])
-    q["fig8.drawn"] = (float(bool(fig8)),)
+    no_gain = any(math.isnan(x) for x in first.values())          # a scheme without an admissible gain
+    q["fig7.drawn"] = (math.nan,) if no_gain else (float(first[P] >= max(first.values()) and math.isfinite(first[P])),)
+    ff, smc = r[f"{PFF}.noisy"]["rms"][0] / r[PFF]["rms"][0], r[f"{SMC}.noisy"]["rms"][0] / r[SMC]["rms"][0]
+    q["fig8.drawn"] = (math.nan,) if math.isnan(ff) else (float(bool(ff > smc)),)
     return {k: tuple(float(x) for x in v) + (math.nan,) * (3 - len(v)) for k, v in q.items()}

@@ -7,8 +7,11 @@ the book's value ``book``, the ``reason`` for the range). Kinds:
 - ``grid``: one of ``values`` (the unit interval split evenly between them);
 - ``choice``: one of ``values`` (a category), split the same way.
 
-A setup is a plain ``{name: value}`` dict. :func:`sample` draws the study's
-setups from a scrambled, seeded Sobol sequence (``scipy.stats.qmc.Sobol``);
+A setup is a plain ``{name: value}`` dict. :func:`sample` draws setups from a
+scrambled, seeded Sobol sequence (``scipy.stats.qmc.Sobol``); :func:`design` is
+the study's Saltelli design on it (the matrices A, B and the d matrices AB_i
+of ``scipy.stats.sobol_indices``, N*(d+2) setups that serve the shares and the
+Sobol indices alike);
 values are rounded to 12 significant figures, so a setup read back from the
 store is the very setup that was run (and hashes the same).
 """
@@ -27,13 +30,13 @@ from frictionlib.params import read_json
 
 __all__ = ["KINDS", "SIGNIFICANT", "SETTINGS", "Variable", "parse_variable", "SetupSpace",
            "REQUIRED_VARIABLES", "parse_space", "SECTION", "load_space", "book_values", "space_from_config",
-           "with_book_values", "sample"]
+           "with_book_values", "sample", "Design", "design"]
 
 KINDS = ("log", "grid", "choice")
 SIGNIFICANT = 12
 #: settings every space file must hold (name -> what it is)
 SETTINGS = {
-    "n_setups": "setups sampled (a power of 2 for the Sobol sequence)",
+    "n_setups": "the base sample N of the Saltelli design (a power of 2): the study runs N*(d+2) setups",
     "sobol_seed": "seed of the Sobol scrambling",
     "duration": "record length [s]",
     "transient": "start window left out of the errors [s]",
@@ -41,8 +44,8 @@ SETTINGS = {
     "tuning_seeds": "reference seeds of the gain tuning",
     "evaluation_seeds": "reference seeds of Table 2, Table 3 and the boundary layer",
     "disturbance_seeds": "one input-disturbance seed per evaluation seed",
-    "gain_grid_low": "lowest Kp of the tuning grid in units of m/T^2",
-    "gain_grid_points": "Kp values of the tuning grid (ratio sqrt(gain_margin))",
+    "actuator": "the force limit: factor on the reference's largest force demand, and its reason",
+    "gain_bound": "the admissible gains: gain_margin on the sampled linear loop, the grid's points and ratio, the reason",
     "feedforward_perturbation": "relative perturbation of the 'perturbed' feedforward model",
     "chunk_samples": "runs x samples of one batched simulation (memory bound)",
     "max_chunk_setups": "setups of one chunk at most",
@@ -254,3 +257,46 @@ def sample(space: SetupSpace, n: int | None = None) -> list[dict]:
     sobol = scipy.stats.qmc.Sobol(space.dimension, scramble=True, seed=int(space.settings["sobol_seed"]))
     points = sobol.random_base2(m)[:n]
     return [space.setup(u) for u in points]
+
+
+@dataclass(frozen=True)
+class Design:
+    """The Saltelli design of :func:`design`: ``setups`` in the order A (N rows), B (N), AB_1 .. AB_d (N each)."""
+
+    base: int
+    dimension: int
+    setups: list
+
+    def block(self, values, name):
+        """``values`` (one per setup, in order) split as ``(f_A, f_B, f_AB)`` of ``scipy.stats.sobol_indices``
+        (shapes ``(1, N)``, ``(1, N)``, ``(d, 1, N)``); ``name`` names the values in an error."""
+        y = np.asarray(values, dtype=float)
+        if y.shape != (len(self.setups),):
+            raise ValueError(f"{name} must hold one value per setup of the design ({len(self.setups)}), got {y.shape}")
+        n, d = self.base, self.dimension
+        return y[:n][None], y[n:2 * n][None], y[2 * n:].reshape(d, 1, n)
+
+    def row(self) -> np.ndarray:
+        """The base row (0 .. N-1) each setup belongs to (its A row, B row or AB_i row)."""
+        return np.tile(np.arange(self.base), self.dimension + 2)
+
+
+def design(space: SetupSpace, n: int | None = None) -> Design:
+    """The study's setups: a Saltelli design on the seeded, scrambled Sobol sequence of dimension 2d.
+
+    A and B are the first and last d coordinates of its first ``n`` points (default ``n_setups``, a
+    power of 2); AB_i is A with its column i from B.
+    """
+    n = int(space.settings["n_setups"] if n is None else n)
+    if n < 2 or n & (n - 1):
+        raise ValueError(f"the design's base n must be a power of 2 (>= 2), got {n}")
+    d = space.dimension
+    sobol = scipy.stats.qmc.Sobol(2 * d, scramble=True, seed=int(space.settings["sobol_seed"]))
+    points = sobol.random_base2(int(math.log2(n)))
+    A, B = points[:, :d], points[:, d:]
+    blocks = [A, B]
+    for i in range(d):
+        AB = A.copy()
+        AB[:, i] = B[:, i]
+        blocks.append(AB)
+    return Design(base=n, dimension=d, setups=[space.setup(u) for u in np.concatenate(blocks)])
