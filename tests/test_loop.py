@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from frictionlib.controllers import (PD, AdaptiveSlidingMode, AdaptiveSlidingModeParams, DivergenceGuard,
-                                     PDParams, PFeedforward, PFeedforwardParams, SlidingMode, SlidingModeParams,
+                                     ForceLimit, PDParams, PFeedforward, PFeedforwardParams, SlidingMode, SlidingModeParams,
                                      StackedController)
 from frictionlib.disturbances import Measurement, gaussian_input_disturbance
 from frictionlib.estimators import BackwardDifference, KalmanVelocity, StackedEstimator
@@ -68,12 +68,16 @@ CONTINUOUS = {
     "P+FF(none)": lambda: PFeedforward(PFeedforwardParams(2e4, 0.0, mass=1.0), None),
     "SMC boundary layer": lambda: SlidingMode(_smc(boundary_layer=_per_run([2e-3, 5e-3]))),
     "guarded PD": lambda: DivergenceGuard(PD(PDParams(_per_run([2e4, 1e8]), 200.0)), 2e-3),
+    "saturated PD+FF": lambda: ForceLimit(PFeedforward(PFeedforwardParams(2e4, 200.0, mass=1.0), GMS(_gms(6))),
+                                          _per_run([0.8, 1.5, np.inf])),
+    "guarded saturated P": lambda: DivergenceGuard(ForceLimit(PD(PDParams(_per_run([1e4, 1e8]))), 50.0), 2e-3),
 }
 SWITCHING = {
     "SMC": lambda: SlidingMode(_smc(mass=_per_run([1.0, 1.2]), presliding_velocity=_per_run([5e-4, 1e-3, 2e-3]))),
     "SMC reference regime": lambda: SlidingMode(_smc(regime_velocity="reference")),
     "adaptive SMC": lambda: AdaptiveSlidingMode(AdaptiveSlidingModeParams(
         _smc(), V1Law(kappa=0.03), window=0.3)),
+    "saturated SMC": lambda: ForceLimit(SlidingMode(_smc()), _per_run([1.0, 2.5])),
     "stacked PD + guarded SMC": lambda: StackedController(
         [PD(PDParams(2e4, 200.0)), DivergenceGuard(SlidingMode(_smc()), 1e-2)], [2, len(SEEDS) - 2]),
 }
@@ -207,3 +211,18 @@ def test_threaded_chunks_equal_one_thread(ref):
     np.testing.assert_array_equal(runs[1][1].diverged, runs[4][1].diverged)
     with pytest.raises(ValueError, match="threads"):
         simulate(plant, PD(PDParams(1.0)), ref, threads=0)
+
+
+def test_force_limit_saturates_the_force_and_an_infinite_limit_changes_nothing(ref):
+    """The saturated force never exceeds its limit (and does reach it); ``inf`` is the controller unwrapped."""
+    plant = Plant(1.0, CoulombViscous(CoulombViscousParams(Fc=1.0, sigma2=0.4)))
+    limits = _per_run([0.9, 1.3])
+    for engine in ("compiled", "python"):
+        run = simulate(plant, ForceLimit(PD(PDParams(2e4, 100.0)), limits), ref, engine=engine)
+        assert np.all(np.abs(run.control) <= limits[:, None])
+        assert np.all(np.abs(run.control).max(axis=1) == limits)
+        free = simulate(plant, PD(PDParams(2e4, 100.0)), ref, engine=engine)
+        same = simulate(plant, ForceLimit(PD(PDParams(2e4, 100.0)), np.inf), ref, engine=engine)
+        assert np.array_equal(free.control, same.control) and np.array_equal(free.error, same.error)
+    with pytest.raises(ValueError, match="limit must be a positive number"):
+        ForceLimit(PD(PDParams(2e4, 100.0)), -1.0)

@@ -13,4 +13,4 @@ study``) runs the full study into ``data/study/``.
 
 __all__ = ["CODE_VERSION"]
 #: bump when the evaluation's code changes what a record holds: every stored record is then recomputed
-CODE_VERSION = "study-1"
+CODE_VERSION = "study-2"

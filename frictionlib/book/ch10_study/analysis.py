@@ -1,14 +1,17 @@
-"""What the stored study says: shares with intervals, variance-based sensitivity, the inverse search.
+"""What the stored study says: shares with intervals, Sobol indices, where a claim holds, the inverse search.
 
-- :func:`setup_table`: one row per setup (its variables, its verdicts, whether each claim holds,
-  the inverse search's objective);
-- :func:`shares`: per claim, the share of the sampled setups where it holds, with the 95 %
-  Wilson interval of a binomial share (``scipy.stats.binomtest``);
-- :func:`sensitivity`: first-order Sobol indices ``S_i = Var(E[Y | X_i]) / Var(Y)`` of each claim's
-  0/1 outcome, estimated from the sampled points themselves (the given-data estimator: the
-  conditional means over 8 equal-width bins of the variable's Sobol coordinate, or over its
-  categories), with the bias of that estimator under independence, ``(bins - 1)/(n - 1)``,
-  removed. No second, Saltelli-type design is run, so total-effect indices are not estimated;
+- :func:`setup_table`: one row per setup of the design (its variables, its verdicts, whether each
+  claim holds, the inverse search's objective, the tuned gains and where they sit on the grid);
+- :func:`shares`: per claim, the share of the design's setups where it holds, where it is undecided
+  and where it has no number (no admissible gain, or a diverged loop), with a 95 % interval of the
+  first from the design's N independent base rows (each row's d+2 setups averaged; a t interval on
+  those N means, :func:`frictionlib.stats.interval`; Wilson's on N when every row agrees);
+- :func:`bounds`: per scheme and control period, the share of setups with no admissible gain, tuned at
+  the stability bound (the grid's top) and at the grid's low end;
+- :func:`sensitivity`: first- and total-order Sobol indices of each claim's 0/1 outcome with bootstrap
+  intervals, ``scipy.stats.sobol_indices`` on the Saltelli design (:func:`.space.design`);
+- :func:`regions`: where each headline claim holds: its share on a map of the two variables with the
+  largest total-order index;
 - :func:`inverse_objective` and :func:`inverse_search`: the setup that brings the paper's
   Table 2 and Table 3 numbers (ten of them) closest, by ``scipy.optimize.differential_evolution``
   over the unit cube of the space, every generation evaluated as a batch through the engine.
@@ -16,12 +19,14 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pandas as pd
 import scipy.optimize
 import scipy.stats
 
+from frictionlib import stats
 from frictionlib.stats import CONFIDENCE
 from frictionlib.book.ch10_study.claims import Claims, holds, verdicts
 from frictionlib.book.ch10_study.evaluate import quantities
@@ -30,10 +35,14 @@ from frictionlib.verdicts import UNDECIDED
 from frictionlib.book.display import interval_text
 
 __all__ = ["BINS", "TARGETS", "paper_targets", "inverse_objective", "setup_table", "shares", "wilson",
-           "first_order", "sensitivity", "decisive", "inverse_search", "VARIABLE_LABELS", "VARIABLE_WORDS",
+           "bounds", "SOBOL_RESAMPLES", "sensitivity", "decisive", "regions", "headline_claims", "inverse_search", "VARIABLE_LABELS", "VARIABLE_WORDS",
            "CLAIM_LABELS", "claim_label", "share_table", "inverse_table", "setup_values_table"]
 
-BINS = 8
+#: bins of a log variable on a region map (its unit coordinate split evenly)
+BINS = 4
+#: bootstrap resamples of the Sobol indices (and the seed of their resampling)
+SOBOL_RESAMPLES = 999
+SOBOL_BOOTSTRAP_SEED = 20261227
 #: the paper's numbers the inverse search matches: (our quantity, path in paper_results.json), in mm there
 TARGETS = (("table2.P.rms", "table2.P.rms_error_mm"), ("table2.P.max", "table2.P.max_error_mm"),
            ("table2.P+FF.rms", "table2.P+FF.rms_error_mm"), ("table2.P+FF.max", "table2.P+FF.max_error_mm"),
@@ -54,31 +63,50 @@ def inverse_objective(record: dict, targets: dict) -> float:
     return float(max(misses)) if all(math.isfinite(m) for m in misses) else math.inf
 
 
-def setup_table(setups, records, claims: Claims, space, targets: dict) -> pd.DataFrame:
-    """One row per setup: the variables, ``verdict.<id>`` and ``holds.<id>`` per claim, ``objective``."""
-    rows = []
-    for s, r in zip(setups, records):
+def setup_table(setups, records, claims: Claims, space, targets: dict, rows=None) -> pd.DataFrame:
+    """One row per setup: the variables, ``verdict.<id>`` and ``holds.<id>`` per claim, ``objective``, the
+    tuned gains ``tuned_<scheme>``, their grid index ``grid_<scheme>`` (-1: no admissible gain) and the
+    gain bound, ``row`` the setup's base row in the design (``rows``, one per setup; 0 without)."""
+    out = []
+    for j, (s, r) in enumerate(zip(setups, records)):
         row = dict(s)
         row.update({f"verdict.{k}": v for k, v in verdicts(r, claims).items()})
         row.update({f"holds.{k}": v for k, v in holds(r, claims).items()})
         row["objective"] = inverse_objective(r, targets)
-        row["tuned_P"], row["tuned_P+FF"] = r["tuned"]["P"], r["tuned"]["P+FF"]
-        rows.append(row)
-    return pd.DataFrame(rows)
+        t = r["tuned"]
+        row["tuned_P"], row["tuned_P+FF"] = t["P"], t["P+FF"]
+        row["grid_P"], row["grid_P+FF"] = t["P.grid_index"], t["P+FF.grid_index"]
+        row["gain_bound"], row["force_limit"] = t["bound"], r["force_limit"]
+        row["row"] = 0 if rows is None else int(rows[j])
+        out.append(row)
+    return pd.DataFrame(out)
+
+
+def _share_interval(y: np.ndarray, rows: np.ndarray, confidence: float) -> tuple[float, float]:
+    """The interval of the share of ``y`` (0/1) from its base rows' means (see the module docstring)."""
+    counts = np.bincount(rows)
+    means = np.bincount(rows, weights=y)[counts > 0] / counts[counts > 0]
+    if means.size < 2 or np.ptp(means) == 0:
+        return wilson(int(round(means.mean() * means.size)), means.size, confidence)
+    _, low, high = stats.interval(means, confidence)
+    return max(0.0, low), min(1.0, high)
 
 
 def shares(table: pd.DataFrame, claims: Claims, confidence: float = CONFIDENCE) -> pd.DataFrame:
-    """Per claim: ``claim, n, holds, share, low, high`` (Wilson interval) and ``undecided``, the share of
-    setups whose interval straddles the claim's boundary (:data:`frictionlib.verdicts.UNDECIDED`)."""
-    rows = []
+    """Per claim: ``claim, n, holds, share, low, high`` (the interval of the module docstring), ``undecided``
+    (the share of setups whose interval straddles the claim's boundary, :data:`frictionlib.verdicts.UNDECIDED`)
+    and ``no_number`` (the share with no number: no admissible gain, or a diverged loop)."""
+    out = []
+    rows = table["row"].to_numpy(dtype=int)
     for c in claims.claims:
-        y = table[f"holds.{c['id']}"].astype(bool)
+        y = table[f"holds.{c['id']}"].astype(bool).to_numpy()
         k, n = int(y.sum()), int(y.size)
-        low, high = wilson(k, n, confidence)
-        undecided = float((table[f"verdict.{c['id']}"] == UNDECIDED).mean())
-        rows.append({"claim": c["id"], "n": n, "holds": k, "share": k / n, "low": low, "high": high,
-                     "undecided": undecided})
-    return pd.DataFrame(rows)
+        low, high = _share_interval(y.astype(float), rows, confidence)
+        verdict = table[f"verdict.{c['id']}"].fillna("")
+        out.append({"claim": c["id"], "n": n, "holds": k, "share": k / n, "low": min(low, k / n),
+                    "high": max(high, k / n), "undecided": float((verdict == UNDECIDED).mean()),
+                    "no_number": float((verdict == "").mean())})
+    return pd.DataFrame(out)
 
 
 def wilson(k: int, n: int, confidence: float = CONFIDENCE) -> tuple[float, float]:
@@ -87,44 +115,93 @@ def wilson(k: int, n: int, confidence: float = CONFIDENCE) -> tuple[float, float
     return float(ci.low), float(ci.high)
 
 
-def _groups(space, table: pd.DataFrame, name: str) -> np.ndarray:
+def bounds(table: pd.DataFrame, points: int) -> pd.DataFrame:
+    """Per scheme (P, P+FF) and control period (and ``all``): ``n``, the shares ``no_gain`` (no admissible
+    gain), ``at_bound`` (tuned at the grid's top, the stability bound) and ``at_low_end`` (the grid's lowest
+    gain); ``points``: the grid's gains."""
+    out = []
+    cells = [("all", table)] + [(p, g) for p, g in table.groupby("control_period", sort=True)]
+    for scheme in ("P", "P+FF"):
+        for period, g in cells:
+            k = g[f"grid_{scheme}"].to_numpy(dtype=int)
+            out.append({"scheme": scheme, "control_period": period, "n": int(k.size),
+                        "no_gain": float(np.mean(k < 0)), "at_bound": float(np.mean(k == points - 1)),
+                        "at_low_end": float(np.mean(k == 0))})
+    return pd.DataFrame(out)
+
+
+def sensitivity(table: pd.DataFrame, claims: Claims, space, design, confidence: float = CONFIDENCE) -> pd.DataFrame:
+    """First- and total-order Sobol indices of each claim's 0/1 outcome on the Saltelli ``design``
+    (``table``: its setups in order), with bootstrap intervals (``scipy.stats.sobol_indices`` and its
+    ``bootstrap``, BCa, :data:`SOBOL_RESAMPLES`, seeded). One row per claim and variable:
+    ``claim, variable, first, first_low, first_high, total, total_low, total_high`` (NaN where the claim's
+    outcome never varies)."""
+    out = []
+    for c in claims.claims:
+        y = table[f"holds.{c['id']}"].to_numpy(dtype=float)
+        nan = np.full(space.dimension, np.nan)
+        first = first_lo = first_hi = total = total_lo = total_hi = nan
+        if np.ptp(y) > 0:
+            f_A, f_B, f_AB = design.block(y, f"holds.{c['id']}")
+            with np.errstate(all="ignore"), warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                result = scipy.stats.sobol_indices(func={"f_A": f_A, "f_B": f_B, "f_AB": f_AB}, n=design.base)
+                state = np.random.get_state()       # scipy's bootstrap here draws from numpy's global generator
+                np.random.seed(SOBOL_BOOTSTRAP_SEED)
+                try:
+                    boot = result.bootstrap(confidence_level=confidence, n_resamples=SOBOL_RESAMPLES)
+                finally:
+                    np.random.set_state(state)
+            first, total = np.ravel(result.first_order), np.ravel(result.total_order)
+            first_lo, first_hi = (np.ravel(x) for x in boot.first_order.confidence_interval)
+            total_lo, total_hi = (np.ravel(x) for x in boot.total_order.confidence_interval)
+        for i, name in enumerate(space.names):
+            out.append({"claim": c["id"], "variable": name, "first": first[i], "first_low": first_lo[i],
+                        "first_high": first_hi[i], "total": total[i], "total_low": total_lo[i],
+                        "total_high": total_hi[i]})
+    return pd.DataFrame(out)
+
+
+def decisive(sens: pd.DataFrame, claim_id: str, count: int = 2, order: str = "total") -> list[str]:
+    """The ``count`` variables with the largest ``order`` (``first`` or ``total``) index for a claim."""
+    rows = sens[sens["claim"] == claim_id].set_index("variable")[order].astype(float).fillna(-1.0)
+    return list(rows.sort_values(ascending=False, kind="stable").index[:count])
+
+
+def headline_claims(claims: Claims) -> list[str]:
+    """The paper's comparative conclusions among the study's claims (``conclusion: true`` in the claims file)."""
+    return [c["id"] for c in claims.claims if c.get("conclusion")]
+
+
+def _cells(space, table: pd.DataFrame, name: str):
+    """Each setup's cell on a variable (an index) and the cells' labels ``(low, high)`` or the value."""
     v = space.variable(name)
     if v.kind == "log":
         u = np.array([v.position(x) for x in table[name]])
-        return np.minimum((u * BINS).astype(int), BINS - 1)
-    return np.array([v.values.index(x) for x in table[name]])
+        cell = np.minimum((u * BINS).astype(int), BINS - 1)
+        edges = [v.value(i / BINS) for i in range(BINS + 1)]
+        return cell, [(edges[i], edges[i + 1]) for i in range(BINS)]
+    values = [x if v.kind == "choice" else float(x) for x in v.values]
+    lookup = {str(x): i for i, x in enumerate(values)}
+    return np.array([lookup[str(x if v.kind == "choice" else float(x))] for x in table[name]]), values
 
 
-def first_order(y: np.ndarray, groups: np.ndarray) -> float:
-    """The bias-corrected first-order index of ``y`` on a grouping (NaN if ``y`` is constant)."""
-    y = np.asarray(y, dtype=float)
-    total = np.var(y)
-    if total == 0:
-        return math.nan
-    labels = np.unique(groups)
-    means = np.array([y[groups == g].mean() for g in labels])
-    weights = np.array([np.mean(groups == g) for g in labels])
-    raw = float(np.sum(weights * (means - y.mean()) ** 2) / total)
-    bias = (labels.size - 1) / (y.size - 1)
-    if bias >= 1.0:
-        return math.nan
-    return max(0.0, (raw - bias) / (1.0 - bias))
-
-
-def sensitivity(table: pd.DataFrame, claims: Claims, space) -> pd.DataFrame:
-    """First-order indices, one row per claim, one column per variable (NaN where the claim never varies)."""
-    groups = {name: _groups(space, table, name) for name in space.names}
-    rows = []
-    for c in claims.claims:
-        y = table[f"holds.{c['id']}"].to_numpy(dtype=float)
-        rows.append({"claim": c["id"], **{name: first_order(y, g) for name, g in groups.items()}})
-    return pd.DataFrame(rows)
-
-
-def decisive(sens: pd.DataFrame, claim_id: str, count: int = 2) -> list[str]:
-    """The ``count`` variables with the largest first-order index for a claim."""
-    row = sens.set_index("claim").loc[claim_id].astype(float).fillna(-1.0)
-    return list(row.sort_values(ascending=False).index[:count])
+def regions(table: pd.DataFrame, sens: pd.DataFrame, space, claim_ids) -> pd.DataFrame:
+    """Where each claim of ``claim_ids`` holds: per cell of the two variables with the largest total-order
+    index (:func:`decisive`), ``claim, x, y, x_cell, y_cell, x_label, y_label, n, share``."""
+    out = []
+    for cid in claim_ids:
+        x, y = decisive(sens, cid, 2, "total")
+        cx, lx = _cells(space, table, x)
+        cy, ly = _cells(space, table, y)
+        held = table[f"holds.{cid}"].astype(bool).to_numpy()
+        for i in range(len(lx)):
+            for j in range(len(ly)):
+                inside = (cx == i) & (cy == j)
+                out.append({"claim": cid, "x": x, "y": y, "x_cell": i, "y_cell": j, "x_label": str(lx[i]),
+                            "y_label": str(ly[j]), "n": int(inside.sum()),
+                            "share": float(held[inside].mean()) if inside.any() else np.nan})
+    return pd.DataFrame(out)
 
 
 def inverse_search(space, evaluate_many, targets: dict, start_points: np.ndarray, settings: dict):

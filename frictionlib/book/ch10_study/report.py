@@ -2,16 +2,21 @@
 
 The numbers the chapter's prose quotes from these products are :mod:`.numbers`.
 
-:func:`run_study` samples the space, evaluates the sampled setups and the
-book's own setup through the engine (the store makes a rerun free), runs the
-inverse search, and writes into the study folder (``data/study/``):
+:func:`run_study` evaluates the study's Saltelli design (:func:`.space.design`, N*(d+2)
+setups) and the book's own setup through the engine (the store makes a rerun free), runs the
+inverse search and its re-evaluations (:mod:`.inverse`) and the validation (:mod:`.validation`),
+and writes into the study folder (``data/study/``):
 
-- ``study.csv``: one row per sampled setup (:func:`.analysis.setup_table`), ``book.csv`` the book's setup;
-- ``scorecard_study.csv``: rows ``share.<claim id>, value, low, high`` (the scorecard's column) and
-  ``undecided.<claim id>, value`` (the share of setups where the claim is undecided);
-- ``shares.csv``, ``sensitivity.csv``: :func:`.analysis.shares`, :func:`.analysis.sensitivity`;
-- ``inverse.json``: the inverse search's best setup, its numbers beside the paper's, what it tried;
-- ``manifest.json``: the code version, the number of setups and the record key of each, in order;
+- ``study.csv``: one row per setup of the design (:func:`.analysis.setup_table`), ``book.csv`` the book's setup;
+- ``scorecard_study.csv``: rows ``share.<claim id>, value, low, high`` (the scorecard's column),
+  ``undecided.<claim id>, value`` (the share of setups where the claim is undecided) and
+  ``agreement.<claim id>, value, low, high`` (the validation's lowest agreement on the claim,
+  :func:`.validation.agreement_rows`);
+- ``shares.csv``, ``sensitivity.csv``, ``bounds.csv``, ``regions.csv``: :func:`.analysis.shares`,
+  :func:`.analysis.sensitivity`, :func:`.analysis.bounds`, :func:`.analysis.regions`;
+- ``inverse.json``: the inverse search, its candidates re-evaluated (:func:`.inverse.run_inverse`);
+- ``manifest.json``: the code version, the design's base N, the number of setups and the record key of
+  each, in order;
 - ``validation.csv``, ``validation.json``: how far the study's shortcuts can be trusted (:mod:`.validation`).
 
 Nothing here reads the clock: the products depend only on the inputs.
@@ -27,13 +32,15 @@ import pandas as pd
 
 from frictionlib.book import scorecard
 from frictionlib.book.ch10_study import CODE_VERSION
-from frictionlib.book.ch10_study.analysis import inverse_search, paper_targets, sensitivity, setup_table, shares
+from frictionlib.book.ch10_study.analysis import (bounds, headline_claims, paper_targets, regions, sensitivity,
+                                                  setup_table, shares)
 from frictionlib.book.ch10_study.claims import stored_claims, study_claims
 from frictionlib.book.ch10_study.engine import SERIAL, LazyClient, run_setups
-from frictionlib.book.ch10_study.evaluate import base_from_config, evaluate_chunk, quantities
-from frictionlib.book.ch10_study.space import sample, space_from_config
+from frictionlib.book.ch10_study.evaluate import base_from_config, evaluate_chunk
+from frictionlib.book.ch10_study.inverse import run_inverse
+from frictionlib.book.ch10_study.space import design, space_from_config
 from frictionlib.book.ch10_study.store import MANIFEST, StudyStore, read_manifest, setup_key
-from frictionlib.book.ch10_study.validation import run_validation
+from frictionlib.book.ch10_study.validation import agreement_rows, run_validation
 
 __all__ = ["tables", "inputs_digest", "rebuild_tables", "run_study", "live_check", "StoredStudy"]
 
@@ -41,24 +48,30 @@ def _write_json(path: Path, d) -> None:
     path.write_text(json.dumps(d, indent=1, sort_keys=True) + "\n")
 
 
-def tables(config, space, setups, records: list, book_record: dict) -> tuple[dict, object]:
+def tables(config, space, plan, records: list, book_record: dict, validation=None) -> tuple[dict, object]:
     """The study's tables from its records (nothing is simulated): ``({file name: DataFrame}, claims)``.
 
-    ``records``: the records of ``setups`` in order; ``book_record``: the book setup's. The verdicts and the
-    objective read the scorecard's claims and the paper's numbers of ``config``, so a changed
-    ``paper_results.json`` or ``scorecard.json`` changes these tables (and :func:`inputs_digest`).
+    ``plan``: the :class:`.space.Design`; ``records``: the records of its setups in order; ``book_record``:
+    the book setup's; ``validation``: the table of ``validation.csv`` (its agreement rows join
+    ``scorecard_study.csv``) or None. The verdicts and the objective read the scorecard's claims and the
+    paper's numbers of ``config``, so a changed ``paper_results.json`` or ``scorecard.json`` changes these
+    tables (and :func:`inputs_digest`).
     """
     claims = study_claims(config, records[0])
     targets = paper_targets(config.paper)
-    table = setup_table(setups, records, claims, space, targets)
+    table = setup_table(plan.setups, records, claims, space, targets, rows=plan.row())
     share = shares(table, claims)
+    sens = sensitivity(table, claims, space, plan)
+    rows = ([(f"share.{r.claim}", r.share, r.low, r.high) for r in share.itertuples()]
+            + [(f"undecided.{r.claim}", r.undecided) for r in share.itertuples()]
+            + (agreement_rows(validation) if validation is not None else []))
     out = {"study.csv": table,
            "book.csv": setup_table([space.book_setup()], [book_record], claims, space, targets),
            "shares.csv": share,
-           "scorecard_study.csv": scorecard.quantity_table(
-               [(f"share.{r.claim}", r.share, r.low, r.high) for r in share.itertuples()]
-               + [(f"undecided.{r.claim}", r.undecided) for r in share.itertuples()]),
-           "sensitivity.csv": sensitivity(table, claims, space)}
+           "scorecard_study.csv": scorecard.quantity_table(rows),
+           "sensitivity.csv": sens,
+           "bounds.csv": bounds(table, int(space.settings["gain_bound"]["points"])),
+           "regions.csv": regions(table, sens, space, headline_claims(claims))}
     return out, claims
 
 
@@ -77,13 +90,15 @@ def rebuild_tables(config, folder) -> dict:
     space = space_from_config(config)
     base = base_from_config(config, space)
     manifest = read_manifest(Path(folder))
-    setups = sample(space, manifest["n_setups"])
-    keys = [setup_key(s, base) for s in setups]
+    plan = design(space, manifest["sobol_base"])
+    keys = [setup_key(s, base) for s in plan.setups]
     if keys != manifest["keys"] or setup_key(space.book_setup(), base) != manifest["book_key"]:
         raise ValueError(f"{folder}: the stored study's setups are not those of the current space and code "
                          "(run `make study`)")
     store = StudyStore(folder)
-    built, _ = tables(config, space, setups, [store.read(k) for k in keys], store.read(manifest["book_key"]))
+    checked = Path(folder) / "validation.csv"
+    built, _ = tables(config, space, plan, [store.read(k) for k in keys], store.read(manifest["book_key"]),
+                      pd.read_csv(checked) if checked.is_file() else None)
     return built
 
 
@@ -91,44 +106,37 @@ def run_study(config, folder, scheduler=None, workers: int = 2, progress: bool =
               inverse: bool = True, validation: bool = True) -> dict:
     """The study of the module docstring into ``folder``; returns the manifest.
 
-    ``validation``: then also :func:`.validation.run_validation` (``validation.csv``, ``validation.json``).
+    ``n_setups``: the design's base N (default the space file's); ``inverse``, ``validation``: run the
+    inverse search (:func:`.inverse.run_inverse`) and the validation (:func:`.validation.run_validation`).
     """
     space = space_from_config(config)
     base = base_from_config(config, space)
     store = StudyStore(folder)
-    setups = sample(space, n_setups)
+    plan = design(space, n_setups)
+    setups = plan.setups
     book = space.book_setup()
-    with (LazyClient(scheduler, workers) if scheduler != SERIAL else _no_client()) as client:
-        def evaluate_many(batch):
-            return run_setups(batch, base, store, scheduler=scheduler, workers=workers, progress=progress,
-                              client=client)
-
-        records = evaluate_many(setups + [book])
-        built, claims = tables(config, space, setups, records[:-1], records[-1])
-        table = built["study.csv"]
-        targets = paper_targets(config.paper)
-        inverse_products = {}
-        if inverse:
-            inv = space.settings["inverse"]
-            size = int(inv["popsize"]) * space.dimension
-            best = table.sort_values("objective", kind="stable").head(size - 1)
-            start = np.array([space.unit_point(book)] + [space.unit_point(r[list(space.names)].to_dict())
-                                                         for _, r in best.iterrows()])
-            result, tried = inverse_search(space, evaluate_many, targets, start, inv)
-            inverse_products = _inverse_products(space, base, store, targets, result, tried, table, inv)
     folder = Path(folder)
-    for name, frame in built.items():
-        frame.to_csv(folder / name, index=False)
-    if inverse:
-        _write_json(folder / "inverse.json", inverse_products)
-    manifest = {"code_version": CODE_VERSION, "n_setups": len(setups), "claims": list(claims.ids),
-                "keys": [setup_key(s, base) for s in setups], "book_key": setup_key(book, base),
-                "inputs": inputs_digest(config)}
-    _write_json(folder / MANIFEST, manifest)
-    if validation:          # after the study's products, so a failed validation loses none of them
-        with (LazyClient(scheduler, workers) if scheduler != SERIAL else _no_client()) as client:
-            run_validation(space, base, setups, claims, folder, config.plant, scheduler=scheduler,
-                           workers=workers, client=client, progress=progress)
+    targets = paper_targets(config.paper)
+    with (LazyClient(scheduler, workers) if scheduler != SERIAL else _no_client()) as client:
+        def run(batch, b, s):
+            return run_setups(batch, b, s, scheduler=scheduler, workers=workers, progress=progress, client=client)
+
+        records = run(setups + [book], base, store)
+        built, claims = tables(config, space, plan, records[:-1], records[-1])
+        if inverse:
+            _write_json(folder / "inverse.json",
+                        run_inverse(space, base, folder, built["study.csv"], targets, run, config.plant))
+        for name, frame in built.items():
+            frame.to_csv(folder / name, index=False)
+        manifest = {"code_version": CODE_VERSION, "sobol_base": plan.base, "n_setups": len(setups),
+                    "claims": list(claims.ids), "keys": [setup_key(s, base) for s in setups],
+                    "book_key": setup_key(book, base), "inputs": inputs_digest(config)}
+        _write_json(folder / MANIFEST, manifest)
+        if validation:          # after the study's products, so a failed validation loses none of them
+            checked = run_validation(space, base, setups, claims, folder, config.plant, scheduler=scheduler,
+                                     workers=workers, client=client, progress=progress)
+            built, _ = tables(config, space, plan, records[:-1], records[-1], checked)
+            built["scorecard_study.csv"].to_csv(folder / "scorecard_study.csv", index=False)
     return manifest
 
 
@@ -138,21 +146,6 @@ class _no_client:
 
     def __exit__(self, *exc):
         return False
-
-
-def _inverse_products(space, base, store, targets, result, tried, table, inv) -> dict:
-    objectives = np.array([o for _, o in tried])
-    best_setup, best = tried[int(np.argmin(objectives))]
-    record = store.read(setup_key(best_setup, base))
-    q = quantities(record)
-    tolerance = float(inv["tolerance"])
-    return {"best_setup": best_setup, "best_objective": best, "within_tolerance": bool(best <= tolerance),
-            "tolerance": tolerance, "evaluations": len(tried), "generations": int(result.nit),
-            "numbers": [{"quantity": name, "ours_m": q[name][0], "paper_m": value} for name, value in
-                        targets.items()],
-            "best_sampled_objective": float(table["objective"].min()),
-            "sampled_within_tolerance": int((table["objective"] <= tolerance).sum()),
-            "tried_keys": [setup_key(s, base) for s, _ in tried]}
 
 
 def live_check(config, folder, count=None, seed=None) -> pd.DataFrame:
@@ -167,7 +160,7 @@ def live_check(config, folder, count=None, seed=None) -> pd.DataFrame:
     manifest = read_manifest(folder)
     count = int(space.settings["live_setups"] if count is None else count)
     rng = np.random.default_rng(int(space.settings["live_seed"] if seed is None else seed))
-    setups = sample(space, manifest["n_setups"])
+    setups = design(space, manifest["sobol_base"]).setups
     chosen = sorted(rng.choice(len(setups), size=count, replace=False).tolist())
     rows = []
     by_period: dict = {}
@@ -183,7 +176,8 @@ def live_check(config, folder, count=None, seed=None) -> pd.DataFrame:
             a, b = _flat(rec), _flat(stored)
             with np.errstate(invalid="ignore", divide="ignore"):
                 both = np.isfinite(a) & np.isfinite(b)
-                diff = np.where(both, np.abs(a - b) / np.maximum(np.abs(b), 1e-300), (a != b).astype(float))
+                same = (a == b) | (np.isnan(a) & np.isnan(b))        # NaN: a scheme with no admissible gain
+                diff = np.where(both, np.abs(a - b) / np.maximum(np.abs(b), 1e-300), (~same).astype(float))
             rows.append({"setup": i, "key": key[:12], "control_period": period,
                          "largest_difference": float(np.max(diff))})
     return pd.DataFrame(rows).sort_values("setup").reset_index(drop=True)
@@ -191,7 +185,8 @@ def live_check(config, folder, count=None, seed=None) -> pd.DataFrame:
 
 def _flat(record: dict) -> np.ndarray:
     values = [v for name in sorted(record["runs"]) for m in ("rms", "max", "tv") for v in record["runs"][name][m]]
-    values += [record["tuned"]["P"], record["tuned"]["P+FF"], record["v1"], record["static_friction"]]
+    values += [record["tuned"]["P"], record["tuned"]["P+FF"], record["v1"], record["static_friction"],
+               record["force_limit"]]
     return np.array(values, dtype=float)
 
 
@@ -208,6 +203,8 @@ class StoredStudy:
         self.book = pd.read_csv(self.folder / "book.csv").fillna("")
         self.shares = pd.read_csv(self.folder / "shares.csv")
         self.sensitivity = pd.read_csv(self.folder / "sensitivity.csv")
+        self.bounds = pd.read_csv(self.folder / "bounds.csv")
+        self.regions = pd.read_csv(self.folder / "regions.csv")
         self.inverse = json.loads((self.folder / "inverse.json").read_text())
         self.claims = stored_claims(config, self.manifest)
         for v in self.space.variables:                       # the categories read back as written

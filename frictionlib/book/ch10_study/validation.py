@@ -1,21 +1,22 @@
 """How far the study's shortcuts can be trusted: a seeded subset of its setups rerun without them.
 
-The study (:mod:`.report`) takes two shortcuts to fit its time budget: every
+The study (:mod:`.report`) takes three shortcuts to fit its time budget: every
 setup runs on the scaled identified GMS instead of the book's asperity plant,
-and its records are shorter, and its tuning uses fewer reference seeds, than
-the book's. :func:`run_validation` draws ``setups`` of the study's sampled
+its records are shorter, and its tuning uses fewer reference seeds, than
+the book's. :func:`run_validation` draws ``setups`` of the study's
 setups at random (seed ``seed``; both in ``settings.validation`` of
-``data/study_space.json``) and evaluates each of them twice more:
+``data/study_space.json``) and evaluates each of them again, one shortcut at a time:
 
-- **record**: on the same GMS plant with the book's record and tuning seeds
-  (``settings.validation.record``: ``duration``, ``transient``, ``tuning_seeds``
-  override the study's settings);
+- **record**: on the same GMS plant with the record doubled
+  (``settings.validation.record`` overrides the study's settings: ``duration``);
+- **tuning**: on that doubled record, with the book's tuning seeds as well
+  (``settings.validation.tuning``: ``duration``, ``tuning_seeds``), against the record variant;
 - **plant**: on the asperity plant of chapter 2 (:class:`.evaluate.AsperityStudyBase`,
   the setup's factors applied to it; every controller designed as in the study,
-  from the scaled GMS), with the settings of ``settings.validation.plant``
-  overriding the study's (a shorter record keeps its cost down), and beside it
-  on the GMS plant with the very same settings, so the comparison changes the
-  plant and nothing else.
+  from the scaled GMS, the gains retuned on that plant), with the settings of
+  ``settings.validation.plant`` overriding the study's (empty: the study's own
+  record), and beside it on the GMS plant with the very same settings, so the
+  comparison changes the plant and nothing else.
 
 For each claim and each comparison, the *agreement* is the share of the subset
 where the claim's verdict (holds / does not, :func:`.claims.holds`) is the same
@@ -45,19 +46,20 @@ from frictionlib.book.ch10_study.analysis import claim_label, wilson
 from frictionlib.book.ch10_study.claims import holds, stored_claims
 from frictionlib.book.ch10_study.engine import run_setups
 from frictionlib.book.ch10_study.evaluate import AsperityStudyBase, StudyBase, base_from_config
-from frictionlib.book.ch10_study.space import sample, space_from_config
+from frictionlib.book.ch10_study.space import design, space_from_config
 from frictionlib.book.ch10_study.store import StudyStore, read_manifest, setup_key
 
 __all__ = ["COMPARISONS", "OVERRIDES", "ENTRIES", "FOLDER", "ValidationSettings", "validation_settings",
            "variants", "PAIRS", "choose", "agreement", "run_validation", "validate_stored",
-           "StoredValidation", "agreement_table"]
+           "StoredValidation", "agreement_table", "agreement_rows"]
 
 #: the comparisons, in order: (name, what the shortcut is, what it is checked against)
-COMPARISONS = (("record", "the study's record and tuning seeds", "the book's record and tuning seeds"),
+COMPARISONS = (("record", "the study's record", "the record doubled"),
+               ("tuning", "the study's tuning seeds (doubled record)", "the book's tuning seeds (doubled record)"),
                ("plant", "the GMS plant", "the asperity plant"))
 #: the settings a variant may override, and the entries of ``settings.validation``
 OVERRIDES = ("duration", "transient", "tuning_seeds")
-ENTRIES = ("seed", "setups", "record", "plant")
+ENTRIES = ("seed", "setups", "record", "tuning", "plant")
 FOLDER = "validation"
 
 
@@ -68,6 +70,7 @@ class ValidationSettings:
     seed: int
     setups: int
     record: dict
+    tuning: dict
     plant: dict
 
 
@@ -110,26 +113,29 @@ def validation_settings(space) -> ValidationSettings:
     seed, n = d["seed"], d["setups"]
     if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
         raise _error("seed", f"must be a non-negative integer, got {seed!r}")
-    if not isinstance(n, int) or isinstance(n, bool) or not 1 <= n <= int(space.settings["n_setups"]):
-        raise _error("setups", f"must be an integer in [1, n_setups = {space.settings['n_setups']}], got {n!r}")
+    most = int(space.settings["n_setups"]) * (space.dimension + 2)
+    if not isinstance(n, int) or isinstance(n, bool) or not 1 <= n <= most:
+        raise _error("setups", f"must be an integer in [1, the design's {most} setups], got {n!r}")
     return ValidationSettings(seed=seed, setups=n, record=_overrides("record", d["record"], space.settings),
+                              tuning=_overrides("tuning", d["tuning"], space.settings),
                               plant=_overrides("plant", d["plant"], space.settings))
 
 
 def variants(base: StudyBase, settings: ValidationSettings, asperity) -> dict:
-    """The bases of the evaluations: ``study``, ``record`` (book's record), ``plant_gms``, ``plant_asperity``."""
+    """The bases of the evaluations: ``study``, ``record`` (doubled record), ``tuning`` (and the book's tuning
+    seeds), ``plant_gms``, ``plant_asperity``."""
     def with_settings(overrides):
         return dataclasses.replace(base, settings={**base.settings, **overrides})
 
     short = with_settings(settings.plant)
     on_asperity = AsperityStudyBase(**{f.name: getattr(short, f.name) for f in dataclasses.fields(short)},
                                     asperity=asperity)
-    return {"study": base, "record": with_settings(settings.record), "plant_gms": short,
-            "plant_asperity": on_asperity}
+    return {"study": base, "record": with_settings(settings.record), "tuning": with_settings(settings.tuning),
+            "plant_gms": short, "plant_asperity": on_asperity}
 
 
 #: each comparison's (shortcut, check) variants
-PAIRS = {"record": ("study", "record"), "plant": ("plant_gms", "plant_asperity")}
+PAIRS = {"record": ("study", "record"), "tuning": ("record", "tuning"), "plant": ("plant_gms", "plant_asperity")}
 
 
 def choose(n_setups: int, settings: ValidationSettings) -> list[int]:
@@ -198,7 +204,7 @@ def validate_stored(config, folder, scheduler=None, workers: int = 2, progress: 
     manifest = read_manifest(folder)
     space = space_from_config(config)
     base = base_from_config(config, space)
-    setups = sample(space, manifest["n_setups"])
+    setups = design(space, manifest["sobol_base"]).setups
     for i in choose(len(setups), validation_settings(space)):
         if setup_key(setups[i], base) != manifest["keys"][i]:
             raise ValueError(f"setup {i}: its key is not the manifest's (the inputs changed: `make study`)")
@@ -249,3 +255,13 @@ def agreement_table(checked: StoredValidation) -> pd.DataFrame:
         "Plant: agree (%)": agree(plant), "Holds: GMS → asperity": counts(plant),
     })
 
+
+
+def agreement_rows(table: pd.DataFrame) -> list[tuple]:
+    """The scorecard's rows ``(agreement.<claim id>, value, low, high)``: per claim, the lowest agreement over
+    the comparisons of ``table`` (``validation.csv``), with its Wilson interval (the weakest shortcut)."""
+    out = []
+    for claim, group in table.groupby("claim", sort=False):
+        worst = group.sort_values(["agreement", "comparison"], kind="stable").iloc[0]
+        out.append((f"agreement.{claim}", float(worst["agreement"]), float(worst["low"]), float(worst["high"])))
+    return out
