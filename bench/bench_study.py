@@ -1,6 +1,6 @@
 """Setups per second of the study (frictionlib.book.ch10_study): serial against a LocalCluster of 1 and 2 workers.
 
-The first ``--setups`` setups of the study's Sobol sample (the full evaluation of each: the batched gain
+The first ``--setups`` setups of the study's Saltelli design (the full evaluation of each: the batched gain
 tuning and the comparisons of the paper's Tables 2 and 3 and the boundary layer), each engine into a
 fresh temporary store (nothing is reused). Workers warm up (numba cache load) before the clock starts.
 Prints one line per engine:
@@ -18,8 +18,7 @@ import time
 from frictionlib.book.config import BookConfig
 from frictionlib.book.ch10_study import engine
 from frictionlib.book.ch10_study.evaluate import base_from_config, evaluate_chunk
-from frictionlib.book.ch10_study.report import SPACE_FILE
-from frictionlib.book.ch10_study.space import load_space, sample
+from frictionlib.book.ch10_study.space import design, space_from_config
 from frictionlib.book.ch10_study.store import StudyStore
 
 
@@ -28,9 +27,9 @@ def main() -> None:
     parser.add_argument("--setups", type=int, default=48)
     args = parser.parse_args()
     config = BookConfig.load()
-    space = load_space(config.inputs / SPACE_FILE)
+    space = space_from_config(config)
     base = base_from_config(config, space)
-    setups = sample(space)[:args.setups]
+    setups = design(space).setups[:args.setups]
     warm = [dict(space.book_setup(), control_period=setups[0]["control_period"])]
     evaluate_chunk(warm, base)                       # numba cache load, outside the clock
     for name, workers in (("serial", 0), ("LocalCluster(1)", 1), ("LocalCluster(2)", 2)):

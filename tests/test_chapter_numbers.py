@@ -172,7 +172,8 @@ def _validation(agreement, holds_shortcut, holds_check) -> StoredValidation:
                        for name in PAIRS], ignore_index=True)
     settings = {"duration": 10.0, "transient": 1.0, "tuning_seeds": [1, 2]}
     return StoredValidation(table=table, run={"setups": [0, 1, 2, 3],
-                                              "settings": {"record": settings, "plant_asperity": settings}})
+                                              "settings": {"record": settings, "tuning": settings,
+                                                           "plant_asperity": settings}})
 
 
 def test_ch10_agreements_find_the_worst_claim_and_the_largest_shift():
@@ -187,3 +188,4 @@ def test_ch10_agreements_find_the_worst_claim_and_the_largest_shift():
     assert r.by_claim["c1"] == 0.75
     run = ch10.validation_run(checked)
     assert (run.setups, run.tuning_seeds, run.claims) == (4, 2, 4)
+    assert run.flagged == 2                 # c1 (75 %) and c2 (50 %) are below the scorecard's 90 %

@@ -468,3 +468,12 @@ def test_tiny_study_products_and_a_rerun_computes_nothing(tiny_study):
         path = folder / f"rebuilt_{name}"
         frame.to_csv(path, index=False)
         pd.testing.assert_frame_equal(pd.read_csv(path), pd.read_csv(folder / name), check_dtype=False)
+
+
+def test_the_share_column_flags_a_claim_the_validation_seldom_confirms():
+    from frictionlib.book.scorecard_page import AGREEMENT_FLAG, _share_text
+
+    row = {"share": 0.5, "share_low": 0.4, "share_high": 0.6, "undecided": 0.1}
+    assert "validation" not in _share_text({**row, "agreement": AGREEMENT_FLAG})
+    assert "validation" not in _share_text(row)
+    assert "(validation agrees in only 85\u00a0%)" in _share_text({**row, "agreement": 0.85})

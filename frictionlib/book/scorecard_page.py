@@ -22,7 +22,7 @@ import pandas as pd
 from frictionlib import verdicts
 from frictionlib.book.display import EMPTY_CELL, interval_text, round_sig
 
-__all__ = ["BADGES", "KIND_LABELS", "PLANT_LABELS", "badge", "number_text", "ours_text", "counts_table", "better_controllers",
+__all__ = ["AGREEMENT_FLAG", "BADGES", "KIND_LABELS", "PLANT_LABELS", "badge", "number_text", "ours_text", "counts_table", "better_controllers",
            "verdict_table", "beyond_table", "bottom_line"]
 
 #: the sphinx-design badge role of each verdict word (green, red, amber)
@@ -115,6 +115,10 @@ def _escape(text: str) -> str:
     return text.replace("\\_", "_") if "$" in text else text
 
 
+#: a study share whose claim the study's validation confirms in fewer setups than this is flagged
+AGREEMENT_FLAG = 0.9
+
+
 def _share_text(r) -> str:
     s = r.get("share", math.nan)
     if not math.isfinite(s):
@@ -123,6 +127,9 @@ def _share_text(r) -> str:
     u = r.get("undecided", math.nan)
     if math.isfinite(u):
         text += f"; undecided in {number_text(100 * u, 2)}\u00a0%"
+    a = r.get("agreement", math.nan)
+    if a is not None and math.isfinite(a) and a < AGREEMENT_FLAG:
+        text += f" (validation agrees in only {number_text(100 * a, 2)}\u00a0%)"
     return text
 
 

@@ -35,14 +35,18 @@ from frictionlib.verdicts import UNDECIDED
 from frictionlib.book.display import interval_text
 
 __all__ = ["BINS", "TARGETS", "paper_targets", "inverse_objective", "setup_table", "shares", "wilson",
-           "bounds", "SOBOL_RESAMPLES", "sensitivity", "decisive", "regions", "headline_claims", "inverse_search", "VARIABLE_LABELS", "VARIABLE_WORDS",
-           "CLAIM_LABELS", "claim_label", "share_table", "inverse_table", "setup_values_table"]
+           "bounds", "SOBOL_RESAMPLES", "MIN_MINORITY", "sensitivity", "decisive", "regions", "headline_claims", "resolved_claims", "inverse_search", "VARIABLE_LABELS", "VARIABLE_WORDS",
+           "CLAIM_LABELS", "claim_label", "share_table", "inverse_table", "candidates_table", "setup_values_table"]
 
 #: bins of a log variable on a region map (its unit coordinate split evenly)
 BINS = 4
 #: bootstrap resamples of the Sobol indices (and the seed of their resampling)
 SOBOL_RESAMPLES = 999
 SOBOL_BOOTSTRAP_SEED = 20261227
+#: the Sobol indices of a claim are estimated only when each outcome (holds, does not) occurs in at least this
+#: many of the design's 2N independent points (A and B): the estimator divides by the variance of those points,
+#: and a rarer outcome gives indices far outside [0, 1] with unbounded intervals
+MIN_MINORITY = 8
 #: the paper's numbers the inverse search matches: (our quantity, path in paper_results.json), in mm there
 TARGETS = (("table2.P.rms", "table2.P.rms_error_mm"), ("table2.P.max", "table2.P.max_error_mm"),
            ("table2.P+FF.rms", "table2.P+FF.rms_error_mm"), ("table2.P+FF.max", "table2.P+FF.max_error_mm"),
@@ -134,15 +138,16 @@ def sensitivity(table: pd.DataFrame, claims: Claims, space, design, confidence: 
     """First- and total-order Sobol indices of each claim's 0/1 outcome on the Saltelli ``design``
     (``table``: its setups in order), with bootstrap intervals (``scipy.stats.sobol_indices`` and its
     ``bootstrap``, BCa, :data:`SOBOL_RESAMPLES`, seeded). One row per claim and variable:
-    ``claim, variable, first, first_low, first_high, total, total_low, total_high`` (NaN where the claim's
-    outcome never varies)."""
+    ``claim, variable, first, first_low, first_high, total, total_low, total_high`` (NaN where one of the
+    claim's outcomes occurs in fewer than :data:`MIN_MINORITY` of the 2N independent points)."""
     out = []
     for c in claims.claims:
         y = table[f"holds.{c['id']}"].to_numpy(dtype=float)
         nan = np.full(space.dimension, np.nan)
         first = first_lo = first_hi = total = total_lo = total_hi = nan
-        if np.ptp(y) > 0:
-            f_A, f_B, f_AB = design.block(y, f"holds.{c['id']}")
+        f_A, f_B, f_AB = design.block(y, f"holds.{c['id']}")
+        independent = np.concatenate([f_A.ravel(), f_B.ravel()])
+        if min(independent.sum(), independent.size - independent.sum()) >= MIN_MINORITY:
             with np.errstate(all="ignore"), warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 result = scipy.stats.sobol_indices(func={"f_A": f_A, "f_B": f_B, "f_AB": f_AB}, n=design.base)
@@ -171,6 +176,11 @@ def decisive(sens: pd.DataFrame, claim_id: str, count: int = 2, order: str = "to
 def headline_claims(claims: Claims) -> list[str]:
     """The paper's comparative conclusions among the study's claims (``conclusion: true`` in the claims file)."""
     return [c["id"] for c in claims.claims if c.get("conclusion")]
+
+
+def resolved_claims(sens: pd.DataFrame) -> list[str]:
+    """The claims whose Sobol indices were estimated (:data:`MIN_MINORITY`), in the table's order."""
+    return list(dict.fromkeys(sens.dropna(subset=["total"])["claim"]))
 
 
 def _cells(space, table: pd.DataFrame, name: str):
@@ -268,9 +278,9 @@ def claim_label(claim_id: str) -> str:
 
 def share_table(share: pd.DataFrame, book: pd.DataFrame, claims: Claims, scorecard_verdicts: dict) -> pd.DataFrame:
     """The chapter's table of shares: per claim, the verdict at the book's point under the study's protocol
-    (GMS plant, grid-tuned gains, short records) beside the scorecard's (asperity plant, the book's tuning
-    and records), whether they differ, and the shares of setups where the claim reproduces and where it is
-    undecided [%] (with the interval of the first).
+    (GMS plant, bounded gains tuned on a grid, short records) beside the scorecard's (asperity plant, the
+    book's tuning and records), whether they differ, and the shares of setups where the claim reproduces,
+    where it is undecided and where it has no number [%] (with the interval of the first).
 
     ``scorecard_verdicts``: ``{claim id: verdict}`` from :func:`frictionlib.book.scorecard.build`.
     """
@@ -287,17 +297,33 @@ def share_table(share: pd.DataFrame, book: pd.DataFrame, claims: Claims, scoreca
         "Setups where it reproduces (%)": [interval_text(100 * s, 100 * min(lo, s), 100 * max(hi, s))
                                            for s, lo, hi in zip(share["share"], share["low"], share["high"])],
         "Undecided (%)": 100 * share["undecided"].to_numpy(),
+        "No number (%)": 100 * share["no_number"].to_numpy(),
     })
 
 
-def inverse_table(inverse: dict) -> pd.DataFrame:
-    """The ten numbers of the inverse search's best setup beside the paper's (mm) and their ratio."""
+def inverse_table(inverse: dict, study_record: dict) -> pd.DataFrame:
+    """The ten numbers of the best re-evaluated candidate: the paper's (mm), on the study's protocol
+    (``study_record``: its record in the study's store) and on the full protocol, and the last over the paper's."""
+    best = inverse["candidates"][inverse["best_full"]]
+    q = quantities(study_record)
     rows = []
-    for n in inverse["numbers"]:
+    for n in best["numbers_full"]:
         table, scheme, measure = n["quantity"].split(".")
         rows.append({"Paper's": "Table 2" if table == "table2" else "Table 3", "Scheme": scheme,
                      "Error": "RMS" if measure == "rms" else "maximum", "Paper (mm)": n["paper_m"] * 1e3,
-                     "Best setup (mm)": n["ours_m"] * 1e3, "Ratio": n["ours_m"] / n["paper_m"]})
+                     "Study protocol (mm)": q[n["quantity"]][0] * 1e3, "Full protocol (mm)": n["ours_m"] * 1e3,
+                     "Full / paper": n["ours_m"] / n["paper_m"]})
+    return pd.DataFrame(rows)
+
+
+def candidates_table(inverse: dict) -> pd.DataFrame:
+    """The inverse search's top candidates: the objective on the study's protocol, on each seed set and its
+    spread, and on the full protocol (largest relative misses, %)."""
+    rows = []
+    for j, c in enumerate(inverse["candidates"]):
+        rows.append({"Candidate": j + 1, "Study protocol (%)": 100 * c["objective"],
+                     "Other seed sets (%)": ", ".join(f"{100 * o:.3g}" for o in c["objective_seed_sets"][1:]),
+                     "Spread (%)": 100 * c["spread"], "Full protocol (%)": 100 * c["objective_full"]})
     return pd.DataFrame(rows)
 
 

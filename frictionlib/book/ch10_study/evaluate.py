@@ -392,9 +392,11 @@ def quantities(record: dict) -> dict:
         for m in ("rms", "max"):
             q[f"table3.{name}.ratio_{m}"] = _ratio(r[f"{name}.noisy"][m], r[name][m])
             q[f"table3.{name}.{m}"] = _interval(r[f"{name}.noisy"][m])
-    a = np.asarray(r[f"{PFF}.noisy"]["rms"]) / np.asarray(r[PFF]["rms"])
-    b = np.asarray(r[f"{SMC}.noisy"]["rms"]) / np.asarray(r[SMC]["rms"])
-    q[f"table3.ratio.{PFF}/{SMC}"] = _interval(a / b) if np.all(np.isfinite(a / b)) else (math.nan,) * 3
+    with np.errstate(invalid="ignore", divide="ignore"):        # NaN: no admissible P+FF gain
+        a = np.asarray(r[f"{PFF}.noisy"]["rms"]) / np.asarray(r[PFF]["rms"])
+        b = np.asarray(r[f"{SMC}.noisy"]["rms"]) / np.asarray(r[SMC]["rms"])
+        both = a / b
+    q[f"table3.ratio.{PFF}/{SMC}"] = _interval(both) if np.all(np.isfinite(both)) else (math.nan,) * 3
     layer = f"{SMC}.layer"
     q["bl.rms"] = _interval(r[layer]["rms"])
     q["bl.max"] = _interval(r[layer]["max"])

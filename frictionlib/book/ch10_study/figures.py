@@ -1,4 +1,4 @@
-"""Chapter 10's figures: the share of plausible setups in which each claim holds, the first-order sensitivity
+"""Chapter 10's figures: the share of plausible setups in which each claim holds, the total-order Sobol
 indices, and each claim's region in its two most decisive variables (from the products of ``make study``)."""
 from __future__ import annotations
 
@@ -32,20 +32,25 @@ def shares(share, book) -> None:
 
 
 def sensitivity(sens, names) -> None:
-    """First-order indices as a map: one row per claim, one column per setup variable."""
+    """Total-order Sobol indices as a map: one row per claim (whose outcome varies), one column per setup
+    variable; a cell of at least 0.1 shows its total-order index (one decimal)."""
+    varying = sens.dropna(subset=["total"])
+    claims = list(dict.fromkeys(varying["claim"]))
+    total = varying.pivot(index="claim", columns="variable", values="total").loc[claims, list(names)]
+    data = total.to_numpy(dtype=float)
     fig, ax = style.figure(aspect=0.95)
-    data = sens[list(names)].to_numpy(dtype=float)
-    image = ax.imshow(np.nan_to_num(data, nan=0.0), cmap="Blues", vmin=0.0, vmax=max(0.5, np.nanmax(data)),
+    image = ax.imshow(np.clip(data, 0.0, None), cmap="Blues", vmin=0.0, vmax=max(0.5, float(np.nanmax(data))),
                       aspect="auto")
     ax.set_xticks(np.arange(len(names)))
     ax.set_xticklabels([VARIABLE_LABELS[n][0] for n in names], rotation=60, ha="right")
-    ax.set_yticks(np.arange(len(sens)))
-    ax.set_yticklabels([claim_label(c) for c in sens["claim"]])
+    ax.set_yticks(np.arange(len(claims)))
+    ax.set_yticklabels([claim_label(c) for c in claims])
     ax.grid(False)
     for (i, j), v in np.ndenumerate(data):
         if np.isfinite(v) and v >= 0.1:
-            ax.text(j, i, f"{v:.2f}", ha="center", va="center", fontsize=9, color="w" if v > 0.35 else "k")
-    fig.colorbar(image, ax=ax, label="first-order index $S_i$", shrink=0.8)
+            ax.text(j, i, f"{min(v, 9.9):.1f}", ha="center", va="center", fontsize=9,
+                    color="w" if v > 0.35 else "k")
+    fig.colorbar(image, ax=ax, label="total-order index $S_{T,i}$", shrink=0.8)
     show(fig)
 
 

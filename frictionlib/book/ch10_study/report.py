@@ -32,7 +32,7 @@ import pandas as pd
 
 from frictionlib.book import scorecard
 from frictionlib.book.ch10_study import CODE_VERSION
-from frictionlib.book.ch10_study.analysis import (bounds, headline_claims, paper_targets, regions, sensitivity,
+from frictionlib.book.ch10_study.analysis import (bounds, paper_targets, regions, resolved_claims, sensitivity,
                                                   setup_table, shares)
 from frictionlib.book.ch10_study.claims import stored_claims, study_claims
 from frictionlib.book.ch10_study.engine import SERIAL, LazyClient, run_setups
@@ -71,7 +71,7 @@ def tables(config, space, plan, records: list, book_record: dict, validation=Non
            "scorecard_study.csv": scorecard.quantity_table(rows),
            "sensitivity.csv": sens,
            "bounds.csv": bounds(table, int(space.settings["gain_bound"]["points"])),
-           "regions.csv": regions(table, sens, space, headline_claims(claims))}
+           "regions.csv": regions(table, sens, space, resolved_claims(sens))}
     return out, claims
 
 

@@ -236,11 +236,10 @@ class StoredValidation:
 
 
 def agreement_table(checked: StoredValidation) -> pd.DataFrame:
-    """The chapter's table: per claim and comparison, the agreement [%] with its interval, and in how many
-    of the validated setups the claim holds with the shortcut and without it."""
+    """The chapter's table: per claim and comparison, the agreement [%] with its interval and in how many of
+    the validated setups the claim holds with the shortcut and without it (``a → b``)."""
 
     record = checked.comparison("record")
-    plant = checked.comparison("plant").loc[record.index]
 
     def agree(t):
         return [f"{100 * a:.3g} ({100 * lo:.0f}–{100 * hi:.0f})" for a, lo, hi in
@@ -249,12 +248,12 @@ def agreement_table(checked: StoredValidation) -> pd.DataFrame:
     def counts(t):
         return [f"{a} → {b}" for a, b in zip(t["holds_shortcut"], t["holds_check"])]
 
-    return pd.DataFrame({
-        "Claim": [claim_label(c) for c in record.index],
-        "Record: agree (%)": agree(record), "Holds: study → book": counts(record),
-        "Plant: agree (%)": agree(plant), "Holds: GMS → asperity": counts(plant),
-    })
-
+    out = {"Claim": [claim_label(c) for c in record.index]}
+    for name, title in (("record", "Record doubled"), ("tuning", "Book's tuning"), ("plant", "Asperity plant")):
+        t = checked.comparison(name).loc[record.index]
+        out[f"{title}: agree (%)"] = agree(t)
+        out[f"{title}: holds"] = counts(t)
+    return pd.DataFrame(out)
 
 
 def agreement_rows(table: pd.DataFrame) -> list[tuple]:
