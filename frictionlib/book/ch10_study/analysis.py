@@ -211,7 +211,7 @@ def regions(table: pd.DataFrame, sens: pd.DataFrame, space, claim_ids) -> pd.Dat
                 out.append({"claim": cid, "x": x, "y": y, "x_cell": i, "y_cell": j, "x_label": str(lx[i]),
                             "y_label": str(ly[j]), "n": int(inside.sum()),
                             "share": float(held[inside].mean()) if inside.any() else np.nan})
-    return pd.DataFrame(out)
+    return pd.DataFrame(out, columns=["claim", "x", "y", "x_cell", "y_cell", "x_label", "y_label", "n", "share"])
 
 
 def inverse_search(space, evaluate_many, targets: dict, start_points: np.ndarray, settings: dict):
