@@ -308,7 +308,7 @@ def test_the_live_check_says_what_each_setup_is_not_its_record_hash():
     assert list(live.columns) == ["setup", "control_period", "mass", "reference_amplitude",
                                   "largest_difference"]
     row = live.iloc[0]
-    setups = sp.sample(sp.space_from_config(CONFIG), report.read_manifest(CONFIG.study)["n_setups"])
+    setups = report.design(sp.space_from_config(CONFIG), report.read_manifest(CONFIG.study)["sobol_base"]).setups
     setup = setups[int(live.loc[0, "setup"])]
     assert (row.mass, row.reference_amplitude, row.control_period) == \
         (setup["mass"], setup["reference_amplitude"], setup["control_period"])

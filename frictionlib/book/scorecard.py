@@ -270,7 +270,8 @@ def build(config) -> pd.DataFrame:
     Columns: ``id, artefact, claim, kind, rule, threshold, reads, unit, paper, ours, low, high, ratio,
     verdict, mechanism, why, section, conclusion, short`` and, where the results hold them, ``real, real_low,
     real_high, real_verdict`` (the plant with real measured friction), ``share, share_low, share_high,
-    undecided`` (the study's share of setups where the claim reproduces, and where it is undecided) and
+    undecided, agreement`` (the study's share of setups where the claim reproduces, where it is undecided,
+    and the share of its validation setups whose verdict the full protocol confirms) and
     ``readings`` (``{reading: verdict}``) with ``across`` (their summary sentence). Numbers are in the
     claim's display unit (``scale`` applied); ``ratio`` is ours over the paper's.
     """
@@ -290,6 +291,7 @@ def build(config) -> pd.DataFrame:
         real = _scaled(real_quantity, scale, rule)
         share = quantities.get("share." + claim["id"])
         undecided = quantities.get("undecided." + claim["id"])
+        agreement = quantities.get("agreement." + claim["id"])
         row = {"id": claim["id"], "artefact": claim["artefact"], "claim": claim["claim"], "kind": claim["kind"],
                "unit": claim.get("unit", ""), "paper": paper, "section": claim["section"], "rule": rule,
                "threshold": float(claim.get("threshold", math.nan)), "reads": claim.get("reads", ""),
@@ -308,12 +310,15 @@ def build(config) -> pd.DataFrame:
             row.update(share=share.value, share_low=share.low, share_high=share.high)
         if undecided is not None:
             row.update(undecided=undecided.value)
+        if agreement is not None:
+            row.update(agreement=agreement.value)
         per_reading = _reading_verdicts(claim, quantities, config.paper, tolerance, readings)
         row["readings"] = per_reading
         row["across"] = verdicts.across_readings(per_reading).text(readings) if per_reading else ""
         rows.append(row)
     table = pd.DataFrame(rows)
-    for col in ("real", "real_low", "real_high", "real_verdict", "share", "share_low", "share_high", "undecided"):
+    for col in ("real", "real_low", "real_high", "real_verdict", "share", "share_low", "share_high", "undecided",
+                "agreement"):
         if col not in table:
             table[col] = np.nan if not col.endswith("verdict") else ""
     table["real_verdict"] = table["real_verdict"].fillna("")
