@@ -197,7 +197,9 @@ class AcrossReadings:
         return "all" if not self.fails and not self.undecided else "some"
 
     def text(self, labels: Mapping[str, str] | None = None) -> str:
-        """The summary sentence, e.g. ``holds only under reading X``."""
+        """The summary sentence: ``holds under every reading tried``, ``holds under no reading tried``,
+        ``holds only under X`` or, where most readings hold, ``holds under every reading tried except Y``
+        (an undecided reading named in brackets)."""
         name = (lambda k: labels.get(k, k)) if labels else (lambda k: k)
 
         def join(keys):
@@ -209,8 +211,13 @@ class AcrossReadings:
         if self.kind == "none":
             text = "holds under no reading tried"
             return text + (f" (undecided under {join(self.undecided)})" if self.undecided else "")
-        text = f"holds only under {join(self.holds)}"
-        return text + (f" (undecided under {join(self.undecided)})" if self.undecided else "")
+        tail = f" (undecided under {join(self.undecided)})" if self.undecided else ""
+        if len(self.holds) > len(self.fails) + len(self.undecided):
+            # most readings hold: name the exceptions, not the majority
+            if self.fails:
+                return f"holds under every reading tried except {join(self.fails)}{tail}"
+            return f"holds under every reading tried where it is decided{tail}"
+        return f"holds only under {join(self.holds)}{tail}"
 
 
 def across_readings(verdicts: Mapping[str, str]) -> AcrossReadings:

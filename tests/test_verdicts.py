@@ -91,6 +91,10 @@ def test_across_readings_summaries():
     assert s.text({"fast": "a faster period"}) == "holds only under a faster period (undecided under damped)"
     assert v.across_readings({"a": v.REPRODUCES, "b": v.REPRODUCES}).text() == "holds under every reading tried"
     assert v.across_readings({"a": v.DOES_NOT}).text() == "holds under no reading tried"
+    most = v.across_readings({"a": v.REPRODUCES, "b": v.REPRODUCES, "c": v.REPRODUCES, "d": v.DOES_NOT})
+    assert most.text() == "holds under every reading tried except d"
+    decided = v.across_readings({"a": v.REPRODUCES, "b": v.REPRODUCES, "c": v.UNDECIDED})
+    assert decided.text() == "holds under every reading tried where it is decided (undecided under c)"
     with pytest.raises(ValueError, match="among"):
         v.across_readings({"a": "partly"})
 

@@ -177,7 +177,8 @@ class GMSParams(ParameterSet):
 
 #: what an element that saturates while loaded against the motion does (see the module docstring)
 AGAINST_MOTION = ("clamp", "slip", "unclamped")
-#: the slip laws (module docstring): the published relaxation, or the relaxation limited to the spring's increment
+#: the slip laws, as the module docstring describes them; the published relaxation, or the relaxation limited to the
+#: spring's increment
 SLIP_LAWS = ("published", "spring-limited")
 
 

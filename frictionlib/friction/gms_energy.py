@@ -107,7 +107,7 @@ def _element_history(params, state, x, h):
 def energy_balance(model: GMS, x, h: float) -> EnergyBalance:
     """The per-step energy balance of ``model`` driven along the positions ``x`` from a virgin state.
 
-    The velocity of each step is the backward difference, as in :meth:`GMS.drive`.
+    The velocity of each step is the backward difference, as in :meth:`frictionlib.friction.base.FrictionModel.drive`.
 
     Parameters
     ----------
