@@ -23,7 +23,7 @@ finite = st.floats(min_value=-1e12, max_value=1e12, allow_nan=False, allow_infin
 
 
 def _parse(text: str) -> tuple[float, float, float]:
-    m = re.fullmatch(r"(\S+)\u00a0\[(\S+),\u00a0(\S+)\](?:\u00a0.*)?", text)
+    m = re.fullmatch(r"(\S+)[ \u00a0]\[(\S+),\u00a0(\S+)\](?:\u00a0.*)?", text)
     assert m, f"not 'point [low, high]': {text!r}"
     return tuple(float(g) for g in m.groups())
 
@@ -62,7 +62,7 @@ def test_interval_cell_shows_undefined_estimates_as_the_reader_should_see_them()
     assert display.interval_cell(math.inf) == "∞"
     assert display.interval_cell(4.5) == "4.5" and display.interval_cell(7.7081, sig=3) == "7.71"
     assert display.interval_cell(1.0134, 1.0061, 1.0206) == display.interval_text(1.0134, 1.0061, 1.0206)
-    assert display.interval_cell(3.61, 3.53, 3.69, unit="µm") == "3.61\u00a0[3.53,\u00a03.69]\u00a0µm"
+    assert display.interval_cell(3.61, 3.53, 3.69, unit="µm") == "3.61 [3.53,\u00a03.69]\u00a0µm"
     with pytest.raises(TypeError, match="numbers"):
         display.interval_cell("1.0", "x", 2)
 

@@ -316,7 +316,7 @@ def test_table3_display_puts_the_papers_numbers_beside_ours(loop, runs, config):
     for scheme in ("P+FF", "SMC"):
         assert table.loc["RMS, disturbed (µm)", f"{scheme}: the paper's"] == \
             f"{1e3 * paper['table3'][scheme]['rms_error_mm']:.4g}"
-        assert "\u00a0[" in table.loc["maximum, ratio", f"{scheme}: ours"]       # point [low, high]
+        assert " [" in table.loc["maximum, ratio", f"{scheme}: ours"]       # point [low, high]
     ratio = paper["table3"]["P+FF"]["rms_error_mm"] / paper["table2"]["P+FF"]["rms_error_mm"]
     assert table.loc["RMS, ratio", "P+FF: the paper's"] == f"{ratio:.3g}"
 

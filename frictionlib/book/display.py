@@ -285,10 +285,11 @@ def interval_text(point: float, low: float, high: float, unit: str | None = None
     """The book's one way of writing a number with its 95 % interval: ``point [low, high] unit``.
 
     All three are in the display unit already (convert with :func:`frictionlib.units.to_display`
-    first); see :func:`interval_parts` for the digits. Non-breaking spaces keep it on one line.
+    first); see :func:`interval_parts` for the digits. A narrow table cell may break it before the
+    bracket, never inside it (a non-breaking space after the comma).
     """
     p, lo, hi = interval_parts(point, low, high)
-    text = p if lo == hi else f"{p}\u00a0[{lo},\u00a0{hi}]"
+    text = p if lo == hi else f"{p} [{lo},\u00a0{hi}]"
     return f"{text}\u00a0{unit}" if unit else text
 
 

@@ -24,7 +24,7 @@ from frictionlib.book.display import EMPTY_CELL, interval_text, round_sig
 
 __all__ = ["AGREEMENT_FLAG", "BADGES", "KIND_LABELS", "PLANT_LABELS", "badge", "number_text", "ours_text", "counts_table",
            "better_controllers", "better_controllers_sentence", "better_controllers_tables",
-           "verdict_table", "beyond_table", "bottom_line", "BOTTOM_HEADINGS", "bottom_line_markdown"]
+           "verdict_table", "beyond_table", "bottom_line", "BOTTOM_HEADINGS", "bottom_line_markdown", "totals_badges"]
 
 #: the sphinx-design badge role of each verdict word (green, red, amber)
 BADGES = {verdicts.REPRODUCES: "bdg-success", verdicts.DOES_NOT: "bdg-danger", verdicts.UNDECIDED: "bdg-warning"}
@@ -289,3 +289,10 @@ def better_controllers_tables(table2: pd.DataFrame, real_table2: pd.DataFrame | 
             if len(needed) == 3 and needed["rms"].notna().all():
                 out[f"the book's plant, {labels.get(rid, rid)}"] = part.drop(columns="reading")
     return out
+
+
+def totals_badges(table: pd.DataFrame) -> str:
+    """The verdict counts of every claim as one line of badges (MyST), for the top of the scorecard."""
+    plural = {verdicts.REPRODUCES: "reproduce", verdicts.DOES_NOT: "do not reproduce", verdicts.UNDECIDED: "undecided"}
+    cells = [f"{{{BADGES[w]}}}`{int((table['verdict'] == w).sum())} {plural[w]}`" for w in verdicts.VERDICTS]
+    return f"**{len(table)} claims:** " + " ".join(cells)

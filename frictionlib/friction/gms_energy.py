@@ -6,8 +6,10 @@ Each GMS element is a spring ``k_i`` on a block; its force is the spring's,
 ``(F_i_old + F_i_new)/2 * dx`` (exact for a spring whose force changes linearly with ``x``),
 so the energy the element dissipates over the step is ::
 
-    D_i = (F_i_old + F_i_new)/2 * dx - (F_i_new**2 - F_i_old**2) / (2 k_i)
-        = (F_i_old + F_i_new)/2 * dy_i,        dy_i = dx - (F_i_new - F_i_old) / k_i,
+    D_i = (F_i_old + F_i_new)/2 * dx
+          - (F_i_new**2 - F_i_old**2) / (2 k_i)
+        = (F_i_old + F_i_new)/2 * dy_i,
+    dy_i = dx - (F_i_new - F_i_old) / k_i,
 
 the force times the block's slide. A sticking element has ``dy_i = 0`` and
 dissipates nothing; the clamp (:mod:`.gms`) lets the block slide with its
