@@ -228,3 +228,11 @@ def test_better_controllers_tables_skip_a_reading_without_the_references():
     fewer = page.better_controllers_tables(config.results.read_csv("table2.csv"), None, broken,
                                            scorecard.readings_of(config))
     assert len(fewer) == len(out) - 1
+
+
+def test_totals_badges_count_every_claim():
+    table = scorecard.build(BookConfig.load())
+    line = page.totals_badges(table)
+    counts = [int(n) for n in re.findall(r"`(\d+) ", line)]
+    assert sum(counts) == len(table) == int(re.match(r"\*\*(\d+) claims", line).group(1))
+    assert all(f"{{{page.BADGES[w]}}}" in line for w in page.BADGES)
